@@ -108,6 +108,29 @@ def test_taylor_rod_on_rod_reaches_the_end_and_matches_the_wall(rod_on_rod_run, 
     assert m["face_gap"] > -0.05 * args.spacing
 
 
+def test_taylor_mirror_wall_holds_the_face_in_tension_where_the_contact_lets_go():
+    """Why the rod on the wall and the two rods differ (README, "rod on rod against the
+    wall"): about 1.3 us after impact the release from the free sides reaches the middle of
+    the face. The mirror wall is a symmetry condition, so it holds the face particle on the
+    axis in the plane under axial tension; compressive-only contact lets the two faces open
+    there instead (no traction, a gap)."""
+    out = {}
+    for flags in (("--wall",), ()):
+        args = scene_args(taylor_impact_rz, *flags, "--t-end", "1.5")
+        sim = Simulation(taylor_impact_rz.build(args), device="cpu")
+        sim.run()
+        faces = taylor_impact_rz._impact_faces(sim, args)
+        y, sigma = sim.stress.positions.numpy(), sim.stress.stress.numpy()
+        axis = [f[np.argmin(y[f, 0])] for f in faces]
+        out[flags] = (y, sigma, axis, args)
+    y, sigma, (axis,), args = out[("--wall",)]
+    assert abs(y[axis, 1]) < 1e-9 * args.spacing  # on the plane
+    assert sigma[axis, 1, 1] > 0.01  # Mbar, tension held by the mirror images
+    y, sigma, (top, bottom), args = out[()]
+    assert y[top, 1] - y[bottom, 1] > 0.002 * args.spacing  # the faces have opened on the axis
+    assert abs(sigma[top, 1, 1]) < 1e-3 and abs(sigma[bottom, 1, 1]) < 1e-3  # and carry no traction
+
+
 def test_taylor_seed_tensor_viscosity_resists_the_plastic_flow(wall_run):
     """The seed's tensor viscosity (on every compressed principal direction, also the isochoric
     plastic flow) reaches 60 us with energy kept, but the rod ends longer and its face
