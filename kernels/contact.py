@@ -35,6 +35,12 @@ counter-clockwise, body on the left):
    with ``P = I - n n^T`` (zero shear traction, normal traction ``s*``), the viscous stress
    projected with ``P``. Inactive particles keep the free-surface condition.
 
+A rigid wall (:class:`wsph.scene.RigidWall`, :func:`rigid_wall_detect`) is the same
+condition against a body at rest with infinite impedance: ``n`` is the wall's normal,
+``u* = 0`` and ``s* = s_A - z_A u_A`` (the limits of the formulas above as ``z_B`` grows), the
+gap is the distance to the wall and the correction closes all of it (the wall does not move
+half of it); the partner is marked ``(-2, -2)``.
+
 Every kernel writes only its own particle (gather-style, deterministic, no atomics): the
 search reads the other body's velocities and stresses from arrays nobody writes in that
 launch, and the velocity and stress updates are separate launches.
@@ -245,6 +251,117 @@ def contact_detect(
             contact_tangent[i] = tangent / lt
 
 
+WALL_PARTNER = wp.constant(-2)
+
+
+@wp.func
+def wall_stress(z_a: wp.float64, s_a: wp.float64, u_a: wp.float64) -> wp.float64:
+    """Normal stress s* [Mbar] against a rigid wall at rest: the limit z_B -> infinity."""
+    return s_a - z_a * u_a
+
+
+@wp.kernel
+def rigid_wall_detect(
+    clock: wp.array(dtype=wp.float64),
+    positions: wp.array(dtype=wp.vec3d),
+    spacing: wp.array(dtype=wp.float64),
+    wall_side: wp.array(dtype=wp.int32),
+    axis: int,
+    position: wp.float64,
+    loop_prev: wp.array(dtype=wp.int32),
+    loop_next: wp.array(dtype=wp.int32),
+    free_prev: wp.array(dtype=wp.int32),
+    free_next: wp.array(dtype=wp.int32),
+    shear_free_mask: wp.array(dtype=wp.int32),
+    velocity: wp.array(dtype=wp.vec3d),
+    raw_stress: wp.array(dtype=wp.mat33d),
+    raw_viscous_stress: wp.array(dtype=wp.mat33d),
+    density: wp.array(dtype=wp.float64),
+    sound_speed: wp.array(dtype=wp.float64),
+    tolerance: wp.float64,
+    dim: int,
+    after_pairs: int,
+    contact_normal: wp.array(dtype=wp.vec3d),
+    contact_speed: wp.array(dtype=wp.float64),
+    contact_tangent: wp.array(dtype=wp.vec3d),
+    partner: wp.array(dtype=wp.vec2i),
+    partner_t: wp.array(dtype=wp.float64),
+    normal_velocities: wp.array(dtype=wp.vec2d),
+    gap: wp.array(dtype=wp.float64),
+):
+    """Activity, normal and Riemann state of surface particles against one rigid wall
+    ``x[axis] = position`` [cm]; ``wall_side[i]`` is +1 or -1 for the side particle ``i``'s body
+    lies on, 0 for particles the wall ignores. Same outputs as :func:`contact_detect`.
+
+    ``after_pairs`` 1: :func:`contact_detect` (or another wall) has already written this step's
+    outputs; a particle in contact there is left alone. 0: this kernel writes them first.
+    """
+    i = wp.tid()
+    side = wall_side[i]
+    if side == 0:
+        return
+    if after_pairs == 1:
+        if wp.length_sq(contact_normal[i]) > wp.float64(0.25):
+            return
+    else:
+        contact_normal[i] = wp.vec3d(0.0, 0.0, 0.0)
+        contact_speed[i] = wp.float64(0.0)
+        contact_tangent[i] = wp.vec3d(0.0, 0.0, 0.0)
+        partner[i] = wp.vec2i(-1, -1)
+        partner_t[i] = wp.float64(0.0)
+        normal_velocities[i] = wp.vec2d(0.0, 0.0)
+        gap[i] = wp.float64(1.0e30)
+    yi = positions[i]
+    hi = spacing[i]
+    # the wall's normal, from the body towards the wall
+    n = wp.vec3d(0.0, 0.0, 0.0)
+    n[axis] = -wp.float64(side)
+    mask = shear_free_mask[i]
+    for k in range(3):
+        if (mask >> k) & 1 == 1 or k >= dim:
+            n[k] = wp.float64(0.0)
+    if wp.length(n) <= wp.float64(0.5):
+        return  # the wall's normal is a direction the particle may not move in
+    g = wp.float64(side) * (yi[axis] - position)
+    u_a = wp.dot(velocity[i], n)
+    dt = clock[1]
+    if g - dt * u_a > tolerance * hi:
+        if after_pairs == 0 or g < gap[i]:
+            gap[i] = g
+        return
+    z_a = density[i] * sound_speed[i]
+    s_a = normal_component(raw_stress[i] + raw_viscous_stress[i], n)
+    if wall_stress(z_a, s_a, u_a) >= wp.float64(0.0) and u_a <= wp.float64(0.0):
+        gap[i] = g
+        return
+    correction = wp.float64(0.0)
+    if dt > wp.float64(0.0):
+        correction = wp.max(g, wp.float64(0.0)) / dt
+    contact_normal[i] = n
+    contact_speed[i] = correction
+    partner[i] = wp.vec2i(WALL_PARTNER, WALL_PARTNER)
+    partner_t[i] = wp.float64(0.0)
+    normal_velocities[i] = wp.vec2d(u_a, 0.0)
+    gap[i] = g
+    # a corner: of i's two segments the one that faces the wall is in contact; the other, if
+    # free and turned away from the wall, keeps its traction-free direction
+    na_prev = segment_normal(positions[loop_prev[i]], yi)
+    na_next = segment_normal(yi, positions[loop_next[i]])
+    n_other = na_next
+    other_free = free_next[i] >= 0
+    if wp.dot(na_next, n) > wp.dot(na_prev, n):
+        n_other = na_prev
+        other_free = free_prev[i] >= 0
+    if other_free and wp.dot(n_other, n) < wp.sqrt(wp.float64(0.5)):
+        tangent = wp.vec3d(-n[1], n[0], wp.float64(0.0))
+        for k in range(3):
+            if (mask >> k) & 1 == 1 or k >= dim:
+                tangent[k] = wp.float64(0.0)
+        lt = wp.length(tangent)
+        if lt > wp.float64(0.5):
+            contact_tangent[i] = tangent / lt
+
+
 @wp.kernel
 def contact_velocity(
     positions: wp.array(dtype=wp.vec3d),
@@ -300,11 +417,15 @@ def contact_stress(
     b = ab[1]
     u = normal_velocities[i]
     z_a = density[i] * sound_speed[i]
-    z_b = w0 * density[a] * sound_speed[a] + t * density[b] * sound_speed[b]
     s_a = normal_component(raw_stress[i] + raw_viscous_stress[i], n)
-    s_b = w0 * normal_component(raw_stress[a] + raw_viscous_stress[a], n) \
-        + t * normal_component(raw_stress[b] + raw_viscous_stress[b], n)
-    s_star = wp.min(riemann_stress(z_a, z_b, s_a, s_b, u[0], u[1]), wp.float64(0.0))
+    s_star = wp.float64(0.0)
+    if a == WALL_PARTNER:
+        s_star = wp.min(wall_stress(z_a, s_a, u[0]), wp.float64(0.0))
+    else:
+        z_b = w0 * density[a] * sound_speed[a] + t * density[b] * sound_speed[b]
+        s_b = w0 * normal_component(raw_stress[a] + raw_viscous_stress[a], n) \
+            + t * normal_component(raw_stress[b] + raw_viscous_stress[b], n)
+        s_star = wp.min(riemann_stress(z_a, z_b, s_a, s_b, u[0], u[1]), wp.float64(0.0))
     tangent = contact_tangent[i]
     proj = wp.identity(n=3, dtype=wp.float64) - wp.outer(n, n) - wp.outer(tangent, tangent)
     stress[i] = proj * raw_stress[i] * proj + s_star * wp.outer(n, n)

@@ -10,7 +10,12 @@ hourglass control, to 60 us. Symmetry axis r = 0, free surfaces elsewhere.
 * default: two cylinders meeting head-on at z = 0 (each at 221 m/s towards the other),
   joined by the Hugoniot contact condition (:class:`wsph.scene.Contact`);
 * ``--wall``: one cylinder against a rigid frictionless wall at z = 0, a reflecting plane
-  (mirror images): by symmetry the same problem.
+  (mirror images): by symmetry the same problem while the face stays in compression. The
+  mirror is a symmetry condition: it holds the face on the plane in tension too, where the
+  contact lets the faces open (README, "rod on rod against the wall");
+* ``--rigid-wall``: the same cylinder against a rigid frictionless wall that only pushes
+  (:class:`wsph.scene.RigidWall`, the Hugoniot contact against a body at rest with infinite
+  impedance), an anvil: the like-for-like reference for the two rods.
 
 The axial spacing is stretched slightly so the length is exactly L: the number of axial
 cells is ``round(L / h)`` and the z coordinates and volumes are scaled by
@@ -51,8 +56,8 @@ import numpy as np
 
 from wsph.lattice import grid_lattice
 from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
-from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, Scene, SwitchedTensorViscosity,
-                        SymmetryAxis, TensorViscosity)
+from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene,
+                        SwitchedTensorViscosity, SymmetryAxis, TensorViscosity)
 
 DESCRIPTION = "Taylor impact of Armco iron cylinders in RZ (rod on rod, or --wall): final length and face radius"
 
@@ -70,6 +75,9 @@ STUDY_COLUMNS = ("final_length", "contact_radius")
 def add_arguments(parser):
     parser.add_argument("--wall", action="store_true",
                         help="one cylinder on a rigid frictionless wall (reflecting plane) instead of two cylinders")
+    parser.add_argument("--rigid-wall", action="store_true",
+                        help="one cylinder on a rigid frictionless wall that only pushes (compressive-only contact "
+                             "with a body at rest), instead of two cylinders")
     parser.add_argument("--strength", choices=("johnson-cook", "perfect"), default="johnson-cook",
                         help="strength model (default johnson-cook, published Armco constants)")
     parser.add_argument("--yield-stress", type=float, default=0.0075,
@@ -168,24 +176,30 @@ def build(args) -> Scene:
     bodies, conditions = [], [SymmetryAxis()]
     top, face_top = cylinder_lattice(args.radius, args.length, h, 0.5 * args.gap, +1)
     bodies.append(Body("cylinder", top, iron, density=rho0, velocity=(0.0, -args.speed, 0.0)))
+    rigid = bool(getattr(args, "rigid_wall", False))
+    if args.wall and rigid:
+        raise ValueError("wall: --wall (mirror plane) and --rigid-wall exclude each other")
+    single = args.wall or rigid
     if args.wall:
         conditions.append(ReflectingPlane(axis=1, position=0.0))
+    elif rigid:
+        conditions.append(RigidWall(axis=1, position=0.0, bodies=(0,)))
     else:
         bottom, _ = cylinder_lattice(args.radius, args.length, h, -0.5 * args.gap, -1)
         bodies.append(Body("cylinder (lower)", bottom, material(args), density=rho0,
                            velocity=(0.0, args.speed, 0.0)))
     plane_stress = not getattr(args, "no_plane_stress", False)
     conditions += [FreeSurface(b, plane_stress=plane_stress) for b in range(len(bodies))]
-    if not args.wall:
+    if not single:
         from wsph.scene import Contact
 
         conditions.append(Contact(bodies=(0, 1)))
     # room for the mushroomed face (about twice the radius) and a rebound
-    z_lo = 0.0 if args.wall else -args.length - 0.5 * args.gap
+    z_lo = 0.0 if single else -args.length - 0.5 * args.gap
     domain = ((-0.5 * args.radius, z_lo - 0.5 * args.length, -1.0),
               (4.0 * args.radius, args.length + 0.5 * args.gap + 0.5 * args.length, 1.0))
     return Scene(
-        name="taylor_impact_rz_wall" if args.wall else "taylor_impact_rz",
+        name="taylor_impact_rz_wall" if args.wall else ("taylor_impact_rz_rigid_wall" if rigid else "taylor_impact_rz"),
         geometry="rz", bodies=bodies, boundary_conditions=conditions,
         t_end=args.t_end if args.t_end is not None else args.scene_t_end,
         viscosity=viscosity(args),
@@ -265,7 +279,8 @@ def checks(metrics, args) -> list:
         ("energy", abs(metrics["energy_total_rel_change"]) < 0.02,
          f"total energy change {100 * metrics['energy_total_rel_change']:+.2f}% of the initial kinetic (< 2%)"),
     ]
-    if metrics["n_bodies"] > 1:  # rods that have separated move off as wholes: rest in each rod's frame
+    if metrics["n_bodies"] > 1 or getattr(args, "rigid_wall", False):
+        # rods that have separated move off as wholes: rest in each rod's frame
         out.insert(2, ("rest in each rod's frame", metrics["max_relative_speed_over_impact"] < 0.02,
                        f"largest speed relative to its rod's centre of mass "
                        f"{100 * metrics['max_relative_speed_over_impact']:.2f}% (< 2%; each rod moves off at "

@@ -1,4 +1,5 @@
-"""Contact between bodies: momentum exchanged between them is conserved, contact never pulls.
+"""Contact between bodies: momentum exchanged between them is conserved, contact never pulls;
+a rigid wall is the same condition against a body at rest.
 
 Two small 2D planar blocks of an iron-like elastic solid (Mie-Grueneisen, G 0.80 Mbar, yield
 far above the impact stress) touch along y = 0. Neither has any outside load, so the total
@@ -10,7 +11,7 @@ import pytest
 
 from wsph.lattice import grid_lattice
 from wsph.materials import ElasticPerfectlyPlastic, MieGruneisen, Solid
-from wsph.scene import Body, Contact, FreeSurface, Scene, SceneError, TensorViscosity
+from wsph.scene import Body, Contact, FreeSurface, RigidWall, Scene, SceneError, TensorViscosity
 from wsph.simulation import Simulation
 
 H = 0.1  # cm
@@ -163,3 +164,57 @@ def test_contact_needs_the_partner_close_not_only_level():
     assert not engaged
     for b, a in zip(before, after):
         assert np.allclose(a, b, rtol=0, atol=1e-12 * np.abs(before[0]).max())
+
+
+def wall_block(speed, t_end):
+    """The top block of :func:`blocks` moving at ``speed`` onto a rigid wall at y = 0."""
+    top = grid_lattice([0.0, 0.0], [0.4, 0.4], H)
+    return Scene(name="wall_block", geometry="planar", t_end=t_end,
+                 bodies=[Body("top", top, iron(), density=7.85, velocity=(0.0, -speed, 0.0))],
+                 boundary_conditions=[FreeSurface(0), RigidWall(axis=1, position=0.0, bodies=(0,))],
+                 viscosity=TensorViscosity(0.3, 0.25), cfl=0.5, domain=((-1.0, -1.5, -1.0), (1.5, 1.5, 1.0)))
+
+
+def test_rigid_wall_is_the_mirror_image_of_two_blocks_and_lets_go():
+    """A block striking a rigid wall moves exactly as each of two blocks meeting head-on at the
+    same speed (the contact's Riemann state against infinite impedance at rest is the symmetric
+    one); the wall only pushes, nothing passes it, and the block bounces off and leaves it."""
+    speed = 0.01  # cm/us
+    wall = Simulation(wall_block(speed, 2.0), device="cpu")
+    pair = Simulation(blocks((0.0, -speed, 0.0), (0.0, speed, 0.0), t_end=2.0), device="cpu")
+    assert wall.contact.grid is None  # no other body: no partner search
+    p0 = body_momentum(wall)[0][1]
+    worst, traction_max, lowest, touched = 0.0, 0.0, np.inf, False
+    for t in np.linspace(0.1, 2.0, 20):
+        wall.run(until=t)
+        pair.run(until=t)
+        y = wall.stress.positions.numpy()
+        # measured: 1e-17 cm while in contact, 2e-7 cm after the block leaves (the pair's
+        # gap is counted between the two faces, the wall's to the wall)
+        worst = max(worst, np.abs(y - pair.stress.positions.numpy()[:wall.stress.count]).max())
+        traction_max = max(traction_max, wall.contact.traction.numpy().max())
+        lowest = min(lowest, y[:, 1].min())
+        touched |= bool((np.linalg.norm(wall.contact.normal.numpy(), axis=1) > 0.5).any())
+    assert worst < 1e-5 * H
+    assert touched and traction_max <= 0.0
+    assert lowest > -0.05 * H
+    p1 = body_momentum(wall)[0][1]
+    assert p1 > 0.5 * abs(p0)  # moving away (measured 0.67 of the impact momentum)
+    assert not (np.linalg.norm(wall.contact.normal.numpy(), axis=1) > 0.5).any()
+    assert wall.stress.positions.numpy()[:, 1].min() > 0.0
+
+
+def test_rigid_wall_validation():
+    lat = grid_lattice([0.0, 0.0], [0.4, 0.4], H)
+    body = [Body("a", lat, iron(), density=7.85)]
+    cases = [
+        (RigidWall(axis=2), r"boundary_conditions\[1\]\.axis"),
+        (RigidWall(position=0.2), r"boundary_conditions\[1\]\.position"),  # through the body
+        (RigidWall(bodies=(1,)), r"boundary_conditions\[1\]\.bodies"),
+        (RigidWall(tolerance=1.5), r"boundary_conditions\[1\]\.tolerance"),
+    ]
+    for wall, field in cases:
+        with pytest.raises(SceneError, match=field):
+            Scene(name="x", geometry="planar", bodies=body, t_end=1.0, boundary_conditions=[FreeSurface(0), wall])
+    with pytest.raises(SceneError, match=r"boundary_conditions\[0\]\.bodies.*FreeSurface"):
+        Scene(name="x", geometry="planar", bodies=body, t_end=1.0, boundary_conditions=[RigidWall()])

@@ -101,11 +101,43 @@ def test_taylor_rod_on_rod_reaches_the_end_and_matches_the_wall(rod_on_rod_run, 
     assert m["max_relative_speed_over_impact"] < 0.05
     assert m["energy_plastic_work"] > 0.6 * m["energy_kinetic_initial"]
     assert abs(m["final_length_lower"] / m["final_length"] - 1.0) < 1e-3
-    # the issue asks for 1%; the two discretisations of the one problem differ by 1.4% at h
-    # 0.076 and 0.038 with the switched viscosity (0.1% with the seed's), README
+    # the mirror wall holds the face on the plane (in tension too): 1.4% at h 0.076 and 0.038
+    # with the switched viscosity (0.1% with the seed's); the rigid wall that lets go is the
+    # like-for-like reference (test below), README
     assert abs(m["final_length"] / wall_run[2]["final_length"] - 1.0) < 0.02
     # contact never pulled: the faces are apart or touching, never overlapping
     assert m["face_gap"] > -0.05 * args.spacing
+
+
+@pytest.fixture(scope="module")
+def rigid_wall_run():
+    args = scene_args(taylor_impact_rz, "--rigid-wall")
+    sim = Simulation(taylor_impact_rz.build(args), device="cpu")
+    sim.run()
+    return sim, args, taylor_impact_rz.analyse(sim, args)
+
+
+def test_taylor_rod_on_rod_matches_the_rigid_wall(rod_on_rod_run, rigid_wall_run, wall_run):
+    """The like-for-like reference of the two rods is one rod on a rigid wall that only pushes
+    (``--rigid-wall``): the same final length within 1% (measured +0.39% at h 0.076), where the
+    mirror wall, which holds the face on the plane, is farther off (+1.44%). The rod on the rigid
+    wall bounces off it: energy kept, the flow stopped in the rod's frame, its surface never
+    behind the wall."""
+    rods, rigid, mirror = rod_on_rod_run[2], rigid_wall_run[2], wall_run[2]
+    sim, args, _ = rigid_wall_run
+    assert rigid["finite"] and abs(sim.time_now() - 60.0) < 1e-9
+    assert abs(rigid["energy_total_rel_change"]) < 0.02
+    assert abs(rods["final_length"] / rigid["final_length"] - 1.0) < 0.01
+    assert abs(rods["final_length"] / rigid["final_length"] - 1.0) < abs(rods["final_length"] / mirror["final_length"] - 1.0)
+    assert abs(rods["contact_radius"] / rigid["contact_radius"] - 1.0) < 0.03
+    v = sim.motion.velocity.numpy()
+    m = sim.motion.mass.numpy()
+    assert np.sum(m * v[:, 1]) > 0.0  # moving away from the wall
+    assert rigid["max_relative_speed_over_impact"] < 0.02
+    # the surface, which the wall acts on, is never behind it (the second layer of stress
+    # particles is: README, "rod on rod against the wall")
+    surface = sim.contact.walls[0][0].numpy() != 0
+    assert sim.stress.positions.numpy()[surface, 1].min() > -0.05 * args.spacing
 
 
 def test_taylor_mirror_wall_holds_the_face_in_tension_where_the_contact_lets_go():

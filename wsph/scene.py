@@ -300,6 +300,69 @@ class Contact:
 
 
 @dataclass
+class RigidWall:
+    """Rigid frictionless wall ``x[axis] = position`` that the surfaces of the listed bodies may
+    touch and leave again (2D: planar or RZ), such as the anvil of a Taylor test.
+
+    Unlike a :class:`ReflectingPlane`, which is a symmetry condition (its particles never leave
+    the plane, and it holds whatever normal stress the body puts on it, tension included), the
+    wall only pushes: it is :class:`Contact` against a body at rest with infinite impedance.
+    Where a surface particle touches the wall (or would reach it within the step) and the
+    normal stress ``s* = s_A - z_A u_A`` (``u_A`` the particle's velocity towards the wall,
+    ``z_A = rho c``) is compressive, the particle's velocity towards the wall is set to zero
+    (plus the gap correction) and its normal traction to ``s*`` with zero shear traction;
+    elsewhere the free surface holds. Each listed body must start on one side of the wall and
+    needs a :class:`FreeSurface`.
+
+    Attributes:
+        axis: 0 or 1, the coordinate the wall is normal to.
+        position: the wall's coordinate [cm].
+        bodies: indices of the bodies that may touch it.
+        tolerance: gap [spacings] below which a surface counts as touching.
+    """
+
+    axis: int = 1
+    position: float = 0.0
+    bodies: Sequence[int] = (0,)
+    tolerance: float = 0.05
+
+    def side(self, body: Body) -> int:
+        """+1 when ``body`` lies on the side ``x[axis] > position``, -1 on the other."""
+        y = body.lattice.stress_positions[:, self.axis]
+        return 1 if float(np.mean(y)) > float(self.position) else -1
+
+    def validate(self, where: str, bodies: list[Body], conditions=()):
+        if self.axis not in (0, 1):
+            raise SceneError(f"{where}.axis", f"must be 0 or 1 (a 2D wall; got {self.axis})")
+        try:
+            position = float(self.position)
+        except (TypeError, ValueError):
+            raise SceneError(f"{where}.position", f"must be a number (got {self.position!r})") from None
+        if not 0 < _positive(self.tolerance, f"{where}.tolerance") < 1:
+            raise SceneError(f"{where}.tolerance", f"must be in (0, 1) spacings (got {self.tolerance})")
+        ids = [int(b) for b in self.bodies]
+        if not ids or len(set(ids)) != len(ids):
+            raise SceneError(f"{where}.bodies", f"must list each body once, at least one (got {list(self.bodies)})")
+        free = {int(c.body) for c in conditions if isinstance(c, FreeSurface)}
+        for b in ids:
+            if not 0 <= b < len(bodies):
+                raise SceneError(f"{where}.bodies", f"no body {b} (scene has {len(bodies)})")
+            lat = bodies[b].lattice
+            if lat.dim != 2 or not lat.boundary_loops:
+                raise SceneError(f"{where}.bodies", f"body {b}: a rigid wall needs a 2D lattice with boundary_loops "
+                                                    "(build it with wsph.lattice.grid_lattice)")
+            if b not in free:
+                raise SceneError(f"{where}.bodies", f"body {b} needs a FreeSurface condition too "
+                                                    "(the wall replaces it only where the surface touches)")
+            side = self.side(bodies[b])
+            y = np.concatenate([lat.stress_positions[:, self.axis], lat.motion_positions[:, self.axis]])
+            past = side * (y - position) < -self.tolerance * lat.spacing
+            if past.any():
+                raise SceneError(f"{where}.position", f"body {b} lies on both sides of the wall x[{self.axis}] = "
+                                                      f"{position} cm ({int(past.sum())} particles behind it)")
+
+
+@dataclass
 class ScalarViscosity:
     """1D von Neumann-Richtmyer viscosity, ``q = rho du (C1 c + C2 du)`` in compression.
 
@@ -538,7 +601,7 @@ class Scene:
         if self.hourglass is not None:
             self.hourglass.validate("hourglass")
         for i, bc in enumerate(self.boundary_conditions):
-            if isinstance(bc, Contact):
+            if isinstance(bc, (Contact, RigidWall)):
                 bc.validate(f"boundary_conditions[{i}]", self.bodies, self.boundary_conditions)
             else:
                 bc.validate(f"boundary_conditions[{i}]", self.bodies)

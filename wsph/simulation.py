@@ -24,7 +24,7 @@ from . import stages as st
 from .graph import StepGraph
 from .kernels import timestep as clock_slots
 from .materials import Solid
-from .scene import Contact, IdealGas, ScalarViscosity, Scene, SwitchedTensorViscosity, TensorViscosity
+from .scene import Contact, IdealGas, RigidWall, ScalarViscosity, Scene, SwitchedTensorViscosity, TensorViscosity
 from .state import MotionParticles, StressParticles
 
 FAULT_REASONS = {4: "non-finite value", 5: "non-positive density", 6: "time-step collapse",
@@ -168,7 +168,7 @@ class Simulation:
         self.timestep = st.TimeStep(self)
         self.fit = st.FitGeometry(self, self.stress_lists)
         self.motion_lists = self.transpose = self.pair_lists = None
-        contacts = [bc for bc in scene.boundary_conditions if isinstance(bc, Contact)]
+        contacts = [bc for bc in scene.boundary_conditions if isinstance(bc, (Contact, RigidWall))]
         self.contact = st.ContactStage(self, self.fit, contacts) if contacts else None
         stages = [self.timestep]
         if scene.momentum == "compatible" or scene.hourglass is not None:

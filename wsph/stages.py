@@ -641,41 +641,57 @@ class SurfaceStress(Stage):
 
 
 class ContactStage(Stage):
-    """Contact between bodies (:class:`wsph.scene.Contact`, :mod:`wsph.kernels.contact`).
+    """Contact between bodies (:class:`wsph.scene.Contact`) and with rigid walls
+    (:class:`wsph.scene.RigidWall`), :mod:`wsph.kernels.contact`.
 
     ``launch`` (after the deformation stage): partner search on a hash grid of all stress
-    particles, Riemann state, and the contact normal velocity imposed on ``v_s`` and ``L``.
-    ``launch_stress`` (called by :class:`SurfaceStress` after the free-surface projection):
-    the contact traction on the stress. ``normal`` is read by the next step's compatible
-    momentum sweep (the direction whose velocity is prescribed).
+    particles (only when bodies may touch each other), then each wall, Riemann state, and the
+    contact normal velocity imposed on ``v_s`` and ``L``. ``launch_stress`` (called by
+    :class:`SurfaceStress` after the free-surface projection): the contact traction on the
+    stress. ``normal`` is read by the next step's compatible momentum sweep (the direction
+    whose velocity is prescribed).
     """
 
     name = "contact"
 
     def __init__(self, sim, fit: FitGeometry, conditions):
         from .kernels import contact as k
+        from .scene import Contact, RigidWall
 
         self.k = k
-        self.kernels = (k.contact_detect, k.contact_velocity, k.contact_stress)
         self.sim = sim
         self.fit = fit
         scene, s, d = sim.scene, sim.stress, sim.device
         n = s.count
+        pairs = [c for c in conditions if isinstance(c, Contact)]
+        walls = [c for c in conditions if isinstance(c, RigidWall)]
+        self.kernels = (k.contact_velocity, k.contact_stress)
         surface = np.zeros(n, dtype=np.int32)
         prev = np.arange(n, dtype=np.int32)
         nxt = np.arange(n, dtype=np.int32)
-        self.tolerance = min(float(c.tolerance) for c in conditions)
-        self.search_scale = max(float(c.search_scale) for c in conditions)
         for b in sorted({int(i) for c in conditions for i in c.bodies}):
             start, _ = s.ranges[b]
             for loop in scene.bodies[b].lattice.boundary_loops:
                 ring = start + np.asarray(loop, dtype=np.int64)
-                surface[ring] = 1
+                if any(b in [int(i) for i in c.bodies] for c in pairs):
+                    surface[ring] = 1
                 nxt[ring] = np.roll(ring, -1)
                 prev[ring] = np.roll(ring, 1)
         self.contact_surface = wp.array(surface, dtype=wp.int32, device=d)
         self.loop_prev = wp.array(prev, dtype=wp.int32, device=d)
         self.loop_next = wp.array(nxt, dtype=wp.int32, device=d)
+        #: per wall: (side array: +1/-1 on the surface particles of its bodies, axis, position, tolerance)
+        self.walls = []
+        for wall in walls:
+            side = np.zeros(n, dtype=np.int32)
+            for b in [int(i) for i in wall.bodies]:
+                start, _ = s.ranges[b]
+                for loop in scene.bodies[b].lattice.boundary_loops:
+                    side[start + np.asarray(loop, dtype=np.int64)] = wall.side(scene.bodies[b])
+            self.walls.append((wp.array(side, dtype=wp.int32, device=d), int(wall.axis), float(wall.position),
+                               float(wall.tolerance)))
+        if walls:
+            self.kernels = (k.rigid_wall_detect,) + self.kernels
         self.normal = wp.zeros(n, dtype=wp.vec3d, device=d)
         self.speed = wp.zeros(n, dtype=wp.float64, device=d)
         #: in-plane direction of a corner's free-surface condition (zero: not a corner)
@@ -685,9 +701,13 @@ class ContactStage(Stage):
         self.normal_velocities = wp.zeros(n, dtype=wp.vec2d, device=d)
         self.gap = wp.zeros(n, dtype=wp.float64, device=d)
         self.traction = wp.zeros(n, dtype=wp.float64, device=d)
-        self.cell = float(self.search_scale * s.spacing.numpy().max())
-        self.grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.cell, n, len(scene.bodies), d)
-        self.kernels = self.kernels + self.grid.kernels
+        self.grid = None
+        if pairs:
+            self.tolerance = min(float(c.tolerance) for c in pairs)
+            self.search_scale = max(float(c.search_scale) for c in pairs)
+            self.cell = float(self.search_scale * s.spacing.numpy().max())
+            self.grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.cell, n, len(scene.bodies), d)
+            self.kernels = (k.contact_detect,) + self.kernels + self.grid.kernels
         self.surface_stage = None  # set by the simulation: its unprojected stresses feed the search
 
     def checkpoint_arrays(self):
@@ -696,14 +716,23 @@ class ContactStage(Stage):
     def launch(self):
         sim, s = self.sim, self.sim.stress
         surf = self.surface_stage
-        self.grid.build(s.positions, s.body)
-        wp.launch(self.k.contact_detect, dim=s.count, device=sim.device,
-                  inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
-                          self.loop_prev, self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask,
-                          s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed,
-                          float(self.search_scale), float(self.tolerance), sim.scene.dim, self.normal, self.speed,
-                          self.tangent, self.partner,
-                          self.partner_t, self.normal_velocities, self.gap])
+        outputs = [self.normal, self.speed, self.tangent, self.partner, self.partner_t, self.normal_velocities,
+                   self.gap]
+        if self.grid is not None:
+            self.grid.build(s.positions, s.body)
+            wp.launch(self.k.contact_detect, dim=s.count, device=sim.device,
+                      inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
+                              self.loop_prev, self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask,
+                              s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed,
+                              float(self.search_scale), float(self.tolerance), sim.scene.dim] + outputs)
+        for w, (side, axis, position, tolerance) in enumerate(self.walls):
+            # the first launch of the step resets the outputs; later ones leave contacts found
+            after = 1 if (self.grid is not None or w > 0) else 0
+            wp.launch(self.k.rigid_wall_detect, dim=s.count, device=sim.device,
+                      inputs=[sim.clock, s.positions, s.spacing, side, axis, position, self.loop_prev,
+                              self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask, s.velocity,
+                              surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, tolerance,
+                              sim.scene.dim, after] + outputs)
         wp.launch(self.k.contact_velocity, dim=s.count, device=sim.device,
                   inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, sim.scene.dim,
                           sim.scene.n_hoop, s.velocity, s.velocity_gradient])
