@@ -82,6 +82,24 @@ def riemann_velocity(z_a: wp.float64, z_b: wp.float64, s_a: wp.float64, s_b: wp.
     return (z_a * u_a + z_b * u_b + s_b - s_a) / (z_a + z_b)
 
 
+@wp.func
+def corner_tangent(n: wp.vec3d, n_other: wp.vec3d, other_free: bool, mask: int, dim: int) -> wp.vec3d:
+    """At a corner (the particle's other segment, outward normal ``n_other``, is a free surface
+    turned more than 45 degrees away from the contact normal ``n``) the in-plane direction
+    orthogonal to ``n`` along which the free side stays traction-free (one condition per
+    direction of the local frame); zero elsewhere."""
+    out = wp.vec3d(0.0, 0.0, 0.0)
+    if other_free and wp.dot(n_other, n) < wp.sqrt(wp.float64(0.5)):
+        tangent = wp.vec3d(-n[1], n[0], wp.float64(0.0))
+        for k in range(3):
+            if (mask >> k) & 1 == 1 or k >= dim:
+                tangent[k] = wp.float64(0.0)
+        lt = wp.length(tangent)
+        if lt > wp.float64(0.5):
+            out = tangent / lt
+    return out
+
+
 @wp.kernel
 def contact_detect(
     grid: CellGrid,
@@ -238,17 +256,7 @@ def contact_detect(
         correction = wp.float64(0.5) * wp.max(g, wp.float64(0.0)) / dt
     contact_normal[i] = n
     contact_speed[i] = riemann_velocity(z_a, z_b, s_a, s_b, u_a, u_b) + correction
-    # a corner: i's other segment is a free surface turned away from the contact (more than
-    # 45 degrees from n); its traction-free condition holds along the in-plane direction
-    # orthogonal to n (one condition per direction of the local frame)
-    if other_free and wp.dot(n_other, n) < wp.sqrt(wp.float64(0.5)):
-        tangent = wp.vec3d(-n[1], n[0], wp.float64(0.0))
-        for k in range(3):
-            if (mask >> k) & 1 == 1 or k >= dim:
-                tangent[k] = wp.float64(0.0)
-        lt = wp.length(tangent)
-        if lt > wp.float64(0.5):
-            contact_tangent[i] = tangent / lt
+    contact_tangent[i] = corner_tangent(n, n_other, other_free, mask, dim)
 
 
 WALL_PARTNER = wp.constant(-2)
@@ -352,14 +360,7 @@ def rigid_wall_detect(
     if wp.dot(na_next, n) > wp.dot(na_prev, n):
         n_other = na_prev
         other_free = free_prev[i] >= 0
-    if other_free and wp.dot(n_other, n) < wp.sqrt(wp.float64(0.5)):
-        tangent = wp.vec3d(-n[1], n[0], wp.float64(0.0))
-        for k in range(3):
-            if (mask >> k) & 1 == 1 or k >= dim:
-                tangent[k] = wp.float64(0.0)
-        lt = wp.length(tangent)
-        if lt > wp.float64(0.5):
-            contact_tangent[i] = tangent / lt
+    contact_tangent[i] = corner_tangent(n, n_other, other_free, mask, dim)
 
 
 @wp.kernel
