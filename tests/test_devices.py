@@ -13,7 +13,7 @@ needs_cuda = pytest.mark.skipif(not wp.is_cuda_available(), reason="no CUDA devi
 
 @needs_cuda
 @pytest.mark.parametrize("module,argv", [(sedov_1d, []), (noh_1d, []), (noh_rz, ["--resolution", "40"]), (noh_rz, []),
-                                         (taylor_impact_rz, [])])
+                                         (taylor_impact_rz, []), (taylor_impact_rz, ["--rigid-wall"])])
 def test_cpu_and_cuda_agree_over_100_steps(module, argv):
     out = {}
     for device in ("cpu", "cuda:0"):
