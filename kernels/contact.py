@@ -133,7 +133,7 @@ def contact_detect(
 
     Outputs per stress particle: ``contact_normal`` (unit, A to B; zero when not in
     contact), ``contact_speed`` [cm/us] the normal velocity to impose, ``partner`` (a, b) the
-    contact segment (-1, -1: none), ``partner_t``, ``normal_velocities`` (u_A, u_B) [cm/us]
+    contact segment (-1, -1: none; -2, -2: a rigid wall, :func:`rigid_wall_detect`), ``partner_t``, ``normal_velocities`` (u_A, u_B) [cm/us]
     of this step before the constraint, ``gap`` [cm] (large when no partner).
     """
     i = wp.tid()
@@ -301,17 +301,13 @@ def rigid_wall_detect(
     ``x[axis] = position`` [cm]; ``wall_side[i]`` is +1 or -1 for the side particle ``i``'s body
     lies on, 0 for particles the wall ignores. Same outputs as :func:`contact_detect`.
 
-    ``after_pairs`` 1: :func:`contact_detect` (or another wall) has already written this step's
-    outputs; a particle in contact there is left alone. 0: this kernel writes them first.
+    ``after_pairs`` 1: :func:`contact_detect` or an earlier wall has already written this
+    step's outputs for every particle; a particle in contact there is left alone (a particle
+    carries one contact condition: at the corner of two walls the first listed holds). 0: this
+    is the step's first contact launch, which resets the outputs of every particle.
     """
     i = wp.tid()
-    side = wall_side[i]
-    if side == 0:
-        return
-    if after_pairs == 1:
-        if wp.length_sq(contact_normal[i]) > wp.float64(0.25):
-            return
-    else:
+    if after_pairs == 0:
         contact_normal[i] = wp.vec3d(0.0, 0.0, 0.0)
         contact_speed[i] = wp.float64(0.0)
         contact_tangent[i] = wp.vec3d(0.0, 0.0, 0.0)
@@ -319,6 +315,12 @@ def rigid_wall_detect(
         partner_t[i] = wp.float64(0.0)
         normal_velocities[i] = wp.vec2d(0.0, 0.0)
         gap[i] = wp.float64(1.0e30)
+    side = wall_side[i]
+    if side == 0:
+        return
+    if after_pairs == 1:
+        if wp.length_sq(contact_normal[i]) > wp.float64(0.25):
+            return
     yi = positions[i]
     hi = spacing[i]
     # the wall's normal, from the body towards the wall
@@ -333,14 +335,13 @@ def rigid_wall_detect(
     g = wp.float64(side) * (yi[axis] - position)
     u_a = wp.dot(velocity[i], n)
     dt = clock[1]
+    # the gap output is the smallest over the other bodies and walls
+    gap[i] = wp.min(gap[i], g)
     if g - dt * u_a > tolerance * hi:
-        if after_pairs == 0 or g < gap[i]:
-            gap[i] = g
         return
     z_a = density[i] * sound_speed[i]
     s_a = normal_component(raw_stress[i] + raw_viscous_stress[i], n)
     if wall_stress(z_a, s_a, u_a) >= wp.float64(0.0) and u_a <= wp.float64(0.0):
-        gap[i] = g
         return
     correction = wp.float64(0.0)
     if dt > wp.float64(0.0):
@@ -350,7 +351,6 @@ def rigid_wall_detect(
     partner[i] = wp.vec2i(WALL_PARTNER, WALL_PARTNER)
     partner_t[i] = wp.float64(0.0)
     normal_velocities[i] = wp.vec2d(u_a, 0.0)
-    gap[i] = g
     # a corner: of i's two segments the one that faces the wall is in contact; the other, if
     # free and turned away from the wall, keeps its traction-free direction
     na_prev = segment_normal(positions[loop_prev[i]], yi)

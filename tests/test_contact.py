@@ -204,11 +204,39 @@ def test_rigid_wall_is_the_mirror_image_of_two_blocks_and_lets_go():
     assert wall.stress.positions.numpy()[:, 1].min() > 0.0
 
 
+def test_two_walls_for_two_bodies_each_let_go():
+    """Two blocks side by side, each on a wall of its own (two RigidWall conditions): each
+    moves as the block on a single wall and leaves it (every particle's contact state is
+    reset each step, whichever wall lists its body)."""
+    speed = 0.01
+    single = Simulation(wall_block(speed, 2.0), device="cpu")
+    single.run()
+    left = grid_lattice([0.0, 0.0], [0.4, 0.4], H)
+    right = grid_lattice([1.0, 0.0], [1.4, 0.4], H)
+    scene = Scene(name="two_walls", geometry="planar", t_end=2.0,
+                  bodies=[Body("left", left, iron(), density=7.85, velocity=(0.0, -speed, 0.0)),
+                          Body("right", right, iron(), density=7.85, velocity=(0.0, -speed, 0.0))],
+                  boundary_conditions=[FreeSurface(0), FreeSurface(1), RigidWall(axis=1, position=0.0, bodies=(0,)),
+                                       RigidWall(axis=1, position=0.0, bodies=(1,))],
+                  viscosity=TensorViscosity(0.3, 0.25), cfl=0.5, domain=((-1.0, -1.5, -1.0), (2.5, 1.5, 1.0)))
+    sim = Simulation(scene, device="cpu")
+    sim.run()
+    p_single = body_momentum(single)[0][1]
+    for p in body_momentum(sim):
+        assert abs(p[1] / p_single - 1.0) < 1e-9
+    assert not (np.linalg.norm(sim.contact.normal.numpy(), axis=1) > 0.5).any()
+    assert sim.stress.positions.numpy()[:, 1].min() > 0.0
+
+
 def test_rigid_wall_validation():
     lat = grid_lattice([0.0, 0.0], [0.4, 0.4], H)
     body = [Body("a", lat, iron(), density=7.85)]
     cases = [
         (RigidWall(axis=2), r"boundary_conditions\[1\]\.axis"),
+        (RigidWall(axis=1.0), r"boundary_conditions\[1\]\.axis"),
+        (RigidWall(position=float("nan")), r"boundary_conditions\[1\]\.position"),
+        (RigidWall(bodies=("a",)), r"boundary_conditions\[1\]\.bodies"),
+        (RigidWall(bodies=0), r"boundary_conditions\[1\]\.bodies"),
         (RigidWall(position=0.2), r"boundary_conditions\[1\]\.position"),  # through the body
         (RigidWall(bodies=(1,)), r"boundary_conditions\[1\]\.bodies"),
         (RigidWall(tolerance=1.5), r"boundary_conditions\[1\]\.tolerance"),

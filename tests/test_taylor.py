@@ -113,7 +113,11 @@ def test_taylor_rod_on_rod_reaches_the_end_and_matches_the_wall(rod_on_rod_run, 
 def rigid_wall_run():
     args = scene_args(taylor_impact_rz, "--rigid-wall")
     sim = Simulation(taylor_impact_rz.build(args), device="cpu")
-    sim.run()
+    surface = sim.contact.walls[0][0].numpy() != 0
+    sim.lowest_surface = np.inf  # lowest surface stress particle over the run [cm]
+    for t in np.arange(2.5, 60.01, 2.5):
+        sim.run(until=float(t))
+        sim.lowest_surface = min(sim.lowest_surface, float(sim.stress.positions.numpy()[surface, 1].min()))
     return sim, args, taylor_impact_rz.analyse(sim, args)
 
 
@@ -134,10 +138,10 @@ def test_taylor_rod_on_rod_matches_the_rigid_wall(rod_on_rod_run, rigid_wall_run
     m = sim.motion.mass.numpy()
     assert np.sum(m * v[:, 1]) > 0.0  # moving away from the wall
     assert rigid["max_relative_speed_over_impact"] < 0.02
-    # the surface, which the wall acts on, is never behind it (the second layer of stress
-    # particles is: README, "rod on rod against the wall")
-    surface = sim.contact.walls[0][0].numpy() != 0
-    assert sim.stress.positions.numpy()[surface, 1].min() > -0.05 * args.spacing
+    # the surface, which the wall acts on, is never behind it, sampled every 2.5 us (the
+    # particles behind the surface are, by up to half a spacing: README, "rod on rod against
+    # the wall")
+    assert sim.lowest_surface > -0.05 * args.spacing
 
 
 def test_taylor_mirror_wall_holds_the_face_in_tension_where_the_contact_lets_go():

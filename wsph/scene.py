@@ -304,6 +304,10 @@ class RigidWall:
     """Rigid frictionless wall ``x[axis] = position`` that the surfaces of the listed bodies may
     touch and leave again (2D: planar or RZ), such as the anvil of a Taylor test.
 
+    A particle carries one contact condition per step: at the corner of two walls (or of a wall
+    and another body) the first found holds, and the particle may pass the other until the
+    first lets go.
+
     Unlike a :class:`ReflectingPlane`, which is a symmetry condition (its particles never leave
     the plane, and it holds whatever normal stress the body puts on it, tension included), the
     wall only pushes: it is :class:`Contact` against a body at rest with infinite impedance.
@@ -332,15 +336,23 @@ class RigidWall:
         return 1 if float(np.mean(y)) > float(self.position) else -1
 
     def validate(self, where: str, bodies: list[Body], conditions=()):
-        if self.axis not in (0, 1):
-            raise SceneError(f"{where}.axis", f"must be 0 or 1 (a 2D wall; got {self.axis})")
+        if isinstance(self.axis, bool) or not isinstance(self.axis, (int, np.integer)) or self.axis not in (0, 1):
+            raise SceneError(f"{where}.axis", f"must be the integer 0 or 1 (a 2D wall; got {self.axis!r})")
         try:
             position = float(self.position)
         except (TypeError, ValueError):
             raise SceneError(f"{where}.position", f"must be a number (got {self.position!r})") from None
+        if not math.isfinite(position):
+            raise SceneError(f"{where}.position", f"must be finite (got {self.position!r})")
         if not 0 < _positive(self.tolerance, f"{where}.tolerance") < 1:
             raise SceneError(f"{where}.tolerance", f"must be in (0, 1) spacings (got {self.tolerance})")
-        ids = [int(b) for b in self.bodies]
+        try:
+            listed = list(self.bodies)
+        except TypeError:
+            raise SceneError(f"{where}.bodies", f"must be a sequence of body indices (got {self.bodies!r})") from None
+        if any(isinstance(b, bool) or not isinstance(b, (int, np.integer)) for b in listed):
+            raise SceneError(f"{where}.bodies", f"must be integer body indices (got {listed!r})")
+        ids = [int(b) for b in listed]
         if not ids or len(set(ids)) != len(ids):
             raise SceneError(f"{where}.bodies", f"must list each body once, at least one (got {list(self.bodies)})")
         free = {int(c.body) for c in conditions if isinstance(c, FreeSurface)}
