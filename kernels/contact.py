@@ -83,6 +83,27 @@ def riemann_velocity(z_a: wp.float64, z_b: wp.float64, s_a: wp.float64, s_b: wp.
 
 
 @wp.func
+def reset_contact(
+    i: int,
+    contact_normal: wp.array(dtype=wp.vec3d),
+    contact_speed: wp.array(dtype=wp.float64),
+    contact_tangent: wp.array(dtype=wp.vec3d),
+    partner: wp.array(dtype=wp.vec2i),
+    partner_t: wp.array(dtype=wp.float64),
+    normal_velocities: wp.array(dtype=wp.vec2d),
+    gap: wp.array(dtype=wp.float64),
+):
+    """Particle ``i`` not in contact: zero normal, speed and tangent, no partner, gap 1e30 cm."""
+    contact_normal[i] = wp.vec3d(0.0, 0.0, 0.0)
+    contact_speed[i] = wp.float64(0.0)
+    contact_tangent[i] = wp.vec3d(0.0, 0.0, 0.0)
+    partner[i] = wp.vec2i(-1, -1)
+    partner_t[i] = wp.float64(0.0)
+    normal_velocities[i] = wp.vec2d(0.0, 0.0)
+    gap[i] = wp.float64(1.0e30)
+
+
+@wp.func
 def corner_tangent(n: wp.vec3d, n_other: wp.vec3d, other_free: bool, mask: int, dim: int) -> wp.vec3d:
     """At a corner (the particle's other segment, outward normal ``n_other``, is a free surface
     turned more than 45 degrees away from the contact normal ``n``) the in-plane direction
@@ -137,13 +158,7 @@ def contact_detect(
     of this step before the constraint, ``gap`` [cm] (large when no partner).
     """
     i = wp.tid()
-    contact_normal[i] = wp.vec3d(0.0, 0.0, 0.0)
-    contact_speed[i] = wp.float64(0.0)
-    contact_tangent[i] = wp.vec3d(0.0, 0.0, 0.0)
-    partner[i] = wp.vec2i(-1, -1)
-    partner_t[i] = wp.float64(0.0)
-    normal_velocities[i] = wp.vec2d(0.0, 0.0)
-    gap[i] = wp.float64(1.0e30)
+    reset_contact(i, contact_normal, contact_speed, contact_tangent, partner, partner_t, normal_velocities, gap)
     if contact_surface[i] == 0:
         return
     yi = positions[i]
@@ -308,13 +323,7 @@ def rigid_wall_detect(
     """
     i = wp.tid()
     if after_pairs == 0:
-        contact_normal[i] = wp.vec3d(0.0, 0.0, 0.0)
-        contact_speed[i] = wp.float64(0.0)
-        contact_tangent[i] = wp.vec3d(0.0, 0.0, 0.0)
-        partner[i] = wp.vec2i(-1, -1)
-        partner_t[i] = wp.float64(0.0)
-        normal_velocities[i] = wp.vec2d(0.0, 0.0)
-        gap[i] = wp.float64(1.0e30)
+        reset_contact(i, contact_normal, contact_speed, contact_tangent, partner, partner_t, normal_velocities, gap)
     side = wall_side[i]
     if side == 0:
         return

@@ -253,6 +253,30 @@ class FreeSurface:
                                               "(build it with wsph.lattice.grid_lattice)")
 
 
+def _contact_bodies(listed, name: str, bodies: list[Body], conditions, what: str) -> list[int]:
+    """The body indices of a contact condition (``Contact``, ``RigidWall``), checked: integers
+    naming existing 2D bodies with surface loops, each with a :class:`FreeSurface`."""
+    try:
+        listed = list(listed)
+    except TypeError:
+        raise SceneError(name, f"must be a sequence of body indices (got {listed!r})") from None
+    if any(isinstance(b, bool) or not isinstance(b, (int, np.integer)) for b in listed):
+        raise SceneError(name, f"must be integer body indices (got {listed!r})")
+    ids = [int(b) for b in listed]
+    free = {int(c.body) for c in conditions if isinstance(c, FreeSurface)}
+    for b in ids:
+        if not 0 <= b < len(bodies):
+            raise SceneError(name, f"no body {b} (scene has {len(bodies)})")
+        lat = bodies[b].lattice
+        if lat.dim != 2 or not lat.boundary_loops:
+            raise SceneError(name, f"body {b}: {what} needs a 2D lattice with boundary_loops "
+                                   "(build it with wsph.lattice.grid_lattice)")
+        if b not in free:
+            raise SceneError(name, f"body {b} needs a FreeSurface condition too "
+                                   f"({what} replaces it only where the surfaces touch)")
+    return ids
+
+
 @dataclass
 class Contact:
     """Frictionless contact between the surfaces of two or more bodies (2D: planar or RZ).
@@ -278,21 +302,9 @@ class Contact:
     search_scale: float = 2.0
 
     def validate(self, where: str, bodies: list[Body], conditions=()):
-        ids = [int(b) for b in self.bodies]
+        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "contact")
         if len(set(ids)) < 2:
             raise SceneError(f"{where}.bodies", f"needs at least two different bodies (got {list(self.bodies)})")
-        for b in ids:
-            if not 0 <= b < len(bodies):
-                raise SceneError(f"{where}.bodies", f"no body {b} (scene has {len(bodies)})")
-            lat = bodies[b].lattice
-            if lat.dim != 2 or not lat.boundary_loops:
-                raise SceneError(f"{where}.bodies", f"body {b}: contact needs a 2D lattice with boundary_loops "
-                                                    "(build it with wsph.lattice.grid_lattice)")
-        free = {int(c.body) for c in conditions if isinstance(c, FreeSurface)}
-        missing = [b for b in ids if b not in free]
-        if missing:
-            raise SceneError(f"{where}.bodies", f"bodies {missing} need a FreeSurface condition too "
-                                                "(contact replaces it only where the surfaces touch)")
         if not 0 < _positive(self.tolerance, f"{where}.tolerance") < 1:
             raise SceneError(f"{where}.tolerance", f"must be in (0, 1) spacings (got {self.tolerance})")
         if _positive(self.search_scale, f"{where}.search_scale") < 1.0:
@@ -346,26 +358,11 @@ class RigidWall:
             raise SceneError(f"{where}.position", f"must be finite (got {self.position!r})")
         if not 0 < _positive(self.tolerance, f"{where}.tolerance") < 1:
             raise SceneError(f"{where}.tolerance", f"must be in (0, 1) spacings (got {self.tolerance})")
-        try:
-            listed = list(self.bodies)
-        except TypeError:
-            raise SceneError(f"{where}.bodies", f"must be a sequence of body indices (got {self.bodies!r})") from None
-        if any(isinstance(b, bool) or not isinstance(b, (int, np.integer)) for b in listed):
-            raise SceneError(f"{where}.bodies", f"must be integer body indices (got {listed!r})")
-        ids = [int(b) for b in listed]
+        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "a rigid wall")
         if not ids or len(set(ids)) != len(ids):
             raise SceneError(f"{where}.bodies", f"must list each body once, at least one (got {list(self.bodies)})")
-        free = {int(c.body) for c in conditions if isinstance(c, FreeSurface)}
         for b in ids:
-            if not 0 <= b < len(bodies):
-                raise SceneError(f"{where}.bodies", f"no body {b} (scene has {len(bodies)})")
             lat = bodies[b].lattice
-            if lat.dim != 2 or not lat.boundary_loops:
-                raise SceneError(f"{where}.bodies", f"body {b}: a rigid wall needs a 2D lattice with boundary_loops "
-                                                    "(build it with wsph.lattice.grid_lattice)")
-            if b not in free:
-                raise SceneError(f"{where}.bodies", f"body {b} needs a FreeSurface condition too "
-                                                    "(the wall replaces it only where the surface touches)")
             side = self.side(bodies[b])
             y = np.concatenate([lat.stress_positions[:, self.axis], lat.motion_positions[:, self.axis]])
             past = side * (y - position) < -self.tolerance * lat.spacing
