@@ -59,7 +59,8 @@ from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
 from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene,
                         SwitchedTensorViscosity, SymmetryAxis, TensorViscosity)
 
-DESCRIPTION = "Taylor impact of Armco iron cylinders in RZ (rod on rod, or --wall): final length and face radius"
+DESCRIPTION = ("Taylor impact of Armco iron cylinders in RZ (rod on rod, --wall mirror, --rigid-wall anvil): "
+               "final length and face radius")
 
 RADIUS = 0.38  # cm
 LENGTH = 2.54  # cm
