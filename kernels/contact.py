@@ -38,8 +38,10 @@ counter-clockwise, body on the left):
 A rigid wall (:class:`wsph.scene.RigidWall`, :func:`rigid_wall_detect`) is the same
 condition against a body at rest with infinite impedance: ``n`` is the wall's normal,
 ``u* = 0`` and ``s* = s_A - z_A u_A`` (the limits of the formulas above as ``z_B`` grows), the
-gap is the distance to the wall and the correction closes all of it (the wall does not move
-half of it); the partner is marked ``(-2, -2)``.
+gap ``g`` is the distance to the wall and the correction closes all of it (the wall does not
+move half of it), and touching is judged on ``2 g``, the gap to the body's mirror image, so
+that the wall acts as the mirrored body of a symmetric impact would; the partner is marked
+``(-2, -2)``.
 
 Every kernel writes only its own particle (gather-style, deterministic, no atomics): the
 search reads the other body's velocities and stresses from arrays nobody writes in that
@@ -346,7 +348,9 @@ def rigid_wall_detect(
     dt = clock[1]
     # the gap output is the smallest over the other bodies and walls
     gap[i] = wp.min(gap[i], g)
-    if g - dt * u_a > tolerance * hi:
+    # touching is judged on the gap to the body's mirror image in the wall, 2 g, as two bodies
+    # meeting head-on judge the gap between them: the wall then acts as the mirrored body would
+    if wp.float64(2.0) * (g - dt * u_a) > tolerance * hi:
         return
     z_a = density[i] * sound_speed[i]
     s_a = normal_component(raw_stress[i] + raw_viscous_stress[i], n)

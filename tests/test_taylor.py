@@ -123,17 +123,17 @@ def rigid_wall_run():
 
 def test_taylor_rod_on_rod_matches_the_rigid_wall(rod_on_rod_run, rigid_wall_run, wall_run):
     """The like-for-like reference of the two rods is one rod on a rigid wall that only pushes
-    (``--rigid-wall``): the same final length within 1% (measured +0.39% at h 0.076), where the
-    mirror wall, which holds the face on the plane, is farther off (+1.44%). The rod on the rigid
-    wall bounces off it: energy kept, the flow stopped in the rod's frame, its surface never
-    behind the wall."""
+    (``--rigid-wall``): by symmetry the same problem, and the same final length and face radius
+    within 0.2% (measured -0.015% and +0.004% at h 0.076; the issue asks for 1%), where the mirror
+    wall, which holds the face on the plane, is 1.44% off. The rod on the rigid wall bounces off
+    it: energy kept, the flow stopped in the rod's frame, its surface never behind the wall."""
     rods, rigid, mirror = rod_on_rod_run[2], rigid_wall_run[2], wall_run[2]
     sim, args, _ = rigid_wall_run
     assert rigid["finite"] and abs(sim.time_now() - 60.0) < 1e-9
     assert abs(rigid["energy_total_rel_change"]) < 0.02
-    assert abs(rods["final_length"] / rigid["final_length"] - 1.0) < 0.01
-    assert abs(rods["final_length"] / rigid["final_length"] - 1.0) < abs(rods["final_length"] / mirror["final_length"] - 1.0)
-    assert abs(rods["contact_radius"] / rigid["contact_radius"] - 1.0) < 0.03
+    assert abs(rods["final_length"] / rigid["final_length"] - 1.0) < 0.002
+    assert abs(rods["contact_radius"] / rigid["contact_radius"] - 1.0) < 0.002
+    assert abs(rods["final_length"] / mirror["final_length"] - 1.0) > 0.005
     v = sim.motion.velocity.numpy()
     m = sim.motion.mass.numpy()
     assert np.sum(m * v[:, 1]) > 0.0  # moving away from the wall

@@ -334,7 +334,10 @@ class RigidWall:
         axis: 0 or 1, the coordinate the wall is normal to.
         position: the wall's coordinate [cm].
         bodies: indices of the bodies that may touch it.
-        tolerance: gap [spacings] below which a surface counts as touching.
+        tolerance: gap [spacings] below which a surface counts as touching, measured as for
+            :class:`Contact` to the body's mirror image in the wall (twice the distance to the
+            wall), so that a body on the wall moves as each of two mirrored bodies meeting
+            head-on.
     """
 
     axis: int = 1
