@@ -21,6 +21,17 @@ import warp as wp
 
 
 @wp.func
+def free_components(v: wp.vec3d, mask: int, dim: int) -> wp.vec3d:
+    """``v`` with the components the particle may not move in removed: those along
+    reflecting planes (bit k of ``mask``) and the unused directions ``k >= dim``."""
+    out = v
+    for k in range(3):
+        if (mask >> k) & 1 == 1 or k >= dim:
+            out[k] = wp.float64(0.0)
+    return out
+
+
+@wp.func
 def segment_normal(a: wp.vec3d, b: wp.vec3d) -> wp.vec3d:
     """Outward unit normal of the surface segment a -> b (body on the left, 2D)."""
     t = b - a
@@ -54,11 +65,7 @@ def surface_normals(
             if q >= 0:
                 n += segment_normal(positions[s], positions[q])
         else:
-            n = -fit_dbar[s]
-            mask = shear_free_mask[s]
-            for k in range(3):
-                if (mask >> k) & 1 == 1 or k >= dim:
-                    n[k] = wp.float64(0.0)
+            n = free_components(-fit_dbar[s], shear_free_mask[s], dim)
         length = wp.length(n)
         if length > wp.float64(0.0):
             n = n / length

@@ -50,7 +50,7 @@ launch, and the velocity and stress updates are separate launches.
 
 import warp as wp
 
-from .boundary import segment_normal
+from .boundary import free_components, segment_normal
 from .cell_grid import CellGrid, query_high, query_low, row_base, row_key
 from .mls import complete_velocity_gradient
 
@@ -113,10 +113,7 @@ def corner_tangent(n: wp.vec3d, n_other: wp.vec3d, other_free: bool, mask: int, 
     direction of the local frame); zero elsewhere."""
     out = wp.vec3d(0.0, 0.0, 0.0)
     if other_free and wp.dot(n_other, n) < wp.sqrt(wp.float64(0.5)):
-        tangent = wp.vec3d(-n[1], n[0], wp.float64(0.0))
-        for k in range(3):
-            if (mask >> k) & 1 == 1 or k >= dim:
-                tangent[k] = wp.float64(0.0)
+        tangent = free_components(wp.vec3d(-n[1], n[0], wp.float64(0.0)), mask, dim)
         lt = wp.length(tangent)
         if lt > wp.float64(0.5):
             out = tangent / lt
@@ -231,11 +228,8 @@ def contact_detect(
         n_a = na_next
         n_other = na_prev
         other_free = free_prev[i] >= 0
-    n = n_a - n_b
     mask = shear_free_mask[i]
-    for k in range(3):
-        if (mask >> k) & 1 == 1 or k >= dim:
-            n[k] = wp.float64(0.0)
+    n = free_components(n_a - n_b, mask, dim)
     ln = wp.length(n)
     if ln <= wp.float64(1.0e-12):
         return
@@ -338,9 +332,7 @@ def rigid_wall_detect(
     n = wp.vec3d(0.0, 0.0, 0.0)
     n[axis] = -wp.float64(side)
     mask = shear_free_mask[i]
-    for k in range(3):
-        if (mask >> k) & 1 == 1 or k >= dim:
-            n[k] = wp.float64(0.0)
+    n = free_components(n, mask, dim)
     if wp.length(n) <= wp.float64(0.5):
         return  # the wall's normal is a direction the particle may not move in
     g = wp.float64(side) * (yi[axis] - position)

@@ -669,14 +669,19 @@ class ContactStage(Stage):
         surface = np.zeros(n, dtype=np.int32)
         prev = np.arange(n, dtype=np.int32)
         nxt = np.arange(n, dtype=np.int32)
+        paired = {int(i) for c in pairs for i in c.bodies}
+        rings = {}  # body -> indices of its surface (loop) particles in the packed stress set
         for b in sorted({int(i) for c in conditions for i in c.bodies}):
             start, _ = s.ranges[b]
+            parts = []
             for loop in scene.bodies[b].lattice.boundary_loops:
                 ring = start + np.asarray(loop, dtype=np.int64)
-                if any(b in [int(i) for i in c.bodies] for c in pairs):
-                    surface[ring] = 1
                 nxt[ring] = np.roll(ring, -1)
                 prev[ring] = np.roll(ring, 1)
+                parts.append(ring)
+            rings[b] = np.concatenate(parts)
+            if b in paired:
+                surface[rings[b]] = 1
         self.contact_surface = wp.array(surface, dtype=wp.int32, device=d)
         self.loop_prev = wp.array(prev, dtype=wp.int32, device=d)
         self.loop_next = wp.array(nxt, dtype=wp.int32, device=d)
@@ -685,9 +690,7 @@ class ContactStage(Stage):
         for wall in walls:
             side = np.zeros(n, dtype=np.int32)
             for b in [int(i) for i in wall.bodies]:
-                start, _ = s.ranges[b]
-                for loop in scene.bodies[b].lattice.boundary_loops:
-                    side[start + np.asarray(loop, dtype=np.int64)] = wall.side(scene.bodies[b])
+                side[rings[b]] = wall.side(scene.bodies[b])
             self.walls.append((wp.array(side, dtype=wp.int32, device=d), int(wall.axis), float(wall.position),
                                float(wall.tolerance)))
         if walls:
