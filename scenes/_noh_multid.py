@@ -15,13 +15,13 @@ import numpy as np
 
 from wsph.analytic import l1_error, mean_in_window, noh_post_shock_density, noh_solution, shock_position
 from wsph.lattice import grid_lattice
+from wsph.params import Int, Real
 from wsph.scene import (Body, FixedVelocity, HourglassControl, IdealGas, ReflectingPlane, ScalarViscosity, Scene,
                         TensorViscosity)
 
 
-def transverse_factor(text: str):
-    """``--transverse-factor`` value: a number, or ``none`` for the seed's per-direction form."""
-    return None if text.strip().lower() == "none" else float(text)
+#: ``--transverse-factor`` value: a number in [-0.4, 1], or ``none`` for the seed's per-direction form
+transverse_factor = Real(ge=-0.4, le=1.0, allow=("none",))
 
 
 #: transverse factor of the shock-normal tensor viscosity in the gas-dynamics scenes: the
@@ -50,22 +50,29 @@ def add_density_update(parser, default: str = DENSITY_UPDATE):
 
 
 def add_common(parser, cells: int, size: float, t_end: float, jitter: float, c1: float, c2: float):
-    parser.add_argument("--resolution", type=int, default=cells, help=f"cells per side (default {cells})")
-    parser.add_argument("--size", type=float, default=size, help=f"domain side L [cm] (default {size})")
-    parser.add_argument("--gamma", type=float, default=5.0 / 3.0)
-    parser.add_argument("--jitter", type=float, default=jitter, help="interior jitter [spacings]")
-    parser.add_argument("--seed", type=int, default=0, help="jitter random seed")
-    parser.add_argument("--c1", type=float, default=c1, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=float, default=c2, help="quadratic viscosity coefficient")
-    parser.add_argument("--hourglass", type=float, default=0.1, help="hourglass coefficient (0: off)")
+    parser.add_argument("--resolution", type=Int(min=2), default=cells, help=f"cells per side (default {cells})")
+    parser.add_argument("--size", type=Real(gt=0.0), default=size, help=f"domain side L [cm] (default {size})")
+    parser.add_argument("--gamma", type=Real(gt=1.0), default=5.0 / 3.0, help="ratio of specific heats (> 1)")
+    parser.add_argument("--jitter", type=Real(ge=0.0, lt=0.25), default=jitter,
+                        help=f"interior jitter [spacings], in [0, 0.25) (default {jitter:g})")
+    parser.add_argument("--seed", type=Int(min=0), default=0, help="jitter random seed")
+    parser.add_argument("--c1", type=Real(ge=0.0), default=c1, help="linear viscosity coefficient")
+    parser.add_argument("--c2", type=Real(ge=0.0), default=c2, help="quadratic viscosity coefficient")
+    parser.add_argument("--hourglass", type=Real(ge=0.0), default=0.1, help="hourglass coefficient (0: off)")
     parser.add_argument("--hourglass-quadratic", action="store_true",
                         help="hourglass velocity scale c + |delta| (the earlier form) instead of c plus the "
                              "part of delta that does not close the pair")
-    parser.add_argument("--cfl", type=float, default=0.5)
-    parser.add_argument("--momentum", default="compatible", help="compatible | direct")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number (0, 1]")
+    parser.add_argument("--momentum", default="compatible", choices=("compatible", "direct"),
+                        help="compatible (default) | direct")
     add_viscosity_form(parser)
     add_density_update(parser)
     parser.set_defaults(scene_t_end=t_end)
+
+
+def particle_counts(dim: int, args) -> tuple[int, int]:
+    """(motion, stress): N^dim cell centres and (N + 1)^dim nodes of the N-cell grid."""
+    return args.resolution ** dim, (args.resolution + 1) ** dim
 
 
 def build(name: str, dim: int, geometry: str, args) -> Scene:

@@ -42,6 +42,7 @@ from __future__ import annotations
 import numpy as np
 
 from wsph.lattice import line_lattice
+from wsph.params import Int, Real
 from wsph.materials import ElasticPerfectlyPlastic, MieGruneisen, Solid
 from wsph.scene import Body, FixedVelocity, ScalarViscosity, Scene
 
@@ -49,16 +50,20 @@ DESCRIPTION = "Elastic bar on a rigid wall (= two bars head-on), 1D strain: stre
 
 
 def add_arguments(parser):
-    parser.add_argument("--resolution", type=int, default=200, help="stress particles along the bar (default 200)")
-    parser.add_argument("--length", type=float, default=1.0, help="bar length L [cm]")
-    parser.add_argument("--speed", type=float, default=0.001,
+    parser.add_argument("--resolution", type=Int(min=3), default=200, help="stress particles along the bar (default 200)")
+    parser.add_argument("--length", type=Real(gt=0.0), default=1.0, help="bar length L [cm]")
+    parser.add_argument("--speed", type=Real(gt=0.0), default=0.001,
                         help="relative impact speed v [cm/us] (the bar moves at v/2; default 0.001 = 10 m/s)")
-    parser.add_argument("--shear-modulus", type=float, default=0.80, help="G [Mbar]")
-    parser.add_argument("--yield-stress", type=float, default=0.01, help="von Mises yield stress [Mbar]")
-    parser.add_argument("--c1", type=float, default=0.3, help="linear viscosity coefficient (0 with --c2 0: none)")
-    parser.add_argument("--c2", type=float, default=0.25, help="quadratic viscosity coefficient")
-    parser.add_argument("--cfl", type=float, default=0.5)
-    parser.add_argument("--periods", type=float, default=1.5, help="run time in units of the pulse 2L/c_L")
+    parser.add_argument("--shear-modulus", type=Real(gt=0.0), default=0.80, help="G [Mbar]")
+    parser.add_argument("--yield-stress", type=Real(gt=0.0), default=0.01, help="von Mises yield stress [Mbar]")
+    parser.add_argument("--c1", type=Real(ge=0.0), default=0.3, help="linear viscosity coefficient (0 with --c2 0: none)")
+    parser.add_argument("--c2", type=Real(ge=0.0), default=0.25, help="quadratic viscosity coefficient")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number (0, 1]")
+    parser.add_argument("--periods", type=Real(gt=0.0), default=1.5, help="run time in units of the pulse 2L/c_L")
+
+
+def particle_counts(args) -> tuple[int, int]:
+    return args.resolution - 1, args.resolution
 
 
 def material(args) -> Solid:

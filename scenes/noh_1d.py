@@ -20,23 +20,31 @@ import numpy as np
 
 from wsph.analytic import l1_error, mean_in_window, noh_post_shock_density, noh_solution, shock_position
 from wsph.lattice import line_lattice
+from wsph.params import Int, Real
 from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
 
 DESCRIPTION = "Noh implosion, 1D (planar, cylindrical or spherical), against the exact solution"
 
 
 def add_arguments(parser):
-    parser.add_argument("--resolution", type=int, default=400, help="stress particles on [0, R] (default 400)")
-    parser.add_argument("--geometry", default="spherical", help="planar | cylindrical | spherical")
-    parser.add_argument("--gamma", type=float, default=5.0 / 3.0)
-    parser.add_argument("--radius", type=float, default=1.0, help="outer radius R [cm]")
-    parser.add_argument("--c1", type=float, default=1.0, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=float, default=1.0, help="quadratic viscosity coefficient")
-    parser.add_argument("--cfl", type=float, default=0.5)
-    parser.add_argument("--hoop-factor", type=float, default=ScalarViscosity.hoop_factor,
+    parser.add_argument("--resolution", type=Int(min=3), default=400, help="stress particles on [0, R] (default 400)")
+    parser.add_argument("--geometry", default="spherical", choices=("planar", "cylindrical", "spherical"),
+                        help="planar | cylindrical | spherical (default spherical)")
+    parser.add_argument("--gamma", type=Real(gt=1.0), default=5.0 / 3.0, help="ratio of specific heats (> 1)")
+    parser.add_argument("--radius", type=Real(gt=0.0), default=1.0, help="outer radius R [cm]")
+    parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
+    parser.add_argument("--c2", type=Real(ge=0.0), default=1.0, help="quadratic viscosity coefficient")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number (0, 1]")
+    parser.add_argument("--hoop-factor", type=Real(ge=-0.4, le=1.0), default=ScalarViscosity.hoop_factor,
                         help="viscous stress on the hoop directions, Q = -q diag(1, f, f) "
                              f"(default {ScalarViscosity.hoop_factor:g}; 1 is the seed's isotropic Q = -q I)")
-    parser.add_argument("--support", type=float, default=2.0, help="search radius / spacing")
+    parser.add_argument("--support", type=Real(gt=1.0, le=8.0), default=2.0, help="search radius / spacing (1, 8]")
+    parser.set_defaults(scene_t_end=0.6)
+
+
+def particle_counts(args) -> tuple[int, int]:
+    """(motion, stress) particle counts: N - 1 cell centres and N nodes."""
+    return args.resolution - 1, args.resolution
 
 
 def build(args) -> Scene:
@@ -46,7 +54,7 @@ def build(args) -> Scene:
         name="noh_1d",
         geometry=args.geometry,
         bodies=[gas],
-        t_end=args.t_end if args.t_end is not None else 0.6,
+        t_end=args.t_end if args.t_end is not None else args.scene_t_end,
         boundary_conditions=[
             FixedVelocity(0, "stress", [0], (0.0, 0.0, 0.0), "x"),
             FixedVelocity(0, "stress", [-1], (-1.0, 0.0, 0.0), "x"),

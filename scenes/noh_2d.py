@@ -18,6 +18,10 @@ def add_arguments(parser):
     noh.add_common(parser, cells=100, size=1.0, t_end=0.6, jitter=0.0, c1=1.0, c2=0.75)
 
 
+def particle_counts(args) -> tuple[int, int]:
+    return noh.particle_counts(DIM, args)
+
+
 def build(args):
     return noh.build("noh_2d", DIM, GEOMETRY, args)
 

@@ -18,6 +18,10 @@ def add_arguments(parser):
     noh.add_common(parser, cells=100, size=5.0, t_end=3.0, jitter=0.02, c1=1.0, c2=0.75)
 
 
+def particle_counts(args) -> tuple[int, int]:
+    return noh.particle_counts(DIM, args)
+
+
 def build(args):
     return noh.build("noh_rz", DIM, GEOMETRY, args)
 

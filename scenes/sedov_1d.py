@@ -18,25 +18,41 @@ import numpy as np
 
 from wsph.analytic import peak_position, sedov_solution
 from wsph.lattice import line_lattice
+from wsph.params import Int, Real, UsageError
 from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
 
 DESCRIPTION = "Sedov-Taylor blast wave, 1D (planar, cylindrical or spherical), against the similarity solution"
 
 
 def add_arguments(parser):
-    parser.add_argument("--spacing", type=float, default=0.2, help="particle spacing [cm] (default 0.2)")
-    parser.add_argument("--radius", type=float, default=150.0, help="outer radius [cm]")
-    parser.add_argument("--geometry", default="spherical", help="planar | cylindrical | spherical")
-    parser.add_argument("--gamma", type=float, default=1.4)
-    parser.add_argument("--hot-radius", type=float, default=5.0, help="radius of the energetic core [cm]")
-    parser.add_argument("--hot-energy", type=float, default=1.0e4, help="core specific energy [Mbar cc/g]")
-    parser.add_argument("--background-energy", type=float, default=0.01, help="[Mbar cc/g]")
-    parser.add_argument("--c1", type=float, default=1.0)
-    parser.add_argument("--c2", type=float, default=2.0)
+    parser.add_argument("--spacing", type=Real(gt=0.0), default=0.2, help="particle spacing [cm] (default 0.2)")
+    parser.add_argument("--radius", type=Real(gt=0.0), default=150.0, help="outer radius [cm]")
+    parser.add_argument("--geometry", default="spherical", choices=("planar", "cylindrical", "spherical"),
+                        help="planar | cylindrical | spherical (default spherical)")
+    parser.add_argument("--gamma", type=Real(gt=1.0), default=1.4, help="ratio of specific heats (> 1)")
+    parser.add_argument("--hot-radius", type=Real(gt=0.0), default=5.0, help="radius of the energetic core [cm]")
+    parser.add_argument("--hot-energy", type=Real(gt=0.0), default=1.0e4, help="core specific energy [Mbar cc/g]")
+    parser.add_argument("--background-energy", type=Real(ge=0.0), default=0.01, help="[Mbar cc/g]")
+    parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
+    parser.add_argument("--c2", type=Real(ge=0.0), default=2.0, help="quadratic viscosity coefficient")
     # the total-energy drift is first order in dt (about -1.7% at 0.5, -0.9% at 0.25)
-    parser.add_argument("--cfl", type=float, default=0.25)
-    parser.add_argument("--resolution", type=int, default=None,
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.25, help="Courant number (0, 1]")
+    parser.add_argument("--resolution", type=Int(min=3), default=None,
                         help="number of stress particles (overrides --spacing; used by 'wsph study')")
+    parser.set_defaults(scene_t_end=50.0)
+
+
+def check(args):
+    """Conditions between flags: at least 3 particles, the hot core inside the sphere."""
+    if n_stress(args) < 3:
+        raise UsageError("--spacing", f"{args.spacing:g} cm leaves {n_stress(args)} particles on "
+                                      f"[0, {args.radius:g}] cm (need >= 3: spacing <= radius / 2)")
+    if not args.hot_radius < args.radius:
+        raise UsageError("--hot-radius", f"{args.hot_radius:g} cm is not inside the radius {args.radius:g} cm")
+
+
+def particle_counts(args) -> tuple[int, int]:
+    return n_stress(args) - 1, n_stress(args)
 
 
 def n_stress(args) -> int:
@@ -68,7 +84,7 @@ def build(args) -> Scene:
     gas = Body("gas", lattice, IdealGas(args.gamma), density=1.0, energy=energy)
     return Scene(
         name="sedov_1d", geometry=args.geometry, bodies=[gas],
-        t_end=args.t_end if args.t_end is not None else 50.0,
+        t_end=args.t_end if args.t_end is not None else args.scene_t_end,
         boundary_conditions=[FixedVelocity(0, "stress", [0, -1], (0.0, 0.0, 0.0), "x")],
         viscosity=ScalarViscosity(args.c1, args.c2), cfl=args.cfl,
     )

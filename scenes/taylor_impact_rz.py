@@ -56,6 +56,7 @@ import numpy as np
 
 from wsph.lattice import grid_lattice
 from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
+from wsph.params import Int, Real, UsageError
 from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene,
                         SwitchedTensorViscosity, SymmetryAxis, TensorViscosity)
 
@@ -71,48 +72,81 @@ SEED_RESULT = {"length": 1.88, "radius": 0.60}
 #: experiment: it measures the model and the discretisation together, so its "order" is not a
 #: convergence order; the columns show how the rod itself converges)
 STUDY_COLUMNS = ("final_length", "contact_radius")
+#: what the headline error of ``wsph study`` is
+ERROR_LABEL = "|final length / experiment - 1|"
+#: the memory estimate's probe: cells across the radius (wsph.memory)
+PROBE_RESOLUTION = 3
 
 
 def add_arguments(parser):
-    parser.add_argument("--wall", action="store_true",
-                        help="one cylinder on a rigid frictionless wall (reflecting plane) instead of two cylinders")
-    parser.add_argument("--rigid-wall", action="store_true",
+    wall = parser.add_mutually_exclusive_group()
+    wall.add_argument("--wall", action="store_true",
+                      help="one cylinder on a rigid frictionless wall (reflecting plane) instead of two cylinders")
+    wall.add_argument("--rigid-wall", action="store_true",
                         help="one cylinder on a rigid frictionless wall that only pushes (compressive-only contact "
                              "with a body at rest), instead of two cylinders")
     parser.add_argument("--strength", choices=("johnson-cook", "perfect"), default="johnson-cook",
                         help="strength model (default johnson-cook, published Armco constants)")
-    parser.add_argument("--yield-stress", type=float, default=0.0075,
+    parser.add_argument("--yield-stress", type=Real(gt=0.0), default=0.0075,
                         help="von Mises yield stress [Mbar] for --strength perfect (default 0.0075)")
-    parser.add_argument("--spacing", type=float, default=0.076, help="lattice spacing h [cm] (default 0.076)")
-    parser.add_argument("--resolution", type=int, default=None,
+    parser.add_argument("--spacing", type=Real(gt=0.0), default=0.076, help="lattice spacing h [cm] (default 0.076)")
+    parser.add_argument("--resolution", type=Int(min=2), default=None,
                         help="cells across the radius (sets --spacing to radius / N; the seed's is 5): "
                              "what `wsph study taylor_impact_rz --resolutions 5 10 20` varies")
-    parser.add_argument("--radius", type=float, default=RADIUS, help="cylinder radius [cm]")
-    parser.add_argument("--length", type=float, default=LENGTH, help="cylinder length [cm]")
-    parser.add_argument("--speed", type=float, default=SPEED, help="impact speed of each cylinder [cm/us]")
-    parser.add_argument("--c1", type=float, default=0.3, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=float, default=0.25, help="quadratic viscosity coefficient")
+    parser.add_argument("--radius", type=Real(gt=0.0), default=RADIUS, help="cylinder radius [cm]")
+    parser.add_argument("--length", type=Real(gt=0.0), default=LENGTH, help="cylinder length [cm]")
+    parser.add_argument("--speed", type=Real(gt=0.0, le=1.0), default=SPEED,
+                        help="impact speed of each cylinder [cm/us] (default 0.0221 = 221 m/s)")
+    parser.add_argument("--c1", type=Real(ge=0.0), default=0.3, help="linear viscosity coefficient")
+    parser.add_argument("--c2", type=Real(ge=0.0), default=0.25, help="quadratic viscosity coefficient")
     parser.add_argument("--viscosity", choices=("tensor", "switched", "switched-linear"), default="switched",
                         help="switched (default): the tensor viscosity with both terms scaled by the compression "
                              "switch (the fraction of the compression that changes the volume: 1 in a shock, 0 in "
                              "isochoric plastic flow); tensor: the seed's tensor viscosity on every compressed "
                              "principal direction; switched-linear: the linear term only switched")
-    parser.add_argument("--switch-floor", type=float, default=0.0,
+    parser.add_argument("--switch-floor", type=Real(ge=0.0, le=1.0), default=0.0,
                         help="switched viscosity: the fraction kept in isochoric flow (0: none, 1: the tensor viscosity)")
-    parser.add_argument("--surface-floor", type=float, default=None,
+    parser.add_argument("--surface-floor", type=Real(ge=0.0, le=1.0), default=None,
                         help="switched viscosity: the floor on free-surface particles (default: --switch-floor)")
-    parser.add_argument("--hourglass", type=float, default=0.1, help="hourglass coefficient (0: off)")
-    parser.add_argument("--cfl", type=float, default=0.5)
-    parser.add_argument("--rate-coefficient", type=float, default=None,
+    parser.add_argument("--hourglass", type=Real(ge=0.0), default=0.1, help="hourglass coefficient (0: off)")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number (0, 1]")
+    parser.add_argument("--rate-coefficient", type=Real(ge=0.0), default=None,
                         help="Johnson-Cook C (default: the published 0.060; 0 switches the rate term off, for studies)")
-    parser.add_argument("--taylor-quinney", type=float, default=None,
+    parser.add_argument("--taylor-quinney", type=Real(ge=0.0, le=1.0), default=None,
                         help="fraction of plastic work that heats (default 0.9; 0 switches thermal softening off)")
     parser.add_argument("--no-plane-stress", action="store_true",
                         help="surface particles take their pressure from the continuity density (the projection "
                              "alone removes the normal stress) instead of being in plane stress")
-    parser.add_argument("--gap", type=float, default=0.0,
-                        help="initial gap between the two cylinders [cm] (two-body version only)")
+    parser.add_argument("--gap", type=Real(ge=0.0), default=0.0,
+                        help="initial gap between the two cylinders [cm], >= 0 (two-body version only)")
     parser.set_defaults(scene_t_end=60.0)
+
+
+def _cells(args) -> tuple[int, int, float]:
+    """(cells across the radius, cells along the length, spacing [cm]) of ``args``."""
+    h = args.radius / args.resolution if getattr(args, "resolution", None) is not None else float(args.spacing)
+    return int(round(args.radius / h)), int(round(args.length / h)), h
+
+
+def check(args):
+    """Conditions between flags: at least 2 cells each way, the radius a whole number of
+    spacings, a gap only between two rods."""
+    n_r, n_z, h = _cells(args)
+    if n_r < 2 or n_z < 2:
+        raise UsageError("--spacing", f"{h:g} cm leaves fewer than 2 cells across the radius {args.radius:g} cm "
+                                      f"or the length {args.length:g} cm")
+    if abs(n_r * h - args.radius) > 1e-6 * args.radius:
+        raise UsageError("--spacing", f"the radius {args.radius:g} cm is not a whole number of spacings {h:g} cm "
+                                      f"(use --resolution N for h = radius / N)")
+    if args.gap > 0 and (args.wall or args.rigid_wall):
+        raise UsageError("--gap", "a gap needs two rods (not with --wall or --rigid-wall)")
+
+
+def particle_counts(args) -> tuple[int, int]:
+    """(motion, stress): n_r n_z cells and (n_r + 1)(n_z + 1) nodes per rod."""
+    n_r, n_z, _ = _cells(args)
+    rods = 1 if (args.wall or args.rigid_wall) else 2
+    return rods * n_r * n_z, rods * (n_r + 1) * (n_z + 1)
 
 
 def material(args) -> Solid:

@@ -12,23 +12,30 @@ import os
 import sys
 
 from . import scenes_available
-from .runner import execute, make_parser, scene_module
+from .params import Int, Parser, Real, UsageError
+from .runner import execute, make_parser, scene_module, validate
 
 
 def study(name: str, resolutions: list[int], output: str, passthrough: list[str]) -> dict:
     """Run ``name`` at each resolution; print and save error against run time and the order."""
-    from .io.plot import _pyplot
+    from .io.plot import study_plot
     from .io.report import write_report
 
     module = scene_module(name)
+    parser = make_parser(module)
+    if not any(a.dest == "resolution" for a in parser._actions):
+        raise UsageError("study", f"scene {name} has no --resolution flag to vary")
+    ladder = []
+    for n in resolutions:  # every rung checked before the first one runs
+        args = parser.parse_args(["--resolution", str(n), "--quiet", "--no-plot",
+                                  "--output", os.path.join(output, f"n{n}")] + passthrough)
+        ladder.append(validate(module, args))
     rows = []
     print(f"study {name}: resolutions {resolutions}")
     columns = tuple(getattr(module, "STUDY_COLUMNS", ()))
     print(f"{'stress':>8} {'motion':>8} {'steps':>8} {'wall [s]':>10} {'error':>12} {'order':>7}"
           + "".join(f" {c:>16}" for c in columns))
-    for n in resolutions:
-        args = make_parser(module).parse_args(["--resolution", str(n), "--quiet", "--no-plot",
-                                               "--output", os.path.join(output, f"n{n}")] + passthrough)
+    for n, args in zip(resolutions, ladder):
         report = execute(module, args, write_outputs=False, echo=False)
         row = {"resolution": n, "n_stress": report["n_stress"], "n_motion": report["n_motion"],
                "steps": report["steps"], "wall_run_s": report["wall_run_s"], "error": report["metrics"]["error"],
@@ -48,18 +55,8 @@ def study(name: str, resolutions: list[int], output: str, passthrough: list[str]
     result = {"scene": name, "rows": rows, "observed_order": overall, "passthrough": passthrough}
     os.makedirs(output, exist_ok=True)
     write_report(os.path.join(output, f"study_{name}.json"), result)
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for ax, key, label in ((axes[0], "n_stress", "stress particles"), (axes[1], "wall_run_s", "wall time [s]")):
-        ax.loglog([r[key] for r in rows], [r["error"] for r in rows], "o-")
-        ax.set_xlabel(label)
-        ax.set_ylabel("error")
-        ax.grid(alpha=0.3, which="both")
-    fig.suptitle(f"{name}: error against resolution and run time"
-                 + (f" (observed order {overall:.2f})" if overall is not None else ""), fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(output, f"study_{name}.png"), dpi=120)
-    plt.close(fig)
+    study_plot(os.path.join(output, f"study_{name}.png"), name, rows,
+               getattr(module, "ERROR_LABEL", "error (the scene's headline metric)"), overall)
     print(f"wrote {output}/study_{name}.json and study_{name}.png")
     return result
 
@@ -71,6 +68,15 @@ def stress_test(args, rest, parser) -> int:
 
     if rest:
         parser.error(f"unrecognized arguments: {' '.join(rest)}")
+    if args.cases:
+        from .stress_test import case_named
+
+        for name in args.cases:
+            try:
+                case_named(name)
+            except (KeyError, ValueError) as exc:
+                print(f"error: wsph stress-test --cases: {str(exc).strip(chr(39))}", file=sys.stderr)
+                return 2
     if args.list:
         for case in CASES:
             print(f"{case.name:18s} {case.description}")
@@ -116,16 +122,29 @@ def device_check(args, rest) -> int:
     return 1 if result["first_difference"] is not None else 0
 
 
+def run_help(scene: str | None) -> str:
+    """``wsph run --help``: the scenes and the flags every scene takes."""
+    from .runner import add_common_arguments
+
+    common = Parser(prog="wsph run SCENE", add_help=False,
+                    description="Run one scene. Scenes (wsph run SCENE --help for a scene's own flags):\n"
+                                + "\n".join(f"  {n:18s} {scene_module(n).DESCRIPTION}" for n in scenes_available()),
+                    formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_common_arguments(common)
+    return common.format_help()
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = argparse.ArgumentParser(prog="wsph", description="staggered meshless particle hydrocode (Warp)")
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = Parser(prog="wsph", description="staggered meshless particle hydrocode (Warp)")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     sub.add_parser("list", help="list the bundled scenes")
     run = sub.add_parser("run", help="run a scene (flags after the name go to the scene)", add_help=False)
-    run.add_argument("scene")
+    run.add_argument("scene", nargs="?")
     st = sub.add_parser("study", help="resolution ladder: error against run time")
     st.add_argument("scene")
-    st.add_argument("--resolutions", type=int, nargs="+", required=True)
+    st.add_argument("--resolutions", type=Int(min=1), nargs="+", required=True,
+                    help="the --resolution of each run (checked against the scene's own range)")
     st.add_argument("--output", default=None)
     stress = sub.add_parser("stress-test", help="stiff, extreme and near-vacuum cases: stable or a clear error")
     stress.add_argument("--quick", action="store_true", help="reduced sizes (the ones the test suite runs)")
@@ -134,28 +153,28 @@ def main(argv=None) -> int:
     stress.add_argument("--output", default=os.path.join("runs", "stress_test"))
     stress.add_argument("--list", action="store_true", help="list the cases and exit")
     bn = sub.add_parser("bench", help="3D Noh throughput ladder: step time, particle-steps/s, memory, floor")
-    bn.add_argument("--sizes", type=float, nargs="+", default=None,
-                    help="approximate total particle counts (default: 1e4 3e4 1e5 on the CPU, "
+    bn.add_argument("--sizes", type=Real(ge=16.0), nargs="+", default=None,
+                    help="approximate total particle counts, each >= 16 (default: 1e4 3e4 1e5 on the CPU, "
                          "1e5 3e5 1e6 4e6 8e6 on CUDA)")
     bn.add_argument("--device", default="cpu")
-    bn.add_argument("--steps", type=int, default=None, help="timed steps per size (default 10 CPU, 100 CUDA)")
-    bn.add_argument("--warmup", type=int, default=3, help="untimed steps after set-up (default 3)")
+    bn.add_argument("--steps", type=Int(min=1), default=None, help="timed steps per size (default 10 CPU, 100 CUDA)")
+    bn.add_argument("--warmup", type=Int(min=0), default=3, help="untimed steps after set-up (default 3)")
     bn.add_argument("--neighbor-search", default="hash_grid", choices=["hash_grid", "refresh"],
                     help="how the timed steps build their lists (default hash_grid)")
     bn.add_argument("--profile", action="store_true", help="per-stage times (eager, synchronised)")
-    bn.add_argument("--profile-steps", type=int, default=3)
+    bn.add_argument("--profile-steps", type=Int(min=1), default=3)
     bn.add_argument("--no-compare", action="store_true", help="skip the hash grid / refresh list comparison")
-    bn.add_argument("--hop-reach", type=float, default=None,
+    bn.add_argument("--hop-reach", type=Real(), default=None,
                     help="refresh: first two hops within this many spacings (<= 0: the full three hops)")
     bn.add_argument("--output", default=os.path.join("runs", "bench"))
     dc = sub.add_parser("device-check", help="run a scene stage by stage on two devices: where do they part?")
     dc.add_argument("scene")
     dc.add_argument("--devices", nargs="+", default=["cpu", "cuda:0"],
                     help="reference device, then the device to check (default cpu cuda:0)")
-    dc.add_argument("--steps", type=int, default=3, help="eager steps compared after every stage (default 3)")
-    dc.add_argument("--agree-steps", type=int, default=100,
+    dc.add_argument("--steps", type=Int(min=1), default=3, help="eager steps compared after every stage (default 3)")
+    dc.add_argument("--agree-steps", type=Int(min=0), default=100,
                     help="captured steps for the final density comparison (default 100; 0: skip)")
-    dc.add_argument("--tolerance", type=float, default=1e-9, help="relative tolerance for float arrays")
+    dc.add_argument("--tolerance", type=Real(ge=0.0), default=1e-9, help="relative tolerance for float arrays")
     dc.add_argument("--reference", default=None, help="compare the last device with this file instead")
     dc.add_argument("--write-reference", default=None, help="write the first device's snapshots to this .npz")
     pc = sub.add_parser("precompile", help="compile every kernel module for CUDA ahead of time (no GPU needed)")
@@ -180,9 +199,24 @@ def main(argv=None) -> int:
     if args.command == "run":
         from .runner import main as run_main
 
-        return run_main(scene_module(args.scene), rest)
+        if args.scene is None or args.scene.startswith("-"):
+            if args.scene in ("-h", "--help") or any(a in ("-h", "--help") for a in rest):
+                print(run_help(None))
+                return 0
+            print("error: wsph run: name a scene (wsph run --help lists them)", file=sys.stderr)
+            return 2
+        try:
+            module = scene_module(args.scene)
+        except UsageError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        return run_main(module, rest)
     if args.command == "study":
-        study(args.scene, args.resolutions, args.output or os.path.join("runs", f"study_{args.scene}"), rest)
+        try:
+            study(args.scene, args.resolutions, args.output or os.path.join("runs", f"study_{args.scene}"), rest)
+        except UsageError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
         return 0
     return 2
 

@@ -2,18 +2,27 @@
 
 A scene module (``scenes/NAME.py``) provides:
 
-* ``DESCRIPTION`` (one line) and ``add_arguments(parser)`` for its own flags;
+* ``DESCRIPTION`` (one line) and ``add_arguments(parser)`` for its own flags, each declared
+  once with its type and range (:mod:`wsph.params`: ``type=Int(min=3)``, ``Real(gt=0)``,
+  ``choices=...``, mutually exclusive groups);
+* optionally ``check(args)``: conditions between flags (raise :class:`wsph.params.UsageError`);
+* ``particle_counts(args) -> (n_motion, n_stress)`` (optional): the counts without building,
+  for the memory estimate;
 * ``build(args) -> Scene``;
 * ``analyse(sim, args) -> dict``: errors against the exact solution, as ``{name: value}``,
-  with ``"error"`` the headline number used by ``wsph study``;
+  with ``"error"`` the headline number used by ``wsph study``; a value that cannot be
+  measured is NaN with its reason in ``metrics["notes"][name]``;
 * ``plot(sim, args, path)``: a PNG of the result beside the exact solution;
 * ``checks(metrics, args) -> list[(name, passed, text)]`` (optional): acceptance checks.
 
-:func:`execute` runs it and writes ``OUT/NAME.h5`` (final state), ``OUT/NAME.json``
-(everything printed) and ``OUT/NAME.png``. ``--checkpoint-every T`` (us) or ``Nsteps`` adds
-restart files under ``OUT/checkpoints/`` (the last ``--checkpoint-keep`` kept);
-``--restart FILE`` continues from any state file wsph wrote (checkpoint, snapshot, final
-or last good state).
+:func:`execute` checks every flag (before anything is allocated), the memory estimate and
+the output folder, runs the scene and writes ``OUT/NAME.h5`` (final state, written before
+the analysis), ``OUT/NAME.json`` (everything printed) and ``OUT/NAME.png``.
+``--checkpoint-every T`` (us) or ``Nsteps`` adds restart files under ``OUT/checkpoints/``
+(the last ``--checkpoint-keep`` kept); ``--restart FILE`` continues from any state file wsph
+wrote (checkpoint, snapshot, final, interrupted or last good state). SIGINT / SIGTERM stop
+the run at the next host check and write ``OUT/NAME_interrupted.h5``; a second SIGINT
+aborts at once. ``--dry-run`` prints counts, stages, memory and a run-time estimate.
 """
 
 from __future__ import annotations
@@ -21,10 +30,27 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import sys
 import time
 
 from .io.report import write_report
+from .params import Int, Parser, Real, UsageError, check_namespace
+
+#: exit status of a run stopped by a signal (the shell's 128 + signal number)
+EXIT_SIGNAL = {"SIGINT": 130, "SIGTERM": 143}
+
+
+class RunStopped(RuntimeError):
+    """The run was interrupted; its state was written (``path``) unless aborted."""
+
+    def __init__(self, message: str, status: int):
+        super().__init__(message)
+        self.status = status
+
+
+class AnalysisFailed(RuntimeError):
+    """The run finished and its state was written, but the analysis (or plot) raised."""
 
 
 def scene_module(name: str):
@@ -36,7 +62,7 @@ def scene_module(name: str):
             raise
         from . import scenes_available
 
-        raise SystemExit(f"scene: unknown scene {name!r}; available: {', '.join(scenes_available())}") from None
+        raise UsageError("scene", f"unknown scene {name!r}; available: {', '.join(scenes_available())}") from None
 
 
 def checkpoint_cadence(text: str) -> tuple[str, float]:
@@ -53,51 +79,210 @@ def checkpoint_cadence(text: str) -> tuple[str, float]:
             raise ValueError
         return ("time", t)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"checkpoint-every: expected a time > 0 in us (0.5) or a step count "
+        raise argparse.ArgumentTypeError(f"expected a time > 0 in us (0.5) or a step count "
                                          f"(200steps), got {text!r}") from None
 
 
 def add_common_arguments(parser: argparse.ArgumentParser):
+    parser = parser.add_argument_group("common flags (every scene)")
     parser.add_argument("--device", default="cpu", help="Warp device: cpu (default), cuda, cuda:0, ...")
     parser.add_argument("--output", default=None, help="output folder (default: runs/<scene>)")
-    parser.add_argument("--t-end", type=float, default=None, help="end time [us] (default: the scene's)")
-    parser.add_argument("--snapshots", type=float, nargs="*", default=(), help="extra HDF5 snapshot times [us]")
+    parser.add_argument("--t-end", type=Real(gt=0.0), default=None, help="end time [us] (default: the scene's)")
+    parser.add_argument("--snapshots", type=Real(gt=0.0), nargs="*", default=(),
+                        help="extra HDF5 snapshot times [us], each before the end time")
     parser.add_argument("--no-capture", action="store_true", help="launch stages eagerly instead of a graph")
-    parser.add_argument("--cadence", type=int, default=50, help="steps between host checks")
+    parser.add_argument("--cadence", type=Int(min=1), default=50, help="steps between host checks (default 50)")
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
-    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines or bar")
     parser.add_argument("--strict", action="store_true", help="exit with status 1 when an acceptance check fails")
     parser.add_argument("--checkpoint-every", type=checkpoint_cadence, default=None, metavar="T|Nsteps",
                         help="write a restart file every T us (e.g. 0.1) or every N steps (e.g. 500steps)")
-    parser.add_argument("--checkpoint-keep", type=int, default=3, help="checkpoints kept (the last N; default 3)")
+    parser.add_argument("--checkpoint-keep", type=Int(min=1), default=3, help="checkpoints kept (the last N; default 3)")
     parser.add_argument("--restart", default=None, metavar="FILE", help="continue from this state file")
+    parser.add_argument("--dry-run", action="store_true",
+                        help="print particle counts, stages, memory and an estimated run time; run nothing")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an error")
 
 
 def make_parser(module) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=module.__name__.rsplit(".", 1)[-1], description=module.DESCRIPTION)
+    parser = Parser(prog=module.__name__.rsplit(".", 1)[-1], description=module.DESCRIPTION)
     module.add_arguments(parser)
     add_common_arguments(parser)
     return parser
 
 
-def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict:
-    """Build, run, analyse and report one scene; returns the report dict."""
-    from .io.hdf5 import CheckpointWriter, write_state
-    from .simulation import Simulation
+def arguments(module, **values) -> argparse.Namespace:
+    """The Python API's way to a scene's arguments: the defaults with ``values`` (flag names
+    with underscores: ``arguments(noh_1d, resolution=100, t_end=0.2)``), checked against the
+    same declarations as the command line (:class:`wsph.params.UsageError` on a bad one)."""
+    from .params import defaults
 
-    scene = module.build(args)
+    args = defaults(make_parser(module), **values)
+    validate(module, args)
+    return args
+
+
+def scene_end_time(args) -> float | None:
+    """The end time [us] the run will have, when it is known without building the scene."""
+    if getattr(args, "t_end", None) is not None:
+        return float(args.t_end)
+    return getattr(args, "scene_t_end", None)
+
+
+def validate(module, args, parser=None) -> argparse.Namespace:
+    """Every flag of ``args`` against its declaration, then the conditions between flags
+    (the common ones and the scene's ``check(args)``). Raises :class:`UsageError`."""
+    check_namespace(parser or make_parser(module), args)
+    t_end = scene_end_time(args)
+    for t in getattr(args, "snapshots", ()) or ():
+        if t_end is not None and not t < t_end:
+            raise UsageError("--snapshots", f"snapshot time {t:g} us is not before the end time {t_end:g} us")
+    restart = getattr(args, "restart", None)
+    if restart and not os.path.isfile(restart):
+        raise UsageError("--restart", f"{restart!r} is not a file")
+    if hasattr(module, "check"):
+        module.check(args)
+    return args
+
+
+def check_output(out: str):
+    """The output folder must be a folder (or creatable) and writable: checked before the
+    first step, so a finished run is never lost at the final write."""
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise UsageError("--output", f"{out!r} is a file, not a folder")
+    try:
+        os.makedirs(out, exist_ok=True)
+        probe = os.path.join(out, f".wsph_write_test_{os.getpid()}")
+        with open(probe, "w") as f:
+            f.write("")
+        os.remove(probe)
+    except OSError as exc:
+        raise UsageError("--output", f"{out!r} is not a writable folder ({exc.strerror or exc})") from None
+
+
+def uncached_modules(modules, device) -> list:
+    """The Warp modules with no compiled binary for ``device`` in the kernel cache (all of
+    them when the cache cannot be read: Warp's cache layout is not a public interface)."""
+    import warp as wp
+
+    missing = []
+    for module in modules:
+        try:
+            block = module.options["block_dim"]
+            folder = os.path.join(wp.config.kernel_cache_dir, module.get_module_identifier(block))
+            if not os.path.exists(os.path.join(folder, module._get_compile_output_name(device, block_dim=block))):
+                missing.append(module)
+        except Exception:  # noqa: BLE001 - any change in Warp's internals: assume a compile
+            missing.append(module)
+    return missing
+
+
+def _compile_notice(say):
+    def announce(modules, device):
+        missing = uncached_modules(modules, device)
+        if missing:
+            per_module = 8 if device.is_cpu else 4  # seconds per module, measured cold on 2 CPU cores
+            say(f"  compiling {len(missing)} kernel modules for {device.alias}, about {per_module * len(missing)} s "
+                f"the first time; later runs load them from the kernel cache")
+    return announce
+
+
+class _Signals:
+    """SIGINT/SIGTERM: ask ``sim`` to stop at its next host check; a second SIGINT aborts."""
+
+    def __init__(self, sim):
+        self.sim = sim
+        self.previous = {}
+
+    def handler(self, signum, frame):
+        name = signal.Signals(signum).name
+        if self.sim.stop_requested:
+            raise KeyboardInterrupt  # the second one: abort now, nothing written
+        self.sim.stop_requested = name
+        print(f"\n  {name}: stopping at the end of the current batch of steps and writing the state "
+              f"(again to abort at once)", file=sys.stderr, flush=True)
+
+    def __enter__(self):
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self.previous[sig] = signal.signal(sig, self.handler)
+            except ValueError:  # not the main thread: no handlers (the run is not interruptible)
+                pass
+        return self
+
+    def __exit__(self, *exc):
+        for sig, old in self.previous.items():
+            signal.signal(sig, old)
+        return False
+
+
+def _format(value, key, notes) -> str:
+    if isinstance(value, float):
+        if value != value:
+            return f"nan ({notes.get(key, 'not defined for this run')})"
+        return f"{value:.6g}"
+    return f"{value}"
+
+
+def print_dry_run(module, args, device, say):
+    from .memory import dry_run, human
+
+    info = dry_run(module, args, device)
+    name = module.__name__.rsplit(".", 1)[-1]
+    say(f"{name} (dry run, nothing allocated on {device}): {info['n_motion']} motion + {info['n_stress']} stress "
+        f"particles, end time {info['t_end']:g} us")
+    say(f"  stages ({len(info['stages'])}, {info['modules']} kernel modules): {', '.join(info['stages'])}")
+    free = "unknown" if info["free_bytes"] is None else f"{human(info['free_bytes'])} ({info['free_source']})"
+    say(f"  memory: about {human(info['estimate_bytes'])} of device arrays; free: {free}")
+    say(f"  run time: about {info['steps_estimate']:.3g} steps, {info['run_seconds_estimate']:.3g} s on the CPU "
+        f"(from {info['probe_particles']} particles over 5 steps; dt and the cost per step change during a run)")
+    return info
+
+
+def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict:
+    """Check, build, run, write, analyse and report one scene; returns the report dict.
+
+    Raises :class:`UsageError` for a bad flag, :class:`wsph.memory.OutOfMemory` when the run
+    does not fit, :class:`RunStopped` after SIGINT/SIGTERM (the state written), and
+    :class:`AnalysisFailed` (state written) when the analysis raises.
+    """
+    from .io.hdf5 import CheckpointWriter, write_state
+    from .io.progress import Progress
+    from .memory import check_fits
+    from .simulation import RunInterrupted, Simulation
+
+    validate(module, args)
+    say = print if echo else (lambda *a, **k: None)
+    if getattr(args, "dry_run", False):
+        return {"dry_run": print_dry_run(module, args, args.device, say)}
+    check_fits(module, args, args.device)
+    scene_name = module.__name__.rsplit(".", 1)[-1]
+    out = args.output or os.path.join("runs", scene_name)
+    if write_outputs:
+        check_output(out)
+    try:
+        scene = module.build(args)
+    except UsageError:
+        raise
+    except ValueError as exc:  # the scene's own checks (SceneError and lattice errors name the field)
+        raise UsageError("scene", str(exc)) from None
     name = scene.name
-    out = args.output or os.path.join("runs", name)
     if args.t_end is not None:
         scene.t_end = float(args.t_end)
         scene.validate()
-    say = print if echo else (lambda *a, **k: None)
+    for t in args.snapshots:
+        if not t < scene.t_end:
+            raise UsageError("--snapshots", f"snapshot time {t:g} us is not before the end time {scene.t_end:g} us")
+    progress = Progress(name, enabled=not args.quiet)
     sim = Simulation(scene, device=args.device, capture=not args.no_capture, cadence=args.cadence,
-                     progress=not args.quiet, failure_path=os.path.join(out, f"{name}_last_good.h5"))
+                     progress=not args.quiet, failure_path=os.path.join(out, f"{name}_last_good.h5"),
+                     on_compile=None if args.quiet else _compile_notice(lambda text: print(text, file=sys.stderr,
+                                                                                           flush=True)))
+    sim.on_progress = progress
     say(f"{name}: {sim.motion.count} motion + {sim.stress.count} stress particles, {scene.geometry} "
-        f"{scene.dim}D, device {sim.device}, t_end = {scene.t_end:g} us")
+        f"{scene.dim}D, device {sim.device}, t_end = {scene.t_end:g} us", flush=True)
     say(f"  kernel compilation/load {sim.wall_compile:.2f} s ({len(sim.graph.modules())} modules), "
-        f"setup {sim.wall_setup:.2f} s")
+        f"setup {sim.wall_setup:.2f} s", flush=True)
     restart = getattr(args, "restart", None)
     if restart:
         changed = sim.restore(restart)
@@ -114,25 +299,51 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
                                            keep=getattr(args, "checkpoint_keep", 3))
     energy0 = sim.initial_energy
     t_start = sim.time_now()
-    for t_snap in sorted(t for t in args.snapshots if t_start < t < scene.t_end):
-        sim.run(until=t_snap)
-        if write_outputs:
-            write_state(os.path.join(out, f"{name}_t{t_snap:g}.h5"), sim)
-    result = sim.run()
+    try:
+        with _Signals(sim):
+            for t_snap in sorted(t for t in args.snapshots if t_start < t < scene.t_end):
+                sim.run(until=t_snap)
+                if write_outputs:
+                    write_state(os.path.join(out, f"{name}_t{t_snap:g}.h5"), sim)
+            result = sim.run()
+    except RunInterrupted as exc:
+        progress.close()
+        path = os.path.join(out, f"{name}_interrupted.h5")
+        write_state(path, sim, extra={"interrupted": exc.reason})
+        raise RunStopped(f"interrupted ({exc}); state written to {path}; continue with "
+                         f"`wsph run {scene_name} --restart {path}` and the same flags",
+                         EXIT_SIGNAL.get(exc.reason, 1)) from None
+    except KeyboardInterrupt:
+        progress.close()
+        raise RunStopped("aborted (second interrupt); nothing written", 130) from None
+    progress.close()
     say(f"  {result.steps} steps to t = {result.time:.6g} us in {result.wall_run:.2f} s "
         f"({result.particle_steps_per_second:.3g} particle-steps/s)")
-    metrics = module.analyse(sim, args)
+    final = os.path.join(out, f"{name}.h5")
+    if write_outputs:  # the state first: a failing analysis or plot never loses the run
+        write_state(final, sim)
     report = {
         "scene": name, "device": result.device, "n_motion": result.n_motion, "n_stress": result.n_stress,
         "steps": result.steps, "time_us": result.time, "wall_run_s": result.wall_run,
         "wall_compile_s": result.wall_compile, "wall_setup_s": result.wall_setup,
         "particle_steps_per_s": result.particle_steps_per_second, "neighbor_capacity": result.neighbor_capacity,
         "neighbor_regrows": result.regrows, "energy_initial": energy0, "energy_final": result.energy,
-        "parameters": {k: v for k, v in vars(args).items() if not callable(v)}, "metrics": metrics,
+        "parameters": {k: v for k, v in vars(args).items() if not callable(v)},
     }
+    failure = None
+    try:
+        metrics = module.analyse(sim, args)
+        checks = module.checks(metrics, args) if hasattr(module, "checks") else []
+    except Exception as exc:  # noqa: BLE001 - reported in one line; the state is on disk
+        if getattr(args, "debug", False):
+            raise
+        failure = f"analysis failed: {type(exc).__name__}: {exc}"
+        metrics, checks = {}, []
+    notes = metrics.pop("notes", {}) if isinstance(metrics.get("notes"), dict) else {}
+    report["metrics"] = metrics
+    report["metric_notes"] = notes
     for key, value in metrics.items():
-        say(f"  {key} = {value:.6g}" if isinstance(value, float) else f"  {key} = {value}")
-    checks = module.checks(metrics, args) if hasattr(module, "checks") else []
+        say(f"  {key} = {_format(value, key, notes)}")
     report["checks"] = [{"name": n, "passed": bool(p), "detail": d} for n, p, d in checks]
     for n, p, d in checks:
         say(f"  [{'PASS' if p else 'FAIL'}] {n}: {d}")
@@ -141,7 +352,6 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
     if restart:
         report["restarted_from"] = restart
     if write_outputs:
-        write_state(os.path.join(out, f"{name}.h5"), sim)
         if scene.dim > 1:
             try:
                 from .io.vtk import write_vtk
@@ -150,34 +360,69 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
                 say(f"  wrote VTK point clouds {out}/{name}_motion.vtp, {name}_stress.vtp")
             except ImportError as exc:  # pyvista is optional on headless GPU nodes
                 say(f"  VTK skipped: {exc}")
-        if not args.no_plot:
+        if not args.no_plot and failure is None:
             try:
                 module.plot(sim, args, os.path.join(out, f"{name}.png"))
             except ImportError as exc:  # matplotlib is optional on headless GPU nodes
                 say(f"  PNG skipped: {exc}")
                 args.no_plot = True
+            except Exception as exc:  # noqa: BLE001 - one line; the state is on disk
+                if getattr(args, "debug", False):
+                    raise
+                failure = f"plot failed: {type(exc).__name__}: {exc}"
+        if failure is not None:
+            report["failure"] = failure
         write_report(os.path.join(out, f"{name}.json"), report)
-        say(f"  wrote {out}/{name}.h5, {name}.json" + ("" if args.no_plot else f", {name}.png"))
+        wrote = [f"{name}.h5", f"{name}.json"] + ([] if args.no_plot or failure else [f"{name}.png"])
+        say(f"  wrote {out}/{', '.join(wrote)}")
+    if failure is not None:
+        raise AnalysisFailed(f"{failure} (the final state is in {final})" if write_outputs else failure)
     return report
 
 
+def error_exit(exc, debug: bool, prefix: str = "error") -> None:
+    if debug:
+        import traceback
+
+        traceback.print_exception(exc)
+    print(f"{prefix}: {exc}", file=sys.stderr)
+
+
 def main(module, argv=None) -> int:
-    """Run a scene from the command line. Bad input (scene fields, device, restart file)
-    and guarded failures print one clear line and exit with status 2 (1 for a failed run)."""
+    """Run a scene from the command line.
+
+    Exit status: 0 done; 1 a failed run, a failed analysis or (``--strict``) a failed
+    check; 2 bad input (a flag, the output folder, the device, the restart file, memory);
+    130 / 143 stopped by SIGINT / SIGTERM (the state written).
+    """
     from .io.hdf5 import RestartError
+    from .memory import OutOfMemory
     from .scene import SceneError
     from .simulation import DeviceError, SimulationFault
 
-    args = make_parser(module).parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv
     t0 = time.perf_counter()
     try:
+        args = make_parser(module).parse_args(argv)
         report = execute(module, args)
-    except (SceneError, DeviceError, RestartError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+    except (UsageError, SceneError, DeviceError, RestartError, OutOfMemory) as exc:
+        error_exit(exc, debug)
         return 2
     except SimulationFault as exc:
-        print(f"failed: {exc}", file=sys.stderr)
+        error_exit(exc, debug, "failed")
         return 1
+    except AnalysisFailed as exc:
+        error_exit(exc, debug, "failed")
+        return 1
+    except RunStopped as exc:
+        error_exit(exc, debug, "stopped")
+        return exc.status
+    except KeyboardInterrupt:
+        print("stopped: interrupted before the first step; nothing written", file=sys.stderr)
+        return 130
+    if "dry_run" in report:
+        return 0
     print(f"  total wall time {time.perf_counter() - t0:.2f} s", file=sys.stderr)
     if args.strict and not all(c["passed"] for c in report["checks"]):
         return 1

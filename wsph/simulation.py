@@ -31,6 +31,16 @@ FAULT_REASONS = {4: "non-finite value", 5: "non-positive density", 6: "time-step
                  7: "particle left the neighbour-search domain"}
 
 
+class RunInterrupted(RuntimeError):
+    """SIGINT/SIGTERM asked the run to stop (:attr:`Simulation.stop_requested`); raised at the
+    next host check, after that check's state was kept as the last good state: the arrays
+    hold the state at the end of the last step taken, ready to be written and restarted."""
+
+    def __init__(self, reason: str, time: float, step: int):
+        super().__init__(f"{reason} at t = {time:.6g} us, step {step}")
+        self.reason, self.time, self.step = reason, time, step
+
+
 class DeviceError(RuntimeError):
     """The requested Warp device does not exist here."""
 
@@ -113,10 +123,16 @@ class Simulation:
 
     #: optional :class:`wsph.io.hdf5.CheckpointWriter`, called at every host check of run()
     checkpoints = None
+    #: set (to a reason, e.g. "SIGINT") from a signal handler: run() stops at the next host check
+    stop_requested = None
+    #: optional ``f(t, target, step, dt, wall)`` called at every host check instead of the lines
+    on_progress = None
 
     def __init__(self, scene: Scene, device=None, capture: bool = True, cadence: int = 50,
                  progress: bool = False, progress_seconds: float = 5.0, failure_path: str | None = None,
-                 neighbor_capacity: int | None = None, neighbor_search: str = "hash_grid"):
+                 neighbor_capacity: int | None = None, neighbor_search: str = "hash_grid", on_compile=None):
+        if isinstance(cadence, bool) or int(cadence) != cadence or int(cadence) < 1:
+            raise ValueError(f"cadence: expected an integer >= 1 (steps between host checks), got {cadence!r}")
         if neighbor_search not in st.NEIGHBOR_SEARCHES:
             raise ValueError(f"neighbor_search: expected one of {sorted(st.NEIGHBOR_SEARCHES)}, got {neighbor_search!r}")
         self.neighbor_search = neighbor_search
@@ -149,6 +165,8 @@ class Simulation:
         self.fault_time = wp.zeros(1, dtype=wp.float64, device=d)
         self.overflow = wp.zeros(4, dtype=wp.int32, device=d)
         self._build_stages(neighbor_capacity)
+        if on_compile is not None:  # tell people before a (possibly long) first compilation
+            on_compile(self.graph.modules(), self.device)
         self.wall_compile = self.graph.compile()
         self._initialise()
         self.initial_energy = self.energy_budget()
@@ -332,10 +350,15 @@ class Simulation:
                 continue
             self._keep_good_state()
             t = clock[clock_slots.TIME]
+            if self.stop_requested and t < target:
+                self.wall_run = getattr(self, "wall_run", 0.0) + time.perf_counter() - start
+                raise RunInterrupted(str(self.stop_requested), float(t), self.step_count())
             if self.checkpoints is not None and t < target:
                 self.checkpoints.after_check(self, float(t), self.step_count())
             now = time.perf_counter()
-            if self.progress and now - last_print > self.progress_seconds:
+            if self.progress and self.on_progress is not None:
+                self.on_progress(float(t), target, self.step_count(), float(clock[clock_slots.DT]), now - start)
+            elif self.progress and now - last_print > self.progress_seconds:
                 last_print = now
                 print(f"  [{self.scene.name}] t = {t:.6g} / {target:.6g} us, step {self.step_count()}, "
                       f"dt = {clock[clock_slots.DT]:.3e} us, wall {now - start:.1f} s", file=sys.stderr, flush=True)

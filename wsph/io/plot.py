@@ -80,3 +80,45 @@ def particles_and_rays_plot(path: str, title: str, positions, density, profiles,
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def study_plot(path: str, name: str, rows, error_label: str, order: float | None) -> str:
+    """``wsph study``: the error against the resolution (with first- and second-order slopes)
+    and against the wall time, both log-log, ticks at the resolutions run."""
+    import numpy as np
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.3))
+    n = np.array([r["resolution"] for r in rows], dtype=float)
+    err = np.array([r["error"] for r in rows], dtype=float)
+    wall = np.array([r["wall_run_s"] for r in rows], dtype=float)
+    ax = axes[0]
+    ax.loglog(n, err, "o-", color="tab:red", label="wsph")
+    if len(n) > 1:
+        for p, style in ((1, "--"), (2, ":")):  # reference slopes through the first point
+            ax.loglog(n, err[0] * (n / n[0]) ** (-p), style, color="0.4", lw=1.0, label=f"order {p} (error ~ N$^{{-{p}}}$)")
+    ax.set_xlabel("resolution N (the scene's --resolution)")
+    ax.set_xticks(n)
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_ylabel(error_label)
+    ax.legend(fontsize=8, loc="lower left")
+    ax.set_title("error against resolution" + (f" (observed order {order:.2f})" if order is not None else ""),
+                 fontsize=10)
+    ax = axes[1]
+    ax.loglog(wall, err, "o-", color="tab:blue")
+    for x, y, r in zip(wall, err, rows):
+        ax.annotate(f"N = {r['resolution']}", (x, y), fontsize=8, textcoords="offset points", xytext=(5, 4))
+    ax.set_xlabel("wall time of the run [s]")
+    ax.set_ylabel(error_label)
+    ax.set_title("error against cost", fontsize=10)
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+        ax.tick_params(axis="x", labelrotation=0, labelsize=8)
+    fig.suptitle(f"wsph study {name}", fontsize=11)
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
