@@ -126,6 +126,14 @@ def rays(dim: int) -> dict:
     return {"x": (1.0, 0.0, 0.0), "z": (0.0, 0.0, 1.0), "diagonal": (1.0, 1.0, 1.0)}
 
 
+#: the rays as the axes name them (the keys of the metrics stay x / y / z / diagonal)
+RAY_NAMES = {
+    (2, "rz"): {"x": "along r (z = 0)", "y": "along z (the axis r = 0)", "diagonal": "diagonal r = z"},
+    (2, "planar"): {"x": "along x (y = 0)", "y": "along y (x = 0)", "diagonal": "diagonal x = y"},
+    (3, "planar"): {"x": "along x", "z": "along z", "diagonal": "diagonal x = y = z"},
+}
+
+
 def _clip_half_plane(poly: np.ndarray, axis: int) -> np.ndarray:
     """The part of polygon ``poly`` (K, 2) with ``x[axis] >= 0`` (Sutherland-Hodgman)."""
     out = []
@@ -180,10 +188,18 @@ def closest_pair(positions: np.ndarray) -> float:
     return float(distance[:, 1].min())
 
 
+#: why a geometric diagnostic is NaN without scipy
+NO_SCIPY = "needs scipy: pip install 'wsph[geometry]'"
+#: why a shock radius is NaN
+NO_SHOCK = "the density never falls through half the post-shock value along this ray: no shock found"
+
+
 def add_closest_pairs(out: dict, fields: dict, h0: float):
     """``min_{stress,motion}_distance``: :func:`closest_pair` of each set, in initial spacings."""
     for name in ("stress", "motion"):
         out[f"min_{name}_distance"] = closest_pair(fields[name]["positions"]) / h0
+        if not np.isfinite(out[f"min_{name}_distance"]):
+            out.setdefault("notes", {})[f"min_{name}_distance"] = NO_SCIPY
 
 
 def analyse(sim, args, dim: int, geometry: str, window=(0.2, 0.8)) -> dict:
@@ -208,6 +224,8 @@ def analyse(sim, args, dim: int, geometry: str, window=(0.2, 0.8)) -> dict:
             keep = np.isfinite(rho_geo)
             out[f"density_geometric_mean_{label}"] = mean_in_window(rg[keep], rho_geo[keep], lo, hi)
         out[f"shock_radius_{label}"] = shock_position(r, rho, 0.5 * rho_post)
+        if not np.isfinite(out[f"shock_radius_{label}"]):
+            out.setdefault("notes", {})[f"shock_radius_{label}"] = NO_SHOCK
         l1 = l1_error(r, rho, exact, 0.25 * exact_rs, 1.75 * exact_rs)
         out[f"l1_density_{label}"] = l1
         errors.append(l1)
@@ -225,15 +243,23 @@ def plot(sim, args, path, dim: int, geometry: str, title: str):
     t = sim.time_now()
     conv = convergence(dim, geometry)
     h0 = args.size / args.resolution
-    profiles = [(f"ray {label}", *ray_profile(s["positions"], s["density"], u, 0.5 * h0)) for label, u in rays(dim).items()]
+    names = RAY_NAMES[(dim, geometry)]
+    profiles = [(names[label], *ray_profile(s["positions"], s["density"], u, 0.5 * h0), u)
+                for label, u in rays(dim).items()]
     rr = np.linspace(1e-6, args.size, 2000)
-    exact = noh_solution(rr, t, gamma=args.gamma, geometry=conv)["rho"]
+    solution = noh_solution(rr, t, gamma=args.gamma, geometry=conv)
+    exact = solution["rho"]
     pts = s["positions"]
     if dim == 3:  # a slab around the z = 0 plane
         slab = pts[:, 2] <= 0.75 * h0
         pts, rho = pts[slab], s["density"][slab]
     else:
         rho = s["density"]
-    particles_and_rays_plot(path, f"{title}, {len(s['density'])} stress particles, t = {t:.3g} us",
-                            pts, rho, profiles, rr, exact, xlabel=("r [cm]" if geometry == "rz" else "x [cm]"),
-                            ylabel=("z [cm]" if geometry == "rz" else "y [cm]"))
+    kind = {"rz": "axisymmetric RZ", "planar": f"{dim}D planar"}[geometry]
+    slab = ", the slab z < 0.75 h" if dim == 3 else ""
+    particles_and_rays_plot(path, f"Noh implosion, {kind} ({conv} convergence), {len(s['density'])} stress particles, "
+                            f"t = {t:.3g} us{slab}", pts, rho, profiles, rr, exact,
+                            xlabel=("r [cm]" if geometry == "rz" else "x [cm]"),
+                            ylabel=("z [cm]" if geometry == "rz" else "y [cm]"),
+                            shock_radius=solution["shock_radius"], density_post=noh_post_shock_density(args.gamma, conv),
+                            exact_label=f"exact (Noh 1987, {conv}, gamma {args.gamma:.3g})")

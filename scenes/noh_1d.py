@@ -82,7 +82,12 @@ def analyse(sim, args) -> dict:
     # the windows scale with the exact shock radius (0.2 cm for the seed's set-up)
     rs = exact["shock_radius"]
     r_shock = shock_position(r, rho, 0.5 * rho_post)
+    notes = {}
+    if not np.isfinite(r_shock):
+        reason = "the density never falls through half the post-shock value: no shock found"
+        notes = {"shock_radius": reason, "shock_offset_spacings": reason}
     return {
+        "notes": notes,
         "error": l1_error(r, rho, exact["rho"], 0.25 * rs, 1.75 * rs),
         "l1_density": l1_error(r, rho, exact["rho"], 0.25 * rs, 1.75 * rs),
         "post_shock_density_mean": mean_in_window(r, rho, 0.25 * rs, 0.75 * rs),
@@ -118,9 +123,12 @@ def plot(sim, args, path):
     t = sim.time_now()
     rr = np.linspace(0.0, args.radius, 2000)
     exact = noh_solution(rr, t, gamma=args.gamma, geometry=args.geometry)
-    profile_plot(path, f"Noh {args.geometry}, {len(r)} stress particles, t = {t:.3g} us",
+    rs = exact["shock_radius"]
+    profile_plot(path, f"Noh implosion, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress particles, "
+                       f"t = {t:.3g} us",
                  [("density [g/cc]", r, rho, rr, exact["rho"]), ("pressure [Mbar]", r, p, rr, exact["p"])],
-                 xlabel="r [cm]")
+                 xlabel="r [cm]", exact_label="exact (Noh 1987)",
+                 markers=[(rs, f"exact shock r = {rs:.3g} cm")], xlim=(0.0, min(args.radius, 3.0 * rs)))
 
 
 if __name__ == "__main__":

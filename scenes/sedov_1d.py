@@ -145,8 +145,12 @@ def plot(sim, args, path):
     t = sim.time_now()
     rr = np.linspace(0.0, args.radius, 3000)
     exact = sedov_solution(rr, t, blast_energy(sim, args), gamma=args.gamma, geometry=args.geometry)
-    profile_plot(path, f"Sedov {args.geometry}, {len(r)} stress particles, t = {t:.3g} us",
-                 [("pressure [Mbar]", r, p, rr, exact["p"]), ("density [g/cc]", r, rho, rr, exact["rho"])])
+    rs = exact["shock_radius"]
+    profile_plot(path, f"Sedov-Taylor blast, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress particles, "
+                       f"t = {t:.3g} us",
+                 [("pressure [Mbar]", r, p, rr, exact["p"]), ("density [g/cc]", r, rho, rr, exact["rho"])],
+                 xlabel="r [cm]", exact_label="exact (Sedov similarity solution)",
+                 markers=[(rs, f"exact shock {rs:.3g} cm")], xlim=(0.0, min(args.radius, 1.4 * rs)))
 
 
 if __name__ == "__main__":

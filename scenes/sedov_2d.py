@@ -126,10 +126,12 @@ def plot(sim, args, path):
     t = sim.time_now()
     r, rho, rb, rho_b = _binned(fields, args)
     rr = np.linspace(1e-6, args.size, 2000)
-    exact = sedov_solution(rr, t, args.energy, rho0=1.0, gamma=args.gamma, geometry="cylindrical")["rho"]
+    solution = sedov_solution(rr, t, args.energy, rho0=1.0, gamma=args.gamma, geometry="cylindrical")
     particles_and_rays_plot(path, f"Sedov 2D planar, {sim.stress.count} stress particles, t = {t:.3g} us",
                             s["positions"], s["density"], [("stress particles", r, rho), ("binned mean", rb, rho_b)],
-                            rr, exact)
+                            rr, solution["rho"], shock_radius=solution["shock_radius"],
+                            density_post=float(np.max(solution["rho"])),
+                            exact_label="exact (Sedov similarity solution, cylindrical)")
 
 
 if __name__ == "__main__":

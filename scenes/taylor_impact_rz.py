@@ -307,19 +307,19 @@ def analyse(sim, args) -> dict:
 
 
 def checks(metrics, args) -> list:
-    out = [
-        ("finite", metrics["finite"], "no NaN or Inf"),
-        ("near rest", metrics["max_speed_over_impact"] < 0.02,
-         f"largest speed {100 * metrics['max_speed_over_impact']:.2f}% of the impact speed (< 2%)"),
-        ("energy", abs(metrics["energy_total_rel_change"]) < 0.02,
-         f"total energy change {100 * metrics['energy_total_rel_change']:+.2f}% of the initial kinetic (< 2%)"),
-    ]
+    out = [("finite", metrics["finite"], "no NaN or Inf")]
     if metrics["n_bodies"] > 1 or getattr(args, "rigid_wall", False):
-        # rods that have separated move off as wholes: rest in each rod's frame
-        out.insert(2, ("rest in each rod's frame", metrics["max_relative_speed_over_impact"] < 0.02,
-                       f"largest speed relative to its rod's centre of mass "
-                       f"{100 * metrics['max_relative_speed_over_impact']:.2f}% (< 2%; each rod moves off at "
-                       f"{100 * metrics['rebound_speed_over_impact']:.2f}%, the elastic rebound)"))
+        # rods that have separated move off as wholes (the elastic rebound, physics): the flow
+        # has stopped when each rod is at rest in its own centre-of-mass frame
+        out.append(("at rest in each rod's own frame", metrics["max_relative_speed_over_impact"] < 0.02,
+                    f"largest speed relative to its rod's centre of mass "
+                    f"{100 * metrics['max_relative_speed_over_impact']:.2f}% of the impact speed (< 2%); each rod "
+                    f"moves off as a whole at {100 * metrics['rebound_speed_over_impact']:.2f}%"))
+    else:  # --wall: the mirror plane holds the face, the rod comes to rest in the lab frame
+        out.append(("near rest", metrics["max_speed_over_impact"] < 0.02,
+                    f"largest speed {100 * metrics['max_speed_over_impact']:.2f}% of the impact speed (< 2%)"))
+    out.append(("energy", abs(metrics["energy_total_rel_change"]) < 0.02,
+                f"total energy change {100 * metrics['energy_total_rel_change']:+.2f}% of the initial kinetic (< 2%)"))
     if args.strength == "johnson-cook" and abs(args.spacing - 0.076) < 1e-9 and abs(args.speed - SPEED) < 1e-12:
         out += [
             ("final length", abs(metrics["final_length_rel_error"]) < 0.03,
@@ -333,33 +333,66 @@ def checks(metrics, args) -> list:
 
 
 def plot(sim, args, path):
+    """The rods at the end, mirrored about the axis (r < 0 drawn too, as the rods look), coloured
+    by plastic strain, over their initial outlines; the experimental final length and face
+    radius marked on each rod; beside it, a zoom on the impact faces."""
     from wsph.io.plot import _pyplot
 
     plt = _pyplot()
     s = sim.fields()["stress"]
-    fig, axes = plt.subplots(1, 2, figsize=(9.0, 6.0), sharey=True)
+    y, strain = s["positions"], s["plastic_strain"]
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 6.2), gridspec_kw={"width_ratios": [1.0, 1.45]})
+    faces = []
     for b, body in enumerate(sim.scene.bodies):
-        y0 = body.lattice.stress_positions
-        x0 = body.lattice.motion_positions
-        axes[0].plot(y0[:, 0], y0[:, 1], ".", ms=3, color="tab:blue", label="stress" if b == 0 else None)
-        axes[0].plot(x0[:, 0], x0[:, 1], "+", ms=3, color="tab:orange", label="motion" if b == 0 else None)
-    axes[0].set_title("initial", fontsize=10)
-    sc = axes[1].scatter(s["positions"][:, 0], s["positions"][:, 1], c=s["plastic_strain"], s=6, cmap="magma_r")
-    fig.colorbar(sc, ax=axes[1], label="equivalent plastic strain")
-    m = sim.fields()["motion"]["positions"]
-    axes[1].plot(m[:, 0], m[:, 1], "+", ms=2, color="0.5")
-    axes[1].set_title(f"t = {sim.time_now():.3g} us", fontsize=10)
+        a, e = sim.stress.ranges[b]
+        z = y[a:e, 1]
+        up = b == 0  # the upper rod's face is its lowest z, the lower rod's its highest
+        faces.append((z.min() if up else z.max(), +1.0 if up else -1.0))
+    vmax = max(float(strain.max()), 1e-6)
     for ax in axes:
+        for b, body in enumerate(sim.scene.bodies):  # the initial outline
+            y0 = body.lattice.stress_positions
+            r0, z0, z1 = y0[:, 0].max(), y0[:, 1].min(), y0[:, 1].max()
+            ax.plot([-r0, r0, r0, -r0, -r0], [z0, z0, z1, z1, z0], color="0.6", lw=0.8, ls="-",
+                    label="initial rod" if b == 0 else None)
+        for sign in (1.0, -1.0):
+            sc = ax.scatter(sign * y[:, 0], y[:, 1], c=strain, s=7 if ax is axes[0] else 16, cmap="magma_r",
+                            vmin=0.0, vmax=vmax, edgecolors="none", label="wsph stress particles" if sign > 0 else None)
+        for z_face, direction in faces:  # the experiment, measured from each rod's face
+            z_end = z_face + direction * EXPERIMENT["length"]
+            ax.plot([-1.3 * args.radius, 1.3 * args.radius], [z_end, z_end], color="tab:blue", lw=1.2, ls="--",
+                    label="experiment: final length 1.98 cm" if direction > 0 else None)
+            zr = [z_face, z_face + direction * 0.35]
+            for sign in (1.0, -1.0):
+                ax.plot([sign * EXPERIMENT["radius"]] * 2, zr, color="tab:green", lw=1.6,
+                        label="experiment: face radius 0.685 cm" if (direction > 0 and sign > 0) else None)
+        ax.axvline(0.0, color="0.75", lw=0.6, ls=":")
         ax.set_aspect("equal")
-        ax.set_xlabel("r [cm]")
-        ax.axvline(EXPERIMENT["radius"], color="k", lw=0.6, ls=":")
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("z [cm]")
-    axes[0].legend(fontsize=8, loc="upper right")
-    kind = "rod on a rigid wall" if args.wall else "rod on rod"
-    fig.suptitle(f"Taylor impact RZ ({kind}, {args.strength}, h = {args.spacing} cm, "
-                 f"{sim.stress.count} stress particles); dotted: experimental face radius", fontsize=9)
-    fig.tight_layout()
+        ax.set_xlabel("r [cm] (mirrored about the axis r = 0)")
+        ax.set_ylabel("z [cm]")
+        ax.grid(alpha=0.25)
+    zs = [f for f, _ in faces]
+    z_mid = 0.5 * (min(zs) + max(zs))
+    axes[1].set_xlim(-1.15 * max(EXPERIMENT["radius"], y[:, 0].max()), 1.15 * max(EXPERIMENT["radius"], y[:, 0].max()))
+    axes[1].set_ylim(z_mid - 0.75, z_mid + 0.75)
+    axes[0].set_xlim(-2.2 * args.radius, 2.2 * args.radius)
+    axes[0].set_title("whole rods", fontsize=10)
+    axes[1].set_title("the impact face", fontsize=10)
+    fig.colorbar(sc, ax=axes[1], label="equivalent plastic strain", shrink=0.85)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    kind = ("rod on a mirror wall" if args.wall else "rod on a rigid wall" if getattr(args, "rigid_wall", False)
+            else "rod on rod")
+    metrics_text = ""
+    try:
+        m = analyse(sim, args)
+        metrics_text = (f"; final length {m['final_length']:.3f} cm, face radius {m['contact_radius']:.3f} cm")
+    except Exception:  # noqa: BLE001 - the picture without its numbers
+        pass
+    fig.suptitle(f"Taylor impact, Armco iron, RZ ({kind}, {args.strength}, {args.speed * 1e4:.0f} m/s, "
+                 f"h = {args.spacing:.3g} cm, {sim.stress.count} stress particles), t = {sim.time_now():.3g} us"
+                 f"{metrics_text}", fontsize=9)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path

@@ -311,16 +311,22 @@ def run_bench(sizes=None, device="cpu", steps=None, warmup=3, neighbor_search="h
     """Benchmark every size, print the table (and profiles), write ``output/bench.json``."""
     from .simulation import resolve_device
 
+    for total in sizes or ():
+        if not (16 <= total < float("inf")):
+            raise ValueError(f"sizes: each size must be at least 16 particles (got {total:g})")
+    if steps is not None and steps < 1:
+        raise ValueError(f"steps: expected an integer >= 1 (got {steps})")
+    if warmup < 0:
+        raise ValueError(f"warmup: expected an integer >= 0 (got {warmup})")
+    if profile_steps < 1:
+        raise ValueError(f"profile-steps: expected an integer >= 1 (got {profile_steps})")
+    if hop_reach is not None and not math.isfinite(hop_reach):
+        raise ValueError(f"hop-reach: expected a finite number of spacings (got {hop_reach})")
     dev = resolve_device(device)
     if sizes is None:
         sizes = CUDA_SIZES if dev.is_cuda else CPU_SIZES
     if steps is None:
         steps = 100 if dev.is_cuda else 10
-    for total in sizes:
-        if not (total >= 16):
-            raise ValueError(f"sizes: each size must be at least 16 particles (got {total:g})")
-    if steps < 1 or warmup < 0:
-        raise ValueError(f"steps: need steps >= 1 and warmup >= 0 (got {steps}, {warmup})")
     report = {"benchmark": "noh_3d octant, motion + stress particles, captured steps", "device": str(dev),
               "machine": machine_description(dev), "warp": wp.__version__, "steps": steps, "warmup": warmup,
               "neighbor_search": neighbor_search, "rows": []}

@@ -153,16 +153,17 @@ def main(argv=None) -> int:
     stress.add_argument("--output", default=os.path.join("runs", "stress_test"))
     stress.add_argument("--list", action="store_true", help="list the cases and exit")
     bn = sub.add_parser("bench", help="3D Noh throughput ladder: step time, particle-steps/s, memory, floor")
-    bn.add_argument("--sizes", type=Real(ge=16.0), nargs="+", default=None,
+    # bench checks its numbers itself (run_bench: "error: sizes: ..."), before any kernel loads
+    bn.add_argument("--sizes", type=float, nargs="+", default=None,
                     help="approximate total particle counts, each >= 16 (default: 1e4 3e4 1e5 on the CPU, "
                          "1e5 3e5 1e6 4e6 8e6 on CUDA)")
     bn.add_argument("--device", default="cpu")
-    bn.add_argument("--steps", type=Int(min=1), default=None, help="timed steps per size (default 10 CPU, 100 CUDA)")
-    bn.add_argument("--warmup", type=Int(min=0), default=3, help="untimed steps after set-up (default 3)")
+    bn.add_argument("--steps", type=int, default=None, help="timed steps per size (default 10 CPU, 100 CUDA)")
+    bn.add_argument("--warmup", type=int, default=3, help="untimed steps after set-up (default 3)")
     bn.add_argument("--neighbor-search", default="hash_grid", choices=["hash_grid", "refresh"],
                     help="how the timed steps build their lists (default hash_grid)")
     bn.add_argument("--profile", action="store_true", help="per-stage times (eager, synchronised)")
-    bn.add_argument("--profile-steps", type=Int(min=1), default=3)
+    bn.add_argument("--profile-steps", type=int, default=3)
     bn.add_argument("--no-compare", action="store_true", help="skip the hash grid / refresh list comparison")
     bn.add_argument("--hop-reach", type=Real(), default=None,
                     help="refresh: first two hops within this many spacings (<= 0: the full three hops)")

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 
 
@@ -111,6 +112,7 @@ class Parser(argparse.ArgumentParser):
         if message.startswith("argument "):
             message = message[len("argument "):]
         message = message.replace(": not allowed with argument ", ": not allowed together with ")
+        message = re.sub(r"^(--([\w-]+)): \2: ", r"\1: ", message)  # a type that names its flag itself
         sys.stderr.write(f"error: {self.prog} {message} (see {self.prog} --help)\n")
         sys.exit(2)
 

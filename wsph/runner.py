@@ -79,7 +79,7 @@ def checkpoint_cadence(text: str) -> tuple[str, float]:
             raise ValueError
         return ("time", t)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a time > 0 in us (0.5) or a step count "
+        raise argparse.ArgumentTypeError(f"checkpoint-every: expected a time > 0 in us (0.5) or a step count "
                                          f"(200steps), got {text!r}") from None
 
 

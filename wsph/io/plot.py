@@ -14,18 +14,30 @@ def _pyplot():
     return plt
 
 
-def profile_plot(path: str, title: str, panels, xlabel: str = "r [cm]") -> str:
-    """One row of panels; each panel is ``(ylabel, r, values, r_exact, exact)`` (exact may be None)."""
+def profile_plot(path: str, title: str, panels, xlabel: str = "r [cm]", exact_label: str = "exact",
+                 markers=(), xlim=None) -> str:
+    """One row of panels; each panel is ``(ylabel, r, values, r_exact, exact)`` (exact may be None).
+
+    ``markers``: ``(x, label)`` vertical reference lines drawn on every panel (e.g. the exact
+    shock radius); ``xlim``: the region of interest ``(lo, hi)`` [cm].
+    """
     plt = _pyplot()
-    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.0), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.6 * len(panels), 4.2), squeeze=False)
     for ax, (ylabel, r, values, r_exact, exact) in zip(axes[0], panels):
         if exact is not None:
-            ax.plot(r_exact, exact, "k-", lw=1.2, label="exact")
-        ax.plot(r, values, ".", ms=3, color="tab:red", label="wsph stress particles")
+            ax.plot(r_exact, exact, "k-", lw=1.3, label=exact_label, zorder=1)
+        ax.plot(r, values, "o", ms=2.5, mfc="none", mew=0.7, color="tab:red", label="wsph (stress particles)",
+                zorder=2)
+        for x, label in markers:
+            ax.axvline(x, color="0.45", lw=0.8, ls="--", zorder=0)
+            ax.annotate(label, (x, 0.97), xycoords=("data", "axes fraction"), xytext=(4, 0),
+                        textcoords="offset points", fontsize=8, color="0.3", va="top")
+        if xlim is not None:
+            ax.set_xlim(*xlim)
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
+        ax.legend(loc="best", fontsize=8, framealpha=0.9)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
@@ -55,25 +67,62 @@ def convergence_plot(path: str, title: str, rows, xkey: str, ykey: str, xlabel: 
 
 
 def particles_and_rays_plot(path: str, title: str, positions, density, profiles, r_exact, exact,
-                            xlabel: str = "x [cm]", ylabel: str = "y [cm]") -> str:
-    """Left: particles coloured by density. Right: density along rays beside the exact profile.
+                            xlabel: str = "x [cm]", ylabel: str = "y [cm]", shock_radius=None,
+                            density_post=None, exact_label: str = "exact") -> str:
+    """Left: particles coloured by density, framed on the shocked gas. Right: density along
+    rays beside the exact profile.
 
-    ``profiles`` is a list of ``(label, r, rho)``.
+    ``profiles`` is a list of ``(label, r, rho, direction)``: the ray's name, the distance from
+    the centre [cm] and density [g/cc] of the particles near it, and its direction (drawn on
+    the left panel). ``shock_radius`` [cm] frames both panels (2.2 and 3 shock radii) and is
+    drawn as the exact shock; ``density_post`` tops the colour scale.
     """
+    import numpy as np
+
     plt = _pyplot()
-    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11.0, 4.6))
-    sc = ax0.scatter(positions[:, 0], positions[:, 1], c=density, s=2, cmap="viridis")
-    fig.colorbar(sc, ax=ax0, label="density [g/cc]")
+    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11.5, 4.8), gridspec_kw={"width_ratios": [1.0, 1.15]})
+    vmax = 1.15 * density_post if density_post else None
+    sc = ax0.scatter(positions[:, 0], positions[:, 1], c=density, s=4, cmap="viridis", vmin=0.0, vmax=vmax,
+                     rasterized=True)
+    fig.colorbar(sc, ax=ax0, label="density [g/cc]", extend="max" if vmax else "neither")
+    frame = 2.2 * shock_radius if shock_radius else None
+    colors = ("tab:red", "tab:orange", "tab:purple")
+    if shock_radius:
+        phi = np.linspace(0.0, 0.5 * np.pi, 100)
+        ax0.plot(shock_radius * np.cos(phi), shock_radius * np.sin(phi), color="w", ls="--", lw=1.6)
+        ax0.annotate("exact shock", (shock_radius * np.cos(1.2), shock_radius * np.sin(1.2)), xytext=(8, 4),
+                     textcoords="offset points", fontsize=8, color="k",
+                     bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="none", alpha=0.85))
+    profiles = [tuple(p) + (None,) * (4 - len(p)) for p in profiles]
+    for (label, _, _, direction), color in zip(profiles, colors):
+        if direction is None:  # not a ray (e.g. all particles against the distance)
+            continue
+        u = np.asarray(direction[:2], dtype=float)
+        u = u / np.linalg.norm(u)
+        reach = (frame or 1.0) * 1.5
+        # rays along an axis lie on the frame: drawn wide so half of the line shows
+        ax0.plot([0.0, reach * u[0]], [0.0, reach * u[1]], color=color, lw=3.0 if min(abs(u)) < 1e-12 else 1.2,
+                 alpha=0.9, clip_on=True)
+    if frame:
+        ax0.set_xlim(0.0, frame)
+        ax0.set_ylim(0.0, frame)
     ax0.set_aspect("equal")
     ax0.set_xlabel(xlabel)
     ax0.set_ylabel(ylabel)
-    ax1.plot(r_exact, exact, "k-", lw=1.2, label="exact")
-    for (label, r, rho), marker in zip(profiles, ".x+"):
-        ax1.plot(r, rho, marker, ms=3, label=label)
+    rays = any(p[3] is not None for p in profiles)
+    ax0.set_title("stress particles" + (" near the centre (lines: the rays)" if rays else ""), fontsize=9)
+    ax1.plot(r_exact, exact, "k-", lw=1.3, label=exact_label, zorder=1)
+    for (label, r, rho, _), color, marker in zip(profiles, colors, "osd"):
+        ax1.plot(r, rho, marker, ms=3, mfc="none", mew=0.7, color=color, label=label, zorder=2)
+    if shock_radius:
+        ax1.set_xlim(0.0, 3.0 * shock_radius)
+    if density_post:
+        ax1.set_ylim(0.0, 1.35 * density_post)
     ax1.set_xlabel("distance from the centre [cm]")
     ax1.set_ylabel("density [g/cc]")
+    ax1.set_title("density along the rays" if rays else "density against the distance", fontsize=9)
     ax1.grid(alpha=0.3)
-    ax1.legend(fontsize=8)
+    ax1.legend(fontsize=8, loc="upper right", framealpha=0.9)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
