@@ -48,6 +48,8 @@ from wsph.scene import Body, FixedVelocity, ScalarViscosity, Scene
 
 DESCRIPTION = "Elastic bar on a rigid wall (= two bars head-on), 1D strain: stress pulse height and duration"
 
+#: what the headline error of ``wsph study`` is (the study plot's y axis)
+ERROR_LABEL = '|wall plateau stress / (rho0 c_L v/2) - 1|'
 
 def add_arguments(parser):
     parser.add_argument("--resolution", type=Int(min=3), default=200, help="stress particles along the bar (default 200)")

@@ -25,6 +25,8 @@ from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
 
 DESCRIPTION = "Noh implosion, 1D (planar, cylindrical or spherical), against the exact solution"
 
+#: what the headline error of ``wsph study`` is (the study plot's y axis)
+ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc]\n(spacing-weighted mean |rho - exact|)'
 
 def add_arguments(parser):
     parser.add_argument("--resolution", type=Int(min=3), default=400, help="stress particles on [0, R] (default 400)")

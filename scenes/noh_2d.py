@@ -13,6 +13,8 @@ from wsph.scenes import _noh_multid as noh
 DESCRIPTION = "Noh implosion in 2D planar (cylindrical convergence, post-shock density 16)"
 DIM, GEOMETRY = 2, "planar"
 
+#: what the headline error of ``wsph study`` is (the study plot's y axis)
+ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc],\nmean of the three rays'
 
 def add_arguments(parser):
     noh.add_common(parser, cells=100, size=1.0, t_end=0.6, jitter=0.0, c1=1.0, c2=0.75)

@@ -23,6 +23,8 @@ from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
 
 DESCRIPTION = "Sedov-Taylor blast wave, 1D (planar, cylindrical or spherical), against the similarity solution"
 
+#: what the headline error of ``wsph study`` is (the study plot's y axis)
+ERROR_LABEL = '|shock radius / exact - 1|\n(peak pressure position)'
 
 def add_arguments(parser):
     parser.add_argument("--spacing", type=Real(gt=0.0), default=0.2, help="particle spacing [cm] (default 0.2)")

@@ -24,6 +24,8 @@ from wsph.scenes._noh_multid import add_closest_pairs, add_density_update, add_v
 
 DESCRIPTION = "Sedov-Taylor blast, 2D planar (cylindrical blast wave in a quadrant), against the similarity solution"
 
+#: what the headline error of ``wsph study`` is (the study plot's y axis)
+ERROR_LABEL = 'L1 density error of the binned profile\non [0.05 r_s, 1.2 r_s] [g/cc]'
 
 def add_arguments(parser):
     parser.add_argument("--resolution", type=Int(min=4), default=100, help="cells per side (default 100)")

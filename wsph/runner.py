@@ -168,9 +168,11 @@ def uncached_modules(modules, device) -> list:
     missing = []
     for module in modules:
         try:
-            block = module.options["block_dim"]
-            folder = os.path.join(wp.config.kernel_cache_dir, module.get_module_identifier(block))
-            if not os.path.exists(os.path.join(folder, module._get_compile_output_name(device, block_dim=block))):
+            found = False
+            for block in {module.options["block_dim"], 1}:  # Warp builds CPU modules with block_dim 1
+                folder = os.path.join(wp.config.kernel_cache_dir, module.get_module_identifier(block))
+                found |= os.path.exists(os.path.join(folder, module._get_compile_output_name(device, block_dim=block)))
+            if not found:
                 missing.append(module)
         except Exception:  # noqa: BLE001 - any change in Warp's internals: assume a compile
             missing.append(module)
@@ -246,13 +248,13 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
     does not fit, :class:`RunStopped` after SIGINT/SIGTERM (the state written), and
     :class:`AnalysisFailed` (state written) when the analysis raises.
     """
-    from .io.hdf5 import CheckpointWriter, write_state
     from .io.progress import Progress
     from .memory import check_fits
-    from .simulation import RunInterrupted, Simulation
+    from .simulation import Simulation, resolve_device
 
     validate(module, args)
     say = print if echo else (lambda *a, **k: None)
+    resolve_device(args.device)  # an absent device is one line before anything is built
     if getattr(args, "dry_run", False):
         return {"dry_run": print_dry_run(module, args, args.device, say)}
     check_fits(module, args, args.device)
@@ -279,6 +281,18 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
                      on_compile=None if args.quiet else _compile_notice(lambda text: print(text, file=sys.stderr,
                                                                                            flush=True)))
     sim.on_progress = progress
+    signals = _Signals(sim).__enter__()  # from here on a signal stops the run at a host check
+    try:
+        return _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say)
+    finally:
+        signals.__exit__(None, None, None)
+
+
+def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say) -> dict:
+    from .io.hdf5 import CheckpointWriter, write_state
+    from .simulation import RunInterrupted
+
+    name = scene.name
     say(f"{name}: {sim.motion.count} motion + {sim.stress.count} stress particles, {scene.geometry} "
         f"{scene.dim}D, device {sim.device}, t_end = {scene.t_end:g} us", flush=True)
     say(f"  kernel compilation/load {sim.wall_compile:.2f} s ({len(sim.graph.modules())} modules), "
@@ -300,12 +314,11 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
     energy0 = sim.initial_energy
     t_start = sim.time_now()
     try:
-        with _Signals(sim):
-            for t_snap in sorted(t for t in args.snapshots if t_start < t < scene.t_end):
-                sim.run(until=t_snap)
-                if write_outputs:
-                    write_state(os.path.join(out, f"{name}_t{t_snap:g}.h5"), sim)
-            result = sim.run()
+        for t_snap in sorted(t for t in args.snapshots if t_start < t < scene.t_end):
+            sim.run(until=t_snap)
+            if write_outputs:
+                write_state(os.path.join(out, f"{name}_t{t_snap:g}.h5"), sim)
+        result = sim.run()
     except RunInterrupted as exc:
         progress.close()
         path = os.path.join(out, f"{name}_interrupted.h5")
@@ -418,8 +431,8 @@ def main(module, argv=None) -> int:
     except RunStopped as exc:
         error_exit(exc, debug, "stopped")
         return exc.status
-    except KeyboardInterrupt:
-        print("stopped: interrupted before the first step; nothing written", file=sys.stderr)
+    except KeyboardInterrupt:  # before the run started, or a second interrupt while writing
+        print("stopped: interrupted; no state written", file=sys.stderr)
         return 130
     if "dry_run" in report:
         return 0

@@ -135,7 +135,7 @@ def study_plot(path: str, name: str, rows, error_label: str, order: float | None
     """``wsph study``: the error against the resolution (with first- and second-order slopes)
     and against the wall time, both log-log, ticks at the resolutions run."""
     import numpy as np
-    from matplotlib.ticker import NullFormatter, ScalarFormatter
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     plt = _pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.3))
@@ -149,8 +149,6 @@ def study_plot(path: str, name: str, rows, error_label: str, order: float | None
             ax.loglog(n, err[0] * (n / n[0]) ** (-p), style, color="0.4", lw=1.0, label=f"order {p} (error ~ N$^{{-{p}}}$)")
     ax.set_xlabel("resolution N (the scene's --resolution)")
     ax.set_xticks(n)
-    ax.xaxis.set_major_formatter(ScalarFormatter())
-    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_ylabel(error_label)
     ax.legend(fontsize=8, loc="lower left")
     ax.set_title("error against resolution" + (f" (observed order {order:.2f})" if order is not None else ""),
@@ -162,9 +160,18 @@ def study_plot(path: str, name: str, rows, error_label: str, order: float | None
     ax.set_xlabel("wall time of the run [s]")
     ax.set_ylabel(error_label)
     ax.set_title("error against cost", fontsize=10)
-    for ax in axes:
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+    for i, ax in enumerate(axes):
         ax.grid(alpha=0.3, which="both")
-        ax.tick_params(axis="x", labelrotation=0, labelsize=8)
+        if i == 1:  # plain numbers at 1, 2, 5 x 10^k: no overlapping minor labels
+            ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+            ax.margins(x=0.15)
+        ax.xaxis.set_major_formatter(plain)
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(plain)
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.tick_params(labelsize=8)
     fig.suptitle(f"wsph study {name}", fontsize=11)
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
