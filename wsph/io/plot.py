@@ -89,7 +89,7 @@ def particles_and_rays_plot(path: str, title: str, positions, density, profiles,
     colors = ("tab:red", "tab:orange", "tab:purple")
     if shock_radius:
         phi = np.linspace(0.0, 0.5 * np.pi, 100)
-        ax0.plot(shock_radius * np.cos(phi), shock_radius * np.sin(phi), color="w", ls="--", lw=1.6)
+        ax0.plot(shock_radius * np.cos(phi), shock_radius * np.sin(phi), color="k", ls="--", lw=1.4)
         ax0.annotate("exact shock", (shock_radius * np.cos(1.2), shock_radius * np.sin(1.2)), xytext=(8, 4),
                      textcoords="offset points", fontsize=8, color="k",
                      bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="none", alpha=0.85))
