@@ -213,11 +213,21 @@ def main(argv=None) -> int:
             return 2
         return run_main(module, rest)
     if args.command == "study":
+        from .memory import OutOfMemory
+        from .runner import AnalysisFailed, RunStopped
+        from .simulation import DeviceError, SimulationFault
+
         try:
             study(args.scene, args.resolutions, args.output or os.path.join("runs", f"study_{args.scene}"), rest)
-        except UsageError as exc:
+        except (UsageError, OutOfMemory, DeviceError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
+        except (AnalysisFailed, SimulationFault) as exc:
+            print(f"failed: {exc}", file=sys.stderr)
+            return 1
+        except RunStopped as exc:
+            print(f"stopped: {exc}", file=sys.stderr)
+            return exc.status
         return 0
     return 2
 

@@ -42,7 +42,7 @@ class Progress:
                 from rich.console import Console
                 from rich.progress import BarColumn, Progress as Bar, TextColumn
 
-                self.bar = Bar(TextColumn("[bold]{task.description}"), BarColumn(),
+                self.bar = Bar(TextColumn("[bold]{task.description}"), BarColumn(bar_width=16),
                                TextColumn("{task.fields[text]}"), console=Console(file=self.stream),
                                transient=True, refresh_per_second=4)
             except ImportError:  # rich missing: plain lines
@@ -65,8 +65,10 @@ class Progress:
             return
         steps_per_s, sim_rate = self.rates(wall, t, step)
         left = (target - t) / sim_rate if sim_rate > 0 else float("nan")
-        text = (f"t = {t:.4g} / {target:.4g} us, step {step}, dt = {dt:.2e} us, "
-                f"{steps_per_s:.0f} steps/s, {_clock(wall)} elapsed, about {_clock(left)} left")
+        rate = f"{steps_per_s:.0f}" if steps_per_s == steps_per_s else "?"
+        # the most useful first: a narrow terminal cuts the end of the line
+        text = (f"t = {t:.4g} / {target:.4g} us, about {_clock(left)} left, {rate} steps/s, "
+                f"{_clock(wall)} elapsed, step {step}, dt = {dt:.2e} us")
         if self.bar is not None:
             if self.task is None:
                 self.bar.start()
