@@ -52,9 +52,9 @@ def add_density_update(parser, default: str = DENSITY_UPDATE):
 def add_common(parser, cells: int, size: float, t_end: float, jitter: float, c1: float, c2: float):
     parser.add_argument("--resolution", type=Int(min=2), default=cells, help=f"cells per side (default {cells})")
     parser.add_argument("--size", type=Real(gt=0.0), default=size, help=f"domain side L [cm] (default {size})")
-    parser.add_argument("--gamma", type=Real(gt=1.0), default=5.0 / 3.0, help="ratio of specific heats (> 1)")
+    parser.add_argument("--gamma", type=Real(gt=1.0), default=5.0 / 3.0, help="ratio of specific heats")
     parser.add_argument("--jitter", type=Real(ge=0.0, lt=0.25), default=jitter,
-                        help=f"interior jitter [spacings], in [0, 0.25) (default {jitter:g})")
+                        help=f"interior jitter [spacings] (default {jitter:g})")
     parser.add_argument("--seed", type=Int(min=0), default=0, help="jitter random seed")
     parser.add_argument("--c1", type=Real(ge=0.0), default=c1, help="linear viscosity coefficient")
     parser.add_argument("--c2", type=Real(ge=0.0), default=c2, help="quadratic viscosity coefficient")
@@ -62,7 +62,7 @@ def add_common(parser, cells: int, size: float, t_end: float, jitter: float, c1:
     parser.add_argument("--hourglass-quadratic", action="store_true",
                         help="hourglass velocity scale c + |delta| (the earlier form) instead of c plus the "
                              "part of delta that does not close the pair")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number (0, 1]")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
     parser.add_argument("--momentum", default="compatible", choices=("compatible", "direct"),
                         help="compatible (default) | direct")
     add_viscosity_form(parser)

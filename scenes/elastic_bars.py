@@ -60,7 +60,7 @@ def add_arguments(parser):
     parser.add_argument("--yield-stress", type=Real(gt=0.0), default=0.01, help="von Mises yield stress [Mbar]")
     parser.add_argument("--c1", type=Real(ge=0.0), default=0.3, help="linear viscosity coefficient (0 with --c2 0: none)")
     parser.add_argument("--c2", type=Real(ge=0.0), default=0.25, help="quadratic viscosity coefficient")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number (0, 1]")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
     parser.add_argument("--periods", type=Real(gt=0.0), default=1.5, help="run time in units of the pulse 2L/c_L")
 
 

@@ -32,15 +32,15 @@ def add_arguments(parser):
     parser.add_argument("--resolution", type=Int(min=3), default=400, help="stress particles on [0, R] (default 400)")
     parser.add_argument("--geometry", default="spherical", choices=("planar", "cylindrical", "spherical"),
                         help="planar | cylindrical | spherical (default spherical)")
-    parser.add_argument("--gamma", type=Real(gt=1.0), default=5.0 / 3.0, help="ratio of specific heats (> 1)")
+    parser.add_argument("--gamma", type=Real(gt=1.0), default=5.0 / 3.0, help="ratio of specific heats")
     parser.add_argument("--radius", type=Real(gt=0.0), default=1.0, help="outer radius R [cm]")
     parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
     parser.add_argument("--c2", type=Real(ge=0.0), default=1.0, help="quadratic viscosity coefficient")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number (0, 1]")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
     parser.add_argument("--hoop-factor", type=Real(ge=-0.4, le=1.0), default=ScalarViscosity.hoop_factor,
                         help="viscous stress on the hoop directions, Q = -q diag(1, f, f) "
                              f"(default {ScalarViscosity.hoop_factor:g}; 1 is the seed's isotropic Q = -q I)")
-    parser.add_argument("--support", type=Real(gt=1.0, le=8.0), default=2.0, help="search radius / spacing (1, 8]")
+    parser.add_argument("--support", type=Real(gt=1.0, le=8.0), default=2.0, help="search radius / spacing")
     parser.set_defaults(scene_t_end=0.6)
 
 

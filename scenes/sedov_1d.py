@@ -31,14 +31,14 @@ def add_arguments(parser):
     parser.add_argument("--radius", type=Real(gt=0.0), default=150.0, help="outer radius [cm]")
     parser.add_argument("--geometry", default="spherical", choices=("planar", "cylindrical", "spherical"),
                         help="planar | cylindrical | spherical (default spherical)")
-    parser.add_argument("--gamma", type=Real(gt=1.0), default=1.4, help="ratio of specific heats (> 1)")
+    parser.add_argument("--gamma", type=Real(gt=1.0), default=1.4, help="ratio of specific heats")
     parser.add_argument("--hot-radius", type=Real(gt=0.0), default=5.0, help="radius of the energetic core [cm]")
     parser.add_argument("--hot-energy", type=Real(gt=0.0), default=1.0e4, help="core specific energy [Mbar cc/g]")
     parser.add_argument("--background-energy", type=Real(ge=0.0), default=0.01, help="[Mbar cc/g]")
     parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
     parser.add_argument("--c2", type=Real(ge=0.0), default=2.0, help="quadratic viscosity coefficient")
     # the total-energy drift is first order in dt (about -1.7% at 0.5, -0.9% at 0.25)
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.25, help="Courant number (0, 1]")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.25, help="Courant number")
     parser.add_argument("--resolution", type=Int(min=3), default=None,
                         help="number of stress particles (overrides --spacing; used by 'wsph study')")
     parser.set_defaults(scene_t_end=50.0)

@@ -30,15 +30,15 @@ ERROR_LABEL = 'L1 density error of the binned profile\non [0.05 r_s, 1.2 r_s] [g
 def add_arguments(parser):
     parser.add_argument("--resolution", type=Int(min=4), default=100, help="cells per side (default 100)")
     parser.add_argument("--size", type=Real(gt=0.0), default=1.2, help="quadrant side L [cm]")
-    parser.add_argument("--gamma", type=Real(gt=1.0), default=1.4, help="ratio of specific heats (> 1)")
+    parser.add_argument("--gamma", type=Real(gt=1.0), default=1.4, help="ratio of specific heats")
     parser.add_argument("--energy", type=Real(gt=0.0), default=1.0, help="blast energy E [Mbar cc/cm], whole plane")
     parser.add_argument("--hot-radius", type=Real(gt=0.0), default=2.5, help="deposit radius [spacings]")
-    parser.add_argument("--jitter", type=Real(ge=0.0, lt=0.25), default=0.0, help="interior jitter [spacings], [0, 0.25)")
+    parser.add_argument("--jitter", type=Real(ge=0.0, lt=0.25), default=0.0, help="interior jitter [spacings]")
     parser.add_argument("--seed", type=Int(min=0), default=0, help="jitter random seed")
     parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
     parser.add_argument("--c2", type=Real(ge=0.0), default=2.0, help="quadratic viscosity coefficient")
     parser.add_argument("--hourglass", type=Real(ge=0.0), default=0.1, help="hourglass coefficient (0: off)")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.3, help="Courant number (0, 1]")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.3, help="Courant number")
     add_viscosity_form(parser)
     # the lattice density is not the default here: in the hot, rarefied core stress particles
     # on the y = 0 plane bunch up (two of them 0.001 spacings apart at x = 0.45 cm, t = 0.79 us,

@@ -109,7 +109,7 @@ def add_arguments(parser):
     parser.add_argument("--surface-floor", type=Real(ge=0.0, le=1.0), default=None,
                         help="switched viscosity: the floor on free-surface particles (default: --switch-floor)")
     parser.add_argument("--hourglass", type=Real(ge=0.0), default=0.1, help="hourglass coefficient (0: off)")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number (0, 1]")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
     parser.add_argument("--rate-coefficient", type=Real(ge=0.0), default=None,
                         help="Johnson-Cook C (default: the published 0.060; 0 switches the rate term off, for studies)")
     parser.add_argument("--taylor-quinney", type=Real(ge=0.0, le=1.0), default=None,
@@ -118,7 +118,7 @@ def add_arguments(parser):
                         help="surface particles take their pressure from the continuity density (the projection "
                              "alone removes the normal stress) instead of being in plane stress")
     parser.add_argument("--gap", type=Real(ge=0.0), default=0.0,
-                        help="initial gap between the two cylinders [cm], >= 0 (two-body version only)")
+                        help="initial gap between the two cylinders [cm] (two-body version only)")
     parser.set_defaults(scene_t_end=60.0)
 
 

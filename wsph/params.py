@@ -102,11 +102,25 @@ def Real(gt=None, ge=None, lt=None, le=None, allow=()) -> Bounded:
                    lo_open=gt is not None, hi_open=lt is not None, allow=allow)
 
 
+class RangeHelp(argparse.HelpFormatter):
+    """``--help`` lists each flag's declared range (and choices) after its help text."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if isinstance(action.type, Bounded) and "expected" not in text:
+            text += f" [{action.type.describe()}]"
+        return text
+
+
 class Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line: ``error: PROG --flag: what is wrong``.
 
-    Exit status 2 (argparse's own). ``--help`` is argparse's.
+    Exit status 2 (argparse's own). ``--help`` shows each flag's range (:class:`RangeHelp`).
     """
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", RangeHelp)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         if message.startswith("argument "):
