@@ -20,23 +20,33 @@ import numpy as np
 
 from wsph.analytic import l1_error, mean_in_window, noh_post_shock_density, noh_solution, shock_position
 from wsph.lattice import line_lattice
+from wsph.params import Int, Real
 from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
 
 DESCRIPTION = "Noh implosion, 1D (planar, cylindrical or spherical), against the exact solution"
 
+#: what the headline error of ``wsph study`` is (the study plot's y axis)
+ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc]\n(spacing-weighted mean |rho - exact|)'
 
 def add_arguments(parser):
-    parser.add_argument("--resolution", type=int, default=400, help="stress particles on [0, R] (default 400)")
-    parser.add_argument("--geometry", default="spherical", help="planar | cylindrical | spherical")
-    parser.add_argument("--gamma", type=float, default=5.0 / 3.0)
-    parser.add_argument("--radius", type=float, default=1.0, help="outer radius R [cm]")
-    parser.add_argument("--c1", type=float, default=1.0, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=float, default=1.0, help="quadratic viscosity coefficient")
-    parser.add_argument("--cfl", type=float, default=0.5)
-    parser.add_argument("--hoop-factor", type=float, default=ScalarViscosity.hoop_factor,
+    parser.add_argument("--resolution", type=Int(min=3), default=400, help="stress particles on [0, R] (default 400)")
+    parser.add_argument("--geometry", default="spherical", choices=("planar", "cylindrical", "spherical"),
+                        help="planar | cylindrical | spherical (default spherical)")
+    parser.add_argument("--gamma", type=Real(gt=1.0), default=5.0 / 3.0, help="ratio of specific heats")
+    parser.add_argument("--radius", type=Real(gt=0.0), default=1.0, help="outer radius R [cm]")
+    parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
+    parser.add_argument("--c2", type=Real(ge=0.0), default=1.0, help="quadratic viscosity coefficient")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
+    parser.add_argument("--hoop-factor", type=Real(ge=-0.4, le=1.0), default=ScalarViscosity.hoop_factor,
                         help="viscous stress on the hoop directions, Q = -q diag(1, f, f) "
                              f"(default {ScalarViscosity.hoop_factor:g}; 1 is the seed's isotropic Q = -q I)")
-    parser.add_argument("--support", type=float, default=2.0, help="search radius / spacing")
+    parser.add_argument("--support", type=Real(gt=1.0, le=8.0), default=2.0, help="search radius / spacing")
+    parser.set_defaults(scene_t_end=0.6)
+
+
+def particle_counts(args) -> tuple[int, int]:
+    """(motion, stress) particle counts: N - 1 cell centres and N nodes."""
+    return args.resolution - 1, args.resolution
 
 
 def build(args) -> Scene:
@@ -46,7 +56,7 @@ def build(args) -> Scene:
         name="noh_1d",
         geometry=args.geometry,
         bodies=[gas],
-        t_end=args.t_end if args.t_end is not None else 0.6,
+        t_end=args.t_end if args.t_end is not None else args.scene_t_end,
         boundary_conditions=[
             FixedVelocity(0, "stress", [0], (0.0, 0.0, 0.0), "x"),
             FixedVelocity(0, "stress", [-1], (-1.0, 0.0, 0.0), "x"),
@@ -74,7 +84,12 @@ def analyse(sim, args) -> dict:
     # the windows scale with the exact shock radius (0.2 cm for the seed's set-up)
     rs = exact["shock_radius"]
     r_shock = shock_position(r, rho, 0.5 * rho_post)
+    notes = {}
+    if not np.isfinite(r_shock):
+        reason = "the density never falls through half the post-shock value: no shock found"
+        notes = {"shock_radius": reason, "shock_offset_spacings": reason}
     return {
+        "notes": notes,
         "error": l1_error(r, rho, exact["rho"], 0.25 * rs, 1.75 * rs),
         "l1_density": l1_error(r, rho, exact["rho"], 0.25 * rs, 1.75 * rs),
         "post_shock_density_mean": mean_in_window(r, rho, 0.25 * rs, 0.75 * rs),
@@ -110,9 +125,12 @@ def plot(sim, args, path):
     t = sim.time_now()
     rr = np.linspace(0.0, args.radius, 2000)
     exact = noh_solution(rr, t, gamma=args.gamma, geometry=args.geometry)
-    profile_plot(path, f"Noh {args.geometry}, {len(r)} stress particles, t = {t:.3g} us",
+    rs = exact["shock_radius"]
+    profile_plot(path, f"Noh implosion, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress particles, "
+                       f"t = {t:.3g} us",
                  [("density [g/cc]", r, rho, rr, exact["rho"]), ("pressure [Mbar]", r, p, rr, exact["p"])],
-                 xlabel="r [cm]")
+                 xlabel="r [cm]", exact_label="exact (Noh 1987)",
+                 markers=[(rs, f"exact shock r = {rs:.3g} cm")], xlim=(0.0, min(args.radius, 3.0 * rs)))
 
 
 if __name__ == "__main__":

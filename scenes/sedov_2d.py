@@ -18,29 +18,39 @@ import numpy as np
 
 from wsph.analytic import l1_error, peak_position, sedov_solution
 from wsph.lattice import grid_lattice
+from wsph.params import Int, Real
 from wsph.scene import Body, HourglassControl, IdealGas, ReflectingPlane, Scene, TensorViscosity
 from wsph.scenes._noh_multid import add_closest_pairs, add_density_update, add_viscosity_form
 
 DESCRIPTION = "Sedov-Taylor blast, 2D planar (cylindrical blast wave in a quadrant), against the similarity solution"
 
+#: what the headline error of ``wsph study`` is (the study plot's y axis)
+ERROR_LABEL = 'L1 density error of the binned profile\non [0.05 r_s, 1.2 r_s] [g/cc]'
 
 def add_arguments(parser):
-    parser.add_argument("--resolution", type=int, default=100, help="cells per side (default 100)")
-    parser.add_argument("--size", type=float, default=1.2, help="quadrant side L [cm]")
-    parser.add_argument("--gamma", type=float, default=1.4)
-    parser.add_argument("--energy", type=float, default=1.0, help="blast energy E [Mbar cc/cm], whole plane")
-    parser.add_argument("--hot-radius", type=float, default=2.5, help="deposit radius [spacings]")
-    parser.add_argument("--jitter", type=float, default=0.0, help="interior jitter [spacings]")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--c1", type=float, default=1.0)
-    parser.add_argument("--c2", type=float, default=2.0)
-    parser.add_argument("--hourglass", type=float, default=0.1, help="hourglass coefficient (0: off)")
-    parser.add_argument("--cfl", type=float, default=0.3)
+    parser.add_argument("--resolution", type=Int(min=4), default=100, help="cells per side (default 100)")
+    parser.add_argument("--size", type=Real(gt=0.0), default=1.2, help="quadrant side L [cm]")
+    parser.add_argument("--gamma", type=Real(gt=1.0), default=1.4, help="ratio of specific heats")
+    parser.add_argument("--energy", type=Real(gt=0.0), default=1.0, help="blast energy E [Mbar cc/cm], whole plane")
+    parser.add_argument("--hot-radius", type=Real(gt=0.0), default=2.5, help="deposit radius [spacings]")
+    parser.add_argument("--jitter", type=Real(ge=0.0, lt=0.25), default=0.0, help="interior jitter [spacings]")
+    parser.add_argument("--seed", type=Int(min=0), default=0, help="jitter random seed")
+    parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
+    parser.add_argument("--c2", type=Real(ge=0.0), default=2.0, help="quadratic viscosity coefficient")
+    parser.add_argument("--hourglass", type=Real(ge=0.0), default=0.1, help="hourglass coefficient (0: off)")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.3, help="Courant number")
     add_viscosity_form(parser)
     # the lattice density is not the default here: in the hot, rarefied core stress particles
     # on the y = 0 plane bunch up (two of them 0.001 spacings apart at x = 0.45 cm, t = 0.79 us,
     # 100 cells) and their lattice density diverges; the gradient density does not see it
     add_density_update(parser, default="gradient")
+
+
+DIM = 2
+
+
+def particle_counts(args) -> tuple[int, int]:
+    return args.resolution ** 2, (args.resolution + 1) ** 2
 
 
 def blast_energy_profile(lattice, args) -> np.ndarray:
@@ -118,10 +128,12 @@ def plot(sim, args, path):
     t = sim.time_now()
     r, rho, rb, rho_b = _binned(fields, args)
     rr = np.linspace(1e-6, args.size, 2000)
-    exact = sedov_solution(rr, t, args.energy, rho0=1.0, gamma=args.gamma, geometry="cylindrical")["rho"]
+    solution = sedov_solution(rr, t, args.energy, rho0=1.0, gamma=args.gamma, geometry="cylindrical")
     particles_and_rays_plot(path, f"Sedov 2D planar, {sim.stress.count} stress particles, t = {t:.3g} us",
                             s["positions"], s["density"], [("stress particles", r, rho), ("binned mean", rb, rho_b)],
-                            rr, exact)
+                            rr, solution["rho"], shock_radius=solution["shock_radius"],
+                            density_post=float(np.max(solution["rho"])),
+                            exact_label="exact (Sedov similarity solution, cylindrical)")
 
 
 if __name__ == "__main__":

@@ -56,6 +56,7 @@ import numpy as np
 
 from wsph.lattice import grid_lattice
 from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
+from wsph.params import Int, Real, UsageError
 from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene,
                         SwitchedTensorViscosity, SymmetryAxis, TensorViscosity)
 
@@ -71,48 +72,81 @@ SEED_RESULT = {"length": 1.88, "radius": 0.60}
 #: experiment: it measures the model and the discretisation together, so its "order" is not a
 #: convergence order; the columns show how the rod itself converges)
 STUDY_COLUMNS = ("final_length", "contact_radius")
+#: what the headline error of ``wsph study`` is
+ERROR_LABEL = "|final length / experiment - 1|"
+#: the memory estimate's probe: cells across the radius (wsph.memory)
+PROBE_RESOLUTION = 3
 
 
 def add_arguments(parser):
-    parser.add_argument("--wall", action="store_true",
-                        help="one cylinder on a rigid frictionless wall (reflecting plane) instead of two cylinders")
-    parser.add_argument("--rigid-wall", action="store_true",
+    wall = parser.add_mutually_exclusive_group()
+    wall.add_argument("--wall", action="store_true",
+                      help="one cylinder on a rigid frictionless wall (reflecting plane) instead of two cylinders")
+    wall.add_argument("--rigid-wall", action="store_true",
                         help="one cylinder on a rigid frictionless wall that only pushes (compressive-only contact "
                              "with a body at rest), instead of two cylinders")
     parser.add_argument("--strength", choices=("johnson-cook", "perfect"), default="johnson-cook",
                         help="strength model (default johnson-cook, published Armco constants)")
-    parser.add_argument("--yield-stress", type=float, default=0.0075,
+    parser.add_argument("--yield-stress", type=Real(gt=0.0), default=0.0075,
                         help="von Mises yield stress [Mbar] for --strength perfect (default 0.0075)")
-    parser.add_argument("--spacing", type=float, default=0.076, help="lattice spacing h [cm] (default 0.076)")
-    parser.add_argument("--resolution", type=int, default=None,
+    parser.add_argument("--spacing", type=Real(gt=0.0), default=0.076, help="lattice spacing h [cm] (default 0.076)")
+    parser.add_argument("--resolution", type=Int(min=2), default=None,
                         help="cells across the radius (sets --spacing to radius / N; the seed's is 5): "
                              "what `wsph study taylor_impact_rz --resolutions 5 10 20` varies")
-    parser.add_argument("--radius", type=float, default=RADIUS, help="cylinder radius [cm]")
-    parser.add_argument("--length", type=float, default=LENGTH, help="cylinder length [cm]")
-    parser.add_argument("--speed", type=float, default=SPEED, help="impact speed of each cylinder [cm/us]")
-    parser.add_argument("--c1", type=float, default=0.3, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=float, default=0.25, help="quadratic viscosity coefficient")
+    parser.add_argument("--radius", type=Real(gt=0.0), default=RADIUS, help="cylinder radius [cm]")
+    parser.add_argument("--length", type=Real(gt=0.0), default=LENGTH, help="cylinder length [cm]")
+    parser.add_argument("--speed", type=Real(gt=0.0, le=1.0), default=SPEED,
+                        help="impact speed of each cylinder [cm/us] (default 0.0221 = 221 m/s)")
+    parser.add_argument("--c1", type=Real(ge=0.0), default=0.3, help="linear viscosity coefficient")
+    parser.add_argument("--c2", type=Real(ge=0.0), default=0.25, help="quadratic viscosity coefficient")
     parser.add_argument("--viscosity", choices=("tensor", "switched", "switched-linear"), default="switched",
                         help="switched (default): the tensor viscosity with both terms scaled by the compression "
                              "switch (the fraction of the compression that changes the volume: 1 in a shock, 0 in "
                              "isochoric plastic flow); tensor: the seed's tensor viscosity on every compressed "
                              "principal direction; switched-linear: the linear term only switched")
-    parser.add_argument("--switch-floor", type=float, default=0.0,
+    parser.add_argument("--switch-floor", type=Real(ge=0.0, le=1.0), default=0.0,
                         help="switched viscosity: the fraction kept in isochoric flow (0: none, 1: the tensor viscosity)")
-    parser.add_argument("--surface-floor", type=float, default=None,
+    parser.add_argument("--surface-floor", type=Real(ge=0.0, le=1.0), default=None,
                         help="switched viscosity: the floor on free-surface particles (default: --switch-floor)")
-    parser.add_argument("--hourglass", type=float, default=0.1, help="hourglass coefficient (0: off)")
-    parser.add_argument("--cfl", type=float, default=0.5)
-    parser.add_argument("--rate-coefficient", type=float, default=None,
+    parser.add_argument("--hourglass", type=Real(ge=0.0), default=0.1, help="hourglass coefficient (0: off)")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
+    parser.add_argument("--rate-coefficient", type=Real(ge=0.0), default=None,
                         help="Johnson-Cook C (default: the published 0.060; 0 switches the rate term off, for studies)")
-    parser.add_argument("--taylor-quinney", type=float, default=None,
+    parser.add_argument("--taylor-quinney", type=Real(ge=0.0, le=1.0), default=None,
                         help="fraction of plastic work that heats (default 0.9; 0 switches thermal softening off)")
     parser.add_argument("--no-plane-stress", action="store_true",
                         help="surface particles take their pressure from the continuity density (the projection "
                              "alone removes the normal stress) instead of being in plane stress")
-    parser.add_argument("--gap", type=float, default=0.0,
+    parser.add_argument("--gap", type=Real(ge=0.0), default=0.0,
                         help="initial gap between the two cylinders [cm] (two-body version only)")
     parser.set_defaults(scene_t_end=60.0)
+
+
+def _cells(args) -> tuple[int, int, float]:
+    """(cells across the radius, cells along the length, spacing [cm]) of ``args``."""
+    h = args.radius / args.resolution if getattr(args, "resolution", None) is not None else float(args.spacing)
+    return int(round(args.radius / h)), int(round(args.length / h)), h
+
+
+def check(args):
+    """Conditions between flags: at least 2 cells each way, the radius a whole number of
+    spacings, a gap only between two rods."""
+    n_r, n_z, h = _cells(args)
+    if n_r < 2 or n_z < 2:
+        raise UsageError("--spacing", f"{h:g} cm leaves fewer than 2 cells across the radius {args.radius:g} cm "
+                                      f"or the length {args.length:g} cm")
+    if abs(n_r * h - args.radius) > 1e-6 * args.radius:
+        raise UsageError("--spacing", f"the radius {args.radius:g} cm is not a whole number of spacings {h:g} cm "
+                                      f"(use --resolution N for h = radius / N)")
+    if args.gap > 0 and (args.wall or args.rigid_wall):
+        raise UsageError("--gap", "a gap needs two rods (not with --wall or --rigid-wall)")
+
+
+def particle_counts(args) -> tuple[int, int]:
+    """(motion, stress): n_r n_z cells and (n_r + 1)(n_z + 1) nodes per rod."""
+    n_r, n_z, _ = _cells(args)
+    rods = 1 if (args.wall or args.rigid_wall) else 2
+    return rods * n_r * n_z, rods * (n_r + 1) * (n_z + 1)
 
 
 def material(args) -> Solid:
@@ -273,19 +307,19 @@ def analyse(sim, args) -> dict:
 
 
 def checks(metrics, args) -> list:
-    out = [
-        ("finite", metrics["finite"], "no NaN or Inf"),
-        ("near rest", metrics["max_speed_over_impact"] < 0.02,
-         f"largest speed {100 * metrics['max_speed_over_impact']:.2f}% of the impact speed (< 2%)"),
-        ("energy", abs(metrics["energy_total_rel_change"]) < 0.02,
-         f"total energy change {100 * metrics['energy_total_rel_change']:+.2f}% of the initial kinetic (< 2%)"),
-    ]
+    out = [("finite", metrics["finite"], "no NaN or Inf")]
     if metrics["n_bodies"] > 1 or getattr(args, "rigid_wall", False):
-        # rods that have separated move off as wholes: rest in each rod's frame
-        out.insert(2, ("rest in each rod's frame", metrics["max_relative_speed_over_impact"] < 0.02,
-                       f"largest speed relative to its rod's centre of mass "
-                       f"{100 * metrics['max_relative_speed_over_impact']:.2f}% (< 2%; each rod moves off at "
-                       f"{100 * metrics['rebound_speed_over_impact']:.2f}%, the elastic rebound)"))
+        # rods that have separated move off as wholes (the elastic rebound, physics): the flow
+        # has stopped when each rod is at rest in its own centre-of-mass frame
+        out.append(("at rest in each rod's own frame", metrics["max_relative_speed_over_impact"] < 0.02,
+                    f"largest speed relative to its rod's centre of mass "
+                    f"{100 * metrics['max_relative_speed_over_impact']:.2f}% of the impact speed (< 2%); each rod "
+                    f"moves off as a whole at {100 * metrics['rebound_speed_over_impact']:.2f}%"))
+    else:  # --wall: the mirror plane holds the face, the rod comes to rest in the lab frame
+        out.append(("near rest", metrics["max_speed_over_impact"] < 0.02,
+                    f"largest speed {100 * metrics['max_speed_over_impact']:.2f}% of the impact speed (< 2%)"))
+    out.append(("energy", abs(metrics["energy_total_rel_change"]) < 0.02,
+                f"total energy change {100 * metrics['energy_total_rel_change']:+.2f}% of the initial kinetic (< 2%)"))
     if args.strength == "johnson-cook" and abs(args.spacing - 0.076) < 1e-9 and abs(args.speed - SPEED) < 1e-12:
         out += [
             ("final length", abs(metrics["final_length_rel_error"]) < 0.03,
@@ -299,33 +333,66 @@ def checks(metrics, args) -> list:
 
 
 def plot(sim, args, path):
+    """The rods at the end, mirrored about the axis (r < 0 drawn too, as the rods look), coloured
+    by plastic strain, over their initial outlines; the experimental final length and face
+    radius marked on each rod; beside it, a zoom on the impact faces."""
     from wsph.io.plot import _pyplot
 
     plt = _pyplot()
     s = sim.fields()["stress"]
-    fig, axes = plt.subplots(1, 2, figsize=(9.0, 6.0), sharey=True)
+    y, strain = s["positions"], s["plastic_strain"]
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 6.2), gridspec_kw={"width_ratios": [1.0, 1.45]})
+    faces = []
     for b, body in enumerate(sim.scene.bodies):
-        y0 = body.lattice.stress_positions
-        x0 = body.lattice.motion_positions
-        axes[0].plot(y0[:, 0], y0[:, 1], ".", ms=3, color="tab:blue", label="stress" if b == 0 else None)
-        axes[0].plot(x0[:, 0], x0[:, 1], "+", ms=3, color="tab:orange", label="motion" if b == 0 else None)
-    axes[0].set_title("initial", fontsize=10)
-    sc = axes[1].scatter(s["positions"][:, 0], s["positions"][:, 1], c=s["plastic_strain"], s=6, cmap="magma_r")
-    fig.colorbar(sc, ax=axes[1], label="equivalent plastic strain")
-    m = sim.fields()["motion"]["positions"]
-    axes[1].plot(m[:, 0], m[:, 1], "+", ms=2, color="0.5")
-    axes[1].set_title(f"t = {sim.time_now():.3g} us", fontsize=10)
+        a, e = sim.stress.ranges[b]
+        z = y[a:e, 1]
+        up = b == 0  # the upper rod's face is its lowest z, the lower rod's its highest
+        faces.append((z.min() if up else z.max(), +1.0 if up else -1.0))
+    vmax = max(float(strain.max()), 1e-6)
     for ax in axes:
+        for b, body in enumerate(sim.scene.bodies):  # the initial outline
+            y0 = body.lattice.stress_positions
+            r0, z0, z1 = y0[:, 0].max(), y0[:, 1].min(), y0[:, 1].max()
+            ax.plot([-r0, r0, r0, -r0, -r0], [z0, z0, z1, z1, z0], color="0.6", lw=0.8, ls="-",
+                    label="initial rod" if b == 0 else None)
+        for sign in (1.0, -1.0):
+            sc = ax.scatter(sign * y[:, 0], y[:, 1], c=strain, s=7 if ax is axes[0] else 16, cmap="magma_r",
+                            vmin=0.0, vmax=vmax, edgecolors="none", label="wsph stress particles" if sign > 0 else None)
+        for z_face, direction in faces:  # the experiment, measured from each rod's face
+            z_end = z_face + direction * EXPERIMENT["length"]
+            ax.plot([-1.3 * args.radius, 1.3 * args.radius], [z_end, z_end], color="tab:blue", lw=1.2, ls="--",
+                    label="experiment: final length 1.98 cm" if direction > 0 else None)
+            zr = [z_face, z_face + direction * 0.35]
+            for sign in (1.0, -1.0):
+                ax.plot([sign * EXPERIMENT["radius"]] * 2, zr, color="tab:green", lw=1.6,
+                        label="experiment: face radius 0.685 cm" if (direction > 0 and sign > 0) else None)
+        ax.axvline(0.0, color="0.75", lw=0.6, ls=":")
         ax.set_aspect("equal")
-        ax.set_xlabel("r [cm]")
-        ax.axvline(EXPERIMENT["radius"], color="k", lw=0.6, ls=":")
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("z [cm]")
-    axes[0].legend(fontsize=8, loc="upper right")
-    kind = "rod on a rigid wall" if args.wall else "rod on rod"
-    fig.suptitle(f"Taylor impact RZ ({kind}, {args.strength}, h = {args.spacing} cm, "
-                 f"{sim.stress.count} stress particles); dotted: experimental face radius", fontsize=9)
-    fig.tight_layout()
+        ax.set_xlabel("r [cm] (mirrored about the axis r = 0)")
+        ax.set_ylabel("z [cm]")
+        ax.grid(alpha=0.25)
+    zs = [f for f, _ in faces]
+    z_mid = 0.5 * (min(zs) + max(zs))
+    axes[1].set_xlim(-1.15 * max(EXPERIMENT["radius"], y[:, 0].max()), 1.15 * max(EXPERIMENT["radius"], y[:, 0].max()))
+    axes[1].set_ylim(z_mid - 0.75, z_mid + 0.75)
+    axes[0].set_xlim(-2.2 * args.radius, 2.2 * args.radius)
+    axes[0].set_title("whole rods", fontsize=10)
+    axes[1].set_title("the impact face", fontsize=10)
+    fig.colorbar(sc, ax=axes[1], label="equivalent plastic strain", shrink=0.85)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    kind = ("rod on a mirror wall" if args.wall else "rod on a rigid wall" if getattr(args, "rigid_wall", False)
+            else "rod on rod")
+    metrics_text = ""
+    try:
+        m = analyse(sim, args)
+        metrics_text = (f"; final length {m['final_length']:.3f} cm, face radius {m['contact_radius']:.3f} cm")
+    except Exception:  # noqa: BLE001 - the picture without its numbers
+        pass
+    fig.suptitle(f"Taylor impact, Armco iron, RZ ({kind}, {args.strength}, {args.speed * 1e4:.0f} m/s, "
+                 f"h = {args.spacing:.3g} cm, {sim.stress.count} stress particles), t = {sim.time_now():.3g} us"
+                 f"{metrics_text}", fontsize=9)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
