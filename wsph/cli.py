@@ -178,6 +178,15 @@ def main(argv=None) -> int:
     dc.add_argument("--tolerance", type=Real(ge=0.0), default=1e-9, help="relative tolerance for float arrays")
     dc.add_argument("--reference", default=None, help="compare the last device with this file instead")
     dc.add_argument("--write-reference", default=None, help="write the first device's snapshots to this .npz")
+    vf = sub.add_parser("verify", help="run the verification problems and regenerate docs/verification.md")
+    vf.add_argument("--quick", action="store_true", help="the fast cases only (1D problems and the Taylor rods)")
+    vf.add_argument("--cases", nargs="+", default=None, help="run only these cases (wsph verify --list)")
+    vf.add_argument("--list", action="store_true", help="list the cases and exit")
+    vf.add_argument("--device", default="cpu")
+    vf.add_argument("--output", default=os.path.join("runs", "verify"), help="folder of the runs' reports")
+    vf.add_argument("--from-reports", action="store_true",
+                    help="rebuild the table from the reports already in --output; run nothing")
+    vf.add_argument("--markdown", default=None, help="write the table here (e.g. docs/verification.md)")
     pc = sub.add_parser("precompile", help="compile every kernel module for CUDA ahead of time (no GPU needed)")
     pc.add_argument("--arch", type=int, nargs="+", default=[90], help="CUDA architectures (default 90: H100/H200)")
     pc.add_argument("--cache", default=None, help="kernel-cache folder to fill (default: Warp's current one)")
@@ -189,6 +198,14 @@ def main(argv=None) -> int:
         return 0
     if args.command == "device-check":
         return device_check(args, rest)
+    if args.command == "verify":
+        from .verify import main as verify_main
+
+        try:
+            return verify_main(args)
+        except UsageError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
     if args.command == "bench":
         return bench(args, rest, bn)
     if args.command == "stress-test":
