@@ -21,6 +21,13 @@ stress particles on every node of a kept cell, and a node is a surface node when
 ``2^dim`` sub-cells it owns, so the volumes of both sets add up to the body's volume.
 In 2D the surface nodes are also ordered into closed polylines (counter-clockwise, the body
 on the left), which the stress-free boundary uses for its normals.
+
+1D bodies: :func:`line_lattice` (uniform), :func:`line_lattice_from_nodes` (any increasing
+nodes), :func:`graded_line_lattice` (uniform spacing per region, jumps at region edges) and
+:func:`equal_mass_line_lattice` (cells of equal mass for a density profile, e.g. a shock tube
+whose particles all weigh the same). Every builder records each motion cell's corner stress
+particles and the part of the cell each corner owns (``Lattice.motion_corners``), from which
+motion-particle masses follow for any per-particle density (:meth:`Lattice.motion_masses`).
 """
 
 from __future__ import annotations
@@ -64,6 +71,13 @@ class Lattice:
         stress_cell_share: (Ns,) int32 or None, number of the body's cells sharing each node
             (``2^dim`` inside); with reflecting planes it tells which surface particles still
             lack neighbours once their mirror images are counted.
+        motion_corners: (Nm, 2^dim) int64 or None, the stress particles on the corners of each
+            motion particle's cell.
+        motion_corner_volume: (Nm, 2^dim) float64 or None, the part of each motion cell that
+            belongs to each corner's dual cell (same units as ``motion_volume``; a row sums to
+            the cell's volume). A motion particle's mass is the mass of its cell,
+            ``sum_k rho[corner_k] * motion_corner_volume[k]``, so that both particle sets carry
+            the same total mass whatever the density field (:mod:`wsph.state`).
     """
 
     dim: int
@@ -77,6 +91,8 @@ class Lattice:
     stress_spacing: np.ndarray = field(default=None)
     boundary_loops: list = field(default_factory=list)
     stress_cell_share: np.ndarray = field(default=None)
+    motion_corners: np.ndarray = field(default=None)
+    motion_corner_volume: np.ndarray = field(default=None)
 
     def __post_init__(self):
         if self.motion_spacing is None:
@@ -91,6 +107,21 @@ class Lattice:
     @property
     def n_stress(self) -> int:
         return len(self.stress_positions)
+
+    def motion_masses(self, stress_density: np.ndarray) -> np.ndarray:
+        """(Nm,) mass [g, geometry-weighted] of every motion particle for the stress particles'
+        densities ``stress_density`` (Ns,) [g/cc]: ``motion_volume`` times the mean of the
+        corners' densities weighted by the part of the cell each corner owns, i.e. the mass of
+        the cell when the density is that of the dual cell it lies in. The motion masses then
+        add up to the stress masses ``stress_volume * stress_density`` (to round-off, on an
+        unmodified builder lattice). Needs ``motion_corners``."""
+        rho = np.asarray(stress_density, dtype=np.float64)
+        if self.motion_corners is None or self.motion_corner_volume is None:
+            raise ValueError("motion_corners: this lattice does not say which stress particles bound each motion "
+                             "cell; build it with wsph.lattice.line_lattice, line_lattice_from_nodes, "
+                             "graded_line_lattice, equal_mass_line_lattice or grid_lattice")
+        w = self.motion_corner_volume
+        return self.motion_volume * np.sum(rho[self.motion_corners] * w, axis=1) / np.sum(w, axis=1)
 
 
 def line_lattice(length: float, n_stress: int, geometry: str = "planar", origin: float = 0.0) -> Lattice:
@@ -115,6 +146,7 @@ def line_lattice(length: float, n_stress: int, geometry: str = "planar", origin:
     motion_positions[:, 0] = centres
     boundary = np.zeros(n_stress, dtype=np.int32)
     boundary[[0, -1]] = 1
+    corners, corner_volume = _line_corners(nodes, centres, geometry)
     return Lattice(
         dim=1,
         motion_positions=motion_positions,
@@ -123,7 +155,183 @@ def line_lattice(length: float, n_stress: int, geometry: str = "planar", origin:
         stress_volume=radial_volume(lo, hi, geometry),
         stress_boundary=boundary,
         spacing=h,
+        motion_corners=corners,
+        motion_corner_volume=corner_volume,
     )
+
+
+def _line_corners(nodes: np.ndarray, centres: np.ndarray, geometry: str):
+    """Corner stress particles (i, i+1) of each 1D cell and the halves of the cell either side of
+    its centre (the parts that lie in each node's dual cell)."""
+    n_cells = len(nodes) - 1
+    corners = np.stack([np.arange(n_cells), np.arange(1, n_cells + 1)], axis=1).astype(np.int64)
+    volume = np.stack([radial_volume(nodes[:-1], centres, geometry), radial_volume(centres, nodes[1:], geometry)],
+                      axis=1)
+    return corners, volume
+
+
+def line_lattice_from_nodes(nodes, geometry: str = "planar") -> Lattice:
+    """1D staggered lattice on any strictly increasing node positions ``nodes`` (K,) [cm].
+
+    Stress particles sit on the nodes (the two ends are the surface), motion particles at the
+    cell centres (midpoints of neighbouring nodes). Volumes (module table): a motion particle
+    owns its cell ``[x_i, x_{i+1}]``, a stress particle its dual cell between the neighbouring
+    cell centres (clipped to the body at the ends), so both sets add up to the body's volume.
+    Spacings: a motion particle's is its cell width, a stress particle's the mean width of the
+    cells it touches (one cell at the ends); ``Lattice.spacing`` is the smallest cell width.
+    """
+    if geometry not in GEOMETRIES_1D:
+        raise ValueError(f"geometry: unknown 1D geometry {geometry!r}; expected one of {GEOMETRIES_1D}")
+    x = np.asarray(nodes, dtype=np.float64).ravel()
+    if x.size < 3:
+        raise ValueError(f"nodes: need at least 3 nodes (got {x.size})")
+    if not np.isfinite(x).all():
+        raise ValueError("nodes: must be finite")
+    width = np.diff(x)
+    if not (width > 0).all():
+        k = int(np.argmax(width <= 0))
+        raise ValueError(f"nodes: must increase strictly (node {k + 1} at {x[k + 1]!r} cm follows {x[k]!r} cm)")
+    if geometry != "planar" and x[0] < 0:
+        raise ValueError(f"nodes: a {geometry} lattice needs radii >= 0 (first node {x[0]!r} cm)")
+    centres = 0.5 * (x[1:] + x[:-1])
+    lo = np.concatenate([[x[0]], centres])
+    hi = np.concatenate([centres, [x[-1]]])
+    stress_spacing = np.concatenate([[width[0]], 0.5 * (width[1:] + width[:-1]), [width[-1]]])
+    stress_positions = np.zeros((x.size, 3))
+    stress_positions[:, 0] = x
+    motion_positions = np.zeros((x.size - 1, 3))
+    motion_positions[:, 0] = centres
+    boundary = np.zeros(x.size, dtype=np.int32)
+    boundary[[0, -1]] = 1
+    corners, corner_volume = _line_corners(x, centres, geometry)
+    return Lattice(dim=1, motion_positions=motion_positions, motion_volume=radial_volume(x[:-1], x[1:], geometry),
+                   stress_positions=stress_positions, stress_volume=radial_volume(lo, hi, geometry),
+                   stress_boundary=boundary, spacing=float(width.min()), motion_spacing=width.copy(),
+                   stress_spacing=stress_spacing, motion_corners=corners, motion_corner_volume=corner_volume)
+
+
+def _region_edges(edges, name: str = "edges") -> np.ndarray:
+    e = np.asarray(edges, dtype=np.float64).ravel()
+    if e.size < 2 or not np.isfinite(e).all() or not (np.diff(e) > 0).all():
+        raise ValueError(f"{name}: need at least two strictly increasing, finite positions [cm] (got {e.tolist()})")
+    return e
+
+
+def graded_line_lattice(edges, spacings=None, cells=None, geometry: str = "planar") -> Lattice:
+    """1D staggered lattice whose spacing is uniform within each region
+    ``[edges[k], edges[k+1]]`` [cm] and may jump from one region to the next.
+
+    Give either ``spacings`` (one cell width [cm] per region; each region must be a whole
+    number of them, to 1e-6 of a spacing) or ``cells`` (number of cells per region). The region
+    edges are nodes, so a jump in spacing sits on a stress particle. Volumes and spacings as in
+    :func:`line_lattice_from_nodes`.
+
+    Example: ``graded_line_lattice([0, 0.5, 1], spacings=[0.01, 0.005])`` halves the spacing at
+    x = 0.5 cm (50 + 100 cells).
+    """
+    e = _region_edges(edges)
+    n_regions = e.size - 1
+    if (spacings is None) == (cells is None):
+        raise ValueError("spacings, cells: give exactly one of them (one entry per region)")
+    if spacings is not None:
+        h = np.broadcast_to(np.asarray(spacings, dtype=np.float64).ravel(), (n_regions,)) \
+            if np.size(spacings) in (1, n_regions) else None
+        if h is None:
+            raise ValueError(f"spacings: need one spacing per region ({n_regions}), got {np.size(spacings)}")
+        if not (np.isfinite(h) & (h > 0)).all():
+            raise ValueError(f"spacings: must be > 0 cm and finite (got {h.tolist()})")
+        counts = np.rint(np.diff(e) / h).astype(np.int64)
+        for k in range(n_regions):
+            if counts[k] < 1 or abs(counts[k] * h[k] - (e[k + 1] - e[k])) > 1e-6 * h[k] * max(counts[k], 1):
+                raise ValueError(f"spacings[{k}]: the region [{e[k]:g}, {e[k + 1]:g}] cm is not a whole number of "
+                                 f"spacings {h[k]:g} cm")
+    else:
+        c = np.asarray(cells).ravel()
+        if c.size not in (1, n_regions):
+            raise ValueError(f"cells: need one count per region ({n_regions}), got {c.size}")
+        counts = np.broadcast_to(c, (n_regions,))
+        if not all(float(n).is_integer() and n >= 1 for n in counts):
+            raise ValueError(f"cells: must be whole numbers >= 1 (got {counts.tolist()})")
+        counts = counts.astype(np.int64)
+    nodes = [e[:1]]
+    for k in range(n_regions):
+        nodes.append(np.linspace(e[k], e[k + 1], int(counts[k]) + 1)[1:])
+    return line_lattice_from_nodes(np.concatenate(nodes), geometry)
+
+
+def _cumulative_mass(x: np.ndarray, density: Callable, geometry: str, name: str) -> np.ndarray:
+    """Mass [g, geometry-weighted] between x[0] and each x (midpoint rule on the samples)."""
+    mid = 0.5 * (x[1:] + x[:-1])
+    rho = np.broadcast_to(np.asarray(density(mid), dtype=np.float64), mid.shape)
+    if not (np.isfinite(rho) & (rho > 0)).all():
+        k = int(np.argmax(~(np.isfinite(rho) & (rho > 0))))
+        raise ValueError(f"{name}: must be > 0 and finite (got {rho[k]!r} at x = {mid[k]:g} cm)")
+    return np.concatenate([[0.0], np.cumsum(rho * radial_volume(x[:-1], x[1:], geometry))])
+
+
+def equal_mass_line_lattice(lo: float, hi: float, n_cells: int, density, geometry: str = "planar",
+                            breaks=(), samples_per_cell: int = 64) -> Lattice:
+    """1D staggered lattice on [lo, hi] [cm] whose ``n_cells`` motion cells hold equal masses
+    of the density profile ``density`` [g/cc].
+
+    Args:
+        density: a number or a callable mapping positions (N,) [cm] to densities (N,) [g/cc].
+        breaks: positions [cm] inside (lo, hi) where the profile jumps (a diaphragm). Each break
+            becomes a node, the cells are shared among the regions between breaks in
+            proportion to their masses (at least one each), and the cells of one region hold
+            equal masses; across a break the cell masses then differ only by the rounding of
+            the counts (a Sod tube, 1 / 0.125 at 0.5: 356 + 44 cells of 400, masses
+            equal to 0.1%).
+        samples_per_cell: quadrature points per cell for the cumulative mass (midpoint rule
+            between the breaks; exact for a density that is constant between breaks, in
+            planar geometry).
+
+    Nodes are placed where the cumulative mass crosses multiples of the cell mass; volumes
+    and spacings as in :func:`line_lattice_from_nodes`.
+    """
+    edges = _region_edges(np.concatenate([[lo], np.sort(np.asarray(breaks, dtype=np.float64).ravel()), [hi]]),
+                          "breaks")
+    if int(n_cells) != n_cells or n_cells < len(edges) - 1 or n_cells < 2:
+        raise ValueError(f"n_cells: need a whole number >= 2 and >= the number of regions ({len(edges) - 1}) "
+                         f"(got {n_cells})")
+    n_cells = int(n_cells)
+    rho = density if callable(density) else (lambda x, value=float(density): np.full(np.shape(x), value))
+    fine = [np.linspace(edges[k], edges[k + 1], max(2, samples_per_cell * n_cells) + 1) for k in range(len(edges) - 1)]
+    cumulative = [_cumulative_mass(x, rho, geometry, "density") for x in fine]
+    masses = np.array([c[-1] for c in cumulative])
+    # cells per region: proportional to mass, at least one, summing to n_cells (largest remainders)
+    share = masses / masses.sum() * n_cells
+    counts = np.maximum(np.floor(share).astype(np.int64), 1)
+    while counts.sum() < n_cells:
+        counts[np.argmax(share - counts)] += 1
+    while counts.sum() > n_cells:
+        counts[np.argmax(np.where(counts > 1, counts - share, -np.inf))] -= 1
+    nodes = [edges[:1]]
+    for x, c, n in zip(fine, cumulative, counts):
+        targets = c[-1] * np.arange(1, n + 1) / n
+        inner = np.interp(targets[:-1], c, x)
+        nodes.append(np.concatenate([inner, x[-1:]]))
+    return line_lattice_from_nodes(np.concatenate(nodes), geometry)
+
+
+def line_cell_bounds(lattice: Lattice) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Bounds [cm] of the cells of a 1D lattice built by this module:
+    ``(stress_lo, stress_hi, motion_lo, motion_hi)``: a motion particle's cell runs between its
+    corner nodes, a stress particle's dual cell between the neighbouring cell centres (the
+    body's ends at the surface). With :func:`radial_volume` they give each particle's share of
+    any profile (cell averages of initial data)."""
+    if lattice.dim != 1 or lattice.motion_corners is None:
+        raise ValueError("lattice: needs a 1D lattice from wsph.lattice (with motion_corners)")
+    x = lattice.stress_positions[:, 0]
+    c = lattice.motion_positions[:, 0]
+    order = np.argsort(x)
+    if not np.array_equal(order, np.arange(x.size)):
+        raise ValueError("lattice: the stress particles of a 1D lattice must be in increasing order")
+    m_lo = x[lattice.motion_corners[:, 0]]
+    m_hi = x[lattice.motion_corners[:, 1]]
+    s_lo = np.concatenate([[x[0]], c])
+    s_hi = np.concatenate([c, [x[-1]]])
+    return s_lo, s_hi, m_lo, m_hi
 
 
 def _axis_nodes(lo: float, hi: float, spacing: float, name: str) -> np.ndarray:
@@ -177,6 +385,7 @@ def grid_lattice(lo: Sequence[float], hi: Sequence[float], spacing: float, geome
     node_volume = np.zeros(nnode)
     cell_index = np.argwhere(keep)
     half = 0.5 * spacing
+    corner_nodes, corner_volume = [], []
     for corner in np.ndindex(*([2] * dim)):
         idx = tuple(cell_index[:, k] + corner[k] for k in range(dim))
         np.add.at(share, idx, 1)
@@ -187,9 +396,14 @@ def grid_lattice(lo: Sequence[float], hi: Sequence[float], spacing: float, geome
         else:
             sub = np.full(len(cell_index), half**dim)
         np.add.at(node_volume, idx, sub)
+        corner_nodes.append(idx)
+        corner_volume.append(sub)
     node_used = share > 0
     node_ids = -np.ones(nnode, dtype=np.int64)
     node_ids[node_used] = np.arange(int(node_used.sum()))
+    # each motion cell's corner stress particles and the sub-cell each of them owns
+    motion_corners = np.stack([node_ids[idx] for idx in corner_nodes], axis=1)
+    motion_corner_volume = np.stack(corner_volume, axis=1)
     node_grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
     stress_xy = node_grid[node_used]
     boundary = (share[node_used] < 2**dim).astype(np.int32)
@@ -213,7 +427,8 @@ def grid_lattice(lo: Sequence[float], hi: Sequence[float], spacing: float, geome
     loops = _boundary_loops(keep, node_ids) if dim == 2 else []
     return Lattice(dim=dim, motion_positions=motion_positions, motion_volume=motion_volume,
                    stress_positions=stress_positions, stress_volume=stress_volume, stress_boundary=boundary,
-                   spacing=float(spacing), boundary_loops=loops, stress_cell_share=share[node_used].astype(np.int32))
+                   spacing=float(spacing), boundary_loops=loops, stress_cell_share=share[node_used].astype(np.int32),
+                   motion_corners=motion_corners, motion_corner_volume=motion_corner_volume)
 
 
 def _boundary_loops(keep: np.ndarray, node_ids: np.ndarray) -> list:

@@ -66,7 +66,10 @@ class Body:
         lattice: particle positions and volumes (:mod:`wsph.lattice`).
         material: equation of state / material model: :class:`IdealGas`, or a
             :class:`wsph.materials.Solid` (Mie-Grueneisen EOS plus an optional strength model).
-        density: initial density [g/cc], scalar or (Ns,) per stress particle.
+        density: initial density [g/cc], scalar or (Ns,) per stress particle. With (Ns,) each
+            motion particle gets the mass of its cell from the densities of the stress
+            particles at its corners (:meth:`wsph.lattice.Lattice.motion_masses`); the lattice
+            must come from a :mod:`wsph.lattice` builder (it records the corners).
         energy: initial specific internal energy [Mbar cc/g], scalar or (Ns,).
         velocity: initial velocity [cm/us] of motion particles: (3,), (Nm, 3), or a callable
             mapping (Nm, 3) positions to (Nm, 3) velocities.
@@ -117,7 +120,21 @@ class Body:
             raise SceneError(f"{where}.material", f"must be IdealGas or wsph.materials.Solid "
                                                   f"(got {type(self.material).__name__})")
         self.material.validate(f"{where}.material")
-        self.stress_field(self.density, "density", where, allow_zero=False)
+        rho = self.stress_field(self.density, "density", where, allow_zero=False)
+        if not np.all(rho == rho[0]) and (lat.motion_corners is None or lat.motion_corner_volume is None):
+            raise SceneError(f"{where}.density", "a per-particle density needs a lattice that says which stress "
+                                                 "particles bound each motion cell (Lattice.motion_corners), to give "
+                                                 "the motion particles their cells' masses; build the lattice with "
+                                                 "wsph.lattice (line_lattice, graded_line_lattice, "
+                                                 "equal_mass_line_lattice, line_lattice_from_nodes, grid_lattice) "
+                                                 "or give a scalar density")
+        if lat.motion_corners is not None:
+            corners = np.asarray(lat.motion_corners)
+            if (corners.shape[0] != lat.n_motion or corners.min() < 0 or corners.max() >= lat.n_stress
+                    or np.shape(lat.motion_corner_volume) != corners.shape
+                    or not (np.asarray(lat.motion_corner_volume) >= 0).all()):
+                raise SceneError(f"{where}.lattice.motion_corners", "must be (Nm, K) stress indices with (Nm, K) "
+                                                                    "volumes >= 0")
         self.stress_field(self.energy, "energy", where, allow_zero=True)
         self.initial_velocity(where)
         _check_overlap(lat.stress_positions, lat.spacing, f"{where}.lattice.stress_positions")

@@ -21,7 +21,9 @@ class MotionParticles:
         positions: (N,) vec3d [cm], at whole steps.
         velocity: (N,) vec3d [cm/us], at half steps.
         acceleration: (N,) vec3d [cm/us^2].
-        mass: (N,) float64 [g] (geometry-weighted, see :mod:`wsph.lattice`), for budgets only.
+        mass: (N,) float64 [g] (geometry-weighted, see :mod:`wsph.lattice`): the inertia of the
+            momentum equation and the kinetic energy; from the stress particles' densities by
+            :func:`motion_masses`.
         spacing: (N,) float64 [cm], local particle spacing (sizes the neighbour search).
         density: (N,) float64 [g/cc], interpolated from the stress particles.
         radius_scale: (N,) float64, search radius in units of ``spacing``.
@@ -37,8 +39,7 @@ class MotionParticles:
         bodies = scene.bodies
         pos = np.concatenate([b.lattice.motion_positions for b in bodies])
         vel = np.concatenate([b.initial_velocity(f"bodies[{i}]") for i, b in enumerate(bodies)])
-        rho0 = [np.atleast_1d(b.stress_field(b.density, "density", "", False)).mean() for b in bodies]
-        mass = np.concatenate([b.lattice.motion_volume * r for b, r in zip(bodies, rho0)])
+        mass = np.concatenate([motion_masses(b, f"bodies[{i}]") for i, b in enumerate(bodies)])
         spacing = np.concatenate([b.lattice.motion_spacing for b in bodies])
         body = np.concatenate([np.full(b.lattice.n_motion, i, dtype=np.int32) for i, b in enumerate(bodies)])
         self.count = len(pos)
@@ -146,6 +147,27 @@ class StressParticles:
             self.state_fields = StressParticles.state_fields + StressParticles.solid_fields
         else:
             self.solid_fields = ()
+
+
+def motion_masses(body, where: str) -> np.ndarray:
+    """(Nm,) masses [g, geometry-weighted] of ``body``'s motion particles.
+
+    A uniform density gives ``motion_volume * rho``. A per-particle density (Ns,) gives each
+    motion particle the mass of its cell, the density of each corner stress particle over the
+    part of the cell in that particle's dual cell (:meth:`wsph.lattice.Lattice.motion_masses`),
+    so both particle sets carry the same mass and a density jump moves the right inertia.
+    """
+    rho = body.stress_field(body.density, "density", where, False)
+    if np.all(rho == rho[0]):
+        # the same arithmetic as a scalar density always had (bit for bit)
+        return body.lattice.motion_volume * np.atleast_1d(rho).mean()
+    try:
+        return body.lattice.motion_masses(rho)
+    except ValueError as exc:
+        from .scene import SceneError
+
+        raise SceneError(f"{where}.density", f"a per-particle density needs the lattice's motion_corners: {exc}") \
+            from None
 
 
 def _needs_extra_layer(scene: Scene, boundary: np.ndarray) -> np.ndarray:
