@@ -4,9 +4,15 @@
 viscous term ``2 (C1 c + C2 h |rate|)`` where the particle is being compressed (the explicit
 stability limit of the von Neumann-Richtmyer terms, which act like a diffusion of strength
 ``(C1 c + C2 du) h``), and ``dt <= max_volume_change / |tr D|`` (a bounded relative volume
-change per step). The minimum is a two-pass reduction (strided partial minima over at most
-``TimeStep.max_partials`` threads, then one thread), which needs no atomics and is
-deterministic.
+change per step). Over motion particles, ``dt <= C_a sqrt(h_a / |a_a|)`` (free components of
+the acceleration ``a_a`` of the last force evaluation; on the first step the force of the
+initial state): a particle's displacement by its acceleration within a step stays below
+``C_a^2 / 2`` of its spacing. The signal-speed limit does not see a force that has not moved
+anything yet: at a density jump of 1000 (the LeBlanc tube) the light particle next to the
+jump is pushed by the full pressure of the heavy side, and the CFL step of the initial state
+would move it 75 spacings in its first step. The minimum is a two-pass reduction (strided
+partial minima over at most ``TimeStep.max_partials`` threads, then one thread), which needs
+no atomics and is deterministic.
 
 Clock layout (``clock``, float64, on the device):
     0 time t [us], 1 dt of the current step [us], 2 dt of the previous step [us],
@@ -65,8 +71,37 @@ def stable_step_partial(
 
 
 @wp.kernel
+def acceleration_step_partial(
+    spacing: wp.array(dtype=wp.float64),
+    acceleration: wp.array(dtype=wp.vec3d),
+    fixed_mask: wp.array(dtype=wp.int32),
+    dim: int,
+    coefficient: wp.float64,
+    partial: wp.array(dtype=wp.float64),
+):
+    """partial[k] = smallest ``coefficient * sqrt(h / |a|)`` [us] over motion particles k, k + P,
+    ... (``spacing`` h [cm], ``acceleration`` a [cm/us^2]; prescribed components (bit k of
+    ``fixed_mask``) and unused axes do not count). 1e300 where no particle accelerates."""
+    k = wp.tid()
+    n = spacing.shape[0]
+    stride = partial.shape[0]
+    best = wp.float64(1.0e300)
+    for a in range(k, n, stride):
+        acc = acceleration[a]
+        mask = fixed_mask[a]
+        square = wp.float64(0.0)
+        for i in range(3):
+            if i < dim and (mask >> i) & 1 == 0:
+                square += acc[i] * acc[i]
+        if square > wp.float64(0.0):
+            best = wp.min(best, coefficient * wp.sqrt(spacing[a] / wp.sqrt(square)))
+    partial[k] = best
+
+
+@wp.kernel
 def choose_step(
     partial: wp.array(dtype=wp.float64),
+    partial_motion: wp.array(dtype=wp.float64),
     fixed_dt: wp.float64,
     growth: wp.float64,
     dt_max: wp.float64,
@@ -77,7 +112,9 @@ def choose_step(
     steps: wp.array(dtype=wp.int32),
     fault_time: wp.array(dtype=wp.float64),
 ):
-    """One thread: reduce the partial minima and advance the clock's dt slots.
+    """One thread: reduce the partial minima (``partial`` of the stress particles' signal
+    speeds, ``partial_motion`` of the motion particles' accelerations) and advance the clock's
+    dt slots.
 
     dt is limited to ``growth`` times the previous step and clamped so the run lands exactly
     on the end time; after the end, or once a fault is flagged, dt is 0 and every further
@@ -96,6 +133,8 @@ def choose_step(
     else:
         for k in range(partial.shape[0]):
             dt = wp.min(dt, partial[k])
+        for k in range(partial_motion.shape[0]):
+            dt = wp.min(dt, partial_motion[k])
         if previous > wp.float64(0.0):
             dt = wp.min(dt, growth * previous)
     if clock[DT_REFERENCE] <= wp.float64(0.0):

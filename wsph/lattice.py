@@ -270,7 +270,7 @@ def _cumulative_mass(x: np.ndarray, density: Callable, geometry: str, name: str)
 
 
 def equal_mass_line_lattice(lo: float, hi: float, n_cells: int, density, geometry: str = "planar",
-                            breaks=(), samples_per_cell: int = 64) -> Lattice:
+                            breaks=(), samples_per_cell: int = 256) -> Lattice:
     """1D staggered lattice on [lo, hi] [cm] whose ``n_cells`` motion cells hold equal masses
     of the density profile ``density`` [g/cc].
 
@@ -280,11 +280,11 @@ def equal_mass_line_lattice(lo: float, hi: float, n_cells: int, density, geometr
             becomes a node, the cells are shared among the regions between breaks in
             proportion to their masses (at least one each), and the cells of one region hold
             equal masses; across a break the cell masses then differ only by the rounding of
-            the counts (a Sod tube, 1 / 0.125 at 0.5: 356 + 44 cells of 400, masses
-            equal to 0.1%).
-        samples_per_cell: quadrature points per cell for the cumulative mass (midpoint rule
-            between the breaks; exact for a density that is constant between breaks, in
-            planar geometry).
+            the counts (a Sod tube, 1 / 0.125 at 0.5: 356 + 44 cells of 400, whose masses
+            differ by 1.1%).
+        samples_per_cell: quadrature intervals per cell for the cumulative mass (midpoint rule
+            between the breaks, exact for a density that is constant between breaks; for a
+            smooth profile the cell masses agree to about 1e-7 relative with the default).
 
     Nodes are placed where the cumulative mass crosses multiples of the cell mass; volumes
     and spacings as in :func:`line_lattice_from_nodes`.
@@ -308,10 +308,23 @@ def equal_mass_line_lattice(lo: float, hi: float, n_cells: int, density, geometr
         counts[np.argmax(np.where(counts > 1, counts - share, -np.inf))] -= 1
     nodes = [edges[:1]]
     for x, c, n in zip(fine, cumulative, counts):
-        targets = c[-1] * np.arange(1, n + 1) / n
-        inner = np.interp(targets[:-1], c, x)
-        nodes.append(np.concatenate([inner, x[-1:]]))
+        targets = c[-1] * np.arange(1, n) / n
+        # the sample interval holding each target, then the exact inverse of the geometry's
+        # volume within it (the density is constant there in the quadrature)
+        k = np.clip(np.searchsorted(c, targets, side="right") - 1, 0, len(x) - 2)
+        rho_k = (c[k + 1] - c[k]) / radial_volume(x[k], x[k + 1], geometry)
+        inner = _radius_after_volume(x[k], (targets - c[k]) / rho_k, geometry)
+        nodes.append(np.concatenate([np.clip(inner, x[k], x[k + 1]), x[-1:]]))
     return line_lattice_from_nodes(np.concatenate(nodes), geometry)
+
+
+def _radius_after_volume(a: np.ndarray, volume: np.ndarray, geometry: str) -> np.ndarray:
+    """The radius b >= a [cm] with ``radial_volume(a, b, geometry) = volume``."""
+    if geometry == "planar":
+        return a + volume
+    if geometry == "cylindrical":
+        return np.sqrt(a * a + volume / np.pi)
+    return np.cbrt(a**3 + volume * 3.0 / (4.0 * np.pi))
 
 
 def line_cell_bounds(lattice: Lattice) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -515,7 +515,8 @@ class Scene:
         name: label for outputs.
         geometry: ``"planar"`` (1D, 2D or 3D), ``"cylindrical"`` / ``"spherical"`` (1D radial),
             ``"rz"`` (2D axisymmetric, x = r, y = z).
-        bodies: list of :class:`Body`; all share the geometry's dimension.
+        bodies: list of :class:`Body`; all share the geometry's dimension. A 1D scene takes one
+            body (1D bodies have no contact): a jump in density or energy is built into it.
         boundary_conditions: list of conditions (:class:`FixedVelocity`, ...).
         viscosity: artificial viscosity model or ``None`` (then no viscosity stage exists).
         hourglass: :class:`HourglassControl` or ``None`` (no hourglass stage).
@@ -526,6 +527,11 @@ class Scene:
         fixed_dt: when set [us], every step takes exactly this dt (the CFL, growth and
             volume-change limits are ignored; the last step is still clamped to land on the
             end time). For stability studies; ``None`` (default): the adaptive step.
+        acceleration_cfl: ``C_a`` of the acceleration limit ``dt <= C_a min_a sqrt(h_a / |a_a|)``
+            over motion particles (``a_a`` from the last force evaluation, the initial state's on
+            the first step); ``None`` (default): the scene's ``cfl``; 0 switches it off. Where
+            a large force acts on a light particle before anything moves (a density jump of
+            1000) the signal-speed limit alone would let it fly many spacings in one step.
         dt_collapse: a dt below this fraction of the first dt stops the run as a collapse.
         max_volume_change: largest relative volume change of a stress particle in one step.
         support_scale: neighbour search radius in units of the particle spacing.
@@ -564,6 +570,7 @@ class Scene:
     dt_growth: float = 1.05
     dt_max: float = math.inf
     fixed_dt: float | None = None
+    acceleration_cfl: float | None = None
     dt_collapse: float = 1.0e-6
     max_volume_change: float = 0.1
     support_scale: float = 2.0
@@ -596,6 +603,15 @@ class Scene:
         dims = {b.lattice.dim for b in self.bodies}
         if len(dims) != 1:
             raise SceneError("bodies", f"all bodies must have the same dimension (got {sorted(dims)})")
+        if self.dim == 1 and len(self.bodies) > 1:
+            # the neighbour lists never mix bodies and contact exists only for 2D surfaces, so
+            # two bodies on one line would pass through each other without a sign
+            raise SceneError("bodies", f"a 1D scene takes one body (got {len(self.bodies)}): 1D bodies have no "
+                                       "contact and would pass through each other. Build one body whose density, "
+                                       "energy and velocity jump where the parts meet (per-particle arrays on a "
+                                       "lattice from wsph.lattice.graded_line_lattice or equal_mass_line_lattice, "
+                                       "as scenes/shock_tube.py does); parts of different materials cannot be "
+                                       "joined in 1D yet")
         need = GEOMETRIES[self.geometry][0]
         if need is not None and self.dim != need:
             raise SceneError("geometry", f"{self.geometry!r} needs {need}D lattices (got {self.dim}D)")
@@ -609,6 +625,8 @@ class Scene:
         _positive(self.dt_collapse, "dt_collapse")
         if self.fixed_dt is not None:
             _positive(self.fixed_dt, "fixed_dt")
+        if self.acceleration_cfl is not None:
+            _positive(self.acceleration_cfl, "acceleration_cfl", allow_zero=True)
         if not 0 < _positive(self.max_volume_change, "max_volume_change") < 1:
             raise SceneError("max_volume_change", f"must be in (0, 1) (got {self.max_volume_change})")
         if _positive(self.support_scale, "support_scale") < 1.0:

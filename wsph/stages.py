@@ -23,8 +23,9 @@ class Stage:
 
 
 class TimeStep(Stage):
-    """Stable dt from the stress particles, reduced on the device into the clock
-    (or the scene's ``fixed_dt`` when it is set)."""
+    """Stable dt from the stress particles' signal speeds and the motion particles'
+    accelerations (``Scene.acceleration_cfl``), reduced on the device into the clock (or the
+    scene's ``fixed_dt`` when it is set)."""
 
     name = "timestep"
 
@@ -36,12 +37,17 @@ class TimeStep(Stage):
         from .kernels import timestep as k
 
         self.k = k
-        self.kernels = (k.stable_step_partial, k.choose_step)
+        self.kernels = (k.stable_step_partial, k.acceleration_step_partial, k.choose_step)
         self.sim = sim
         n = sim.stress.count
         # one partial per `chunk` particles, capped
         self.partial = wp.zeros(max(1, min(self.max_partials, (n + chunk - 1) // chunk)), dtype=wp.float64,
                                 device=sim.device)
+        nm = sim.motion.count
+        self.partial_motion = wp.full(max(1, min(self.max_partials, (nm + chunk - 1) // chunk)), 1.0e300,
+                                      dtype=wp.float64, device=sim.device)
+        c_a = sim.scene.acceleration_cfl
+        self.acceleration_cfl = float(sim.scene.cfl if c_a is None else c_a)
         visc = sim.scene.viscosity
         self.c1 = float(visc.c_linear) if visc is not None else 0.0
         self.c2 = float(visc.c_quadratic) if visc is not None else 0.0
@@ -53,10 +59,16 @@ class TimeStep(Stage):
         wp.launch(self.k.stable_step_partial, dim=self.partial.shape[0], device=sim.device,
                   inputs=[sim.fit.min_spacing, s.sound_speed, s.velocity, s.velocity_gradient, sim.scene.dim,
                           float(sim.scene.cfl), self.c1, self.c2, float(sim.scene.max_volume_change), self.partial])
+        if self.acceleration_cfl > 0.0:
+            # the acceleration of the last force evaluation (on the first step, the initial state's)
+            m = sim.motion
+            wp.launch(self.k.acceleration_step_partial, dim=self.partial_motion.shape[0], device=sim.device,
+                      inputs=[m.spacing, m.acceleration, m.fixed_mask, sim.scene.dim, self.acceleration_cfl,
+                              self.partial_motion])
         # fixed_dt <= 0 means "adaptive" inside the kernel
         fixed = float(sim.scene.fixed_dt) if sim.scene.fixed_dt is not None else 0.0
         wp.launch(self.k.choose_step, dim=1, device=sim.device,
-                  inputs=[self.partial, fixed, float(sim.scene.dt_growth), float(sim.scene.dt_max),
+                  inputs=[self.partial, self.partial_motion, fixed, float(sim.scene.dt_growth), float(sim.scene.dt_max),
                           float(sim.scene.dt_collapse), sim.clock, sim.fault, sim.overflow, sim.steps,
                           sim.fault_time])
 

@@ -32,8 +32,9 @@ class MotionParticles:
         fixed_velocity: (N,) vec3d [cm/us], the prescribed values.
     """
 
-    #: arrays that evolve and make up a restartable state
-    state_fields = ("positions", "velocity", "spacing")
+    #: arrays that evolve and make up a restartable state (the acceleration too: the next
+    #: step's time step reads it)
+    state_fields = ("positions", "velocity", "spacing", "acceleration")
 
     def __init__(self, scene: Scene, device):
         bodies = scene.bodies
