@@ -49,7 +49,7 @@ from wsph.analytic import l1_error, riemann_solution, shock_position
 from wsph.lattice import equal_mass_line_lattice, line_cell_bounds, line_lattice, radial_volume
 from wsph.scene import Body, FixedVelocity, IdealGas, ReflectingPlane, ScalarViscosity, Scene
 
-DESCRIPTION = "planar shock tubes (Sod, 123, LeBlanc) against the exact Riemann solution"
+DESCRIPTION = "Planar shock tubes (Sod, 123, LeBlanc; --problem), 1D, against the exact Riemann solution"
 
 #: the presets: left / right states (rho [g/cc], u [cm/us], p [Mbar]), gamma, tube, diaphragm, end time
 PROBLEMS = {
@@ -194,6 +194,13 @@ def analyse(sim, args) -> dict:
         out["centre_density_exact"] = star.rho_left
     budget0, budget = sim.initial_energy, sim.energy_budget()
     out["energy_change_relative"] = (budget["total"] - budget0["total"]) / abs(budget0["total"])
+    # the pistons of the 123 problem take the work p u t out of the tube at each end (no wave
+    # reaches them, so p and u there stay the initial ones); walls do no work
+    work_out = 0.0
+    if args.problem == "123":
+        (_, ul, pl), (_, ur, p_r) = pr["left"], pr["right"]
+        work_out = (p_r * ur - pl * ul) * t
+    out["energy_change_expected"] = 0.0 - work_out / abs(budget0["total"])
     out["spacing"] = h0
     out["n_cells"] = n
     return out
@@ -209,8 +216,9 @@ def checks(metrics, args):
         off = metrics["shock_offset_spacings"]
         out.append(("shock within 2 spacings of the exact position", abs(off) <= 2.0,
                     f"{metrics['shock_position']:.4f} vs {metrics['shock_position_exact']:.4f} ({off:+.2f} spacings)"))
-    out.append(("total energy conserved within 1%", abs(metrics["energy_change_relative"]) <= 0.01,
-                f"{100 * metrics['energy_change_relative']:+.3f}%"))
+    change = metrics["energy_change_relative"] - metrics["energy_change_expected"]
+    out.append(("total energy within 1% of the initial energy less the pistons' work", abs(change) <= 0.01,
+                f"{100 * metrics['energy_change_relative']:+.3f}% (pistons {100 * metrics['energy_change_expected']:+.3f}%)"))
     return out
 
 
