@@ -68,9 +68,9 @@ class TimeStep(Stage):
         # fixed_dt <= 0 means "adaptive" inside the kernel
         fixed = float(sim.scene.fixed_dt) if sim.scene.fixed_dt is not None else 0.0
         wp.launch(self.k.choose_step, dim=1, device=sim.device,
-                  inputs=[self.partial, self.partial_motion, fixed, float(sim.scene.dt_growth), float(sim.scene.dt_max),
-                          float(sim.scene.dt_collapse), sim.clock, sim.fault, sim.overflow, sim.steps,
-                          sim.fault_time])
+                  inputs=[self.partial, self.partial_motion, fixed, float(sim.scene.dt_growth),
+                          float(sim.scene.dt_max), float(sim.scene.dt_collapse), sim.clock, sim.fault, sim.overflow,
+                          sim.steps, sim.fault_time])
 
 
 class CellGridBuilder:
