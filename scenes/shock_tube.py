@@ -47,7 +47,7 @@ import numpy as np
 
 from wsph.analytic import l1_error, riemann_solution, shock_position
 from wsph.lattice import equal_mass_line_lattice, line_cell_bounds, line_lattice, radial_volume
-from wsph.scene import Body, FixedVelocity, IdealGas, ReflectingPlane, ScalarViscosity, Scene
+from wsph.scene import Body, FixedVelocity, IdealGas, ReflectingPlane, ScalarViscosity, Scene, SceneError
 
 DESCRIPTION = "Planar shock tubes (Sod, 123, LeBlanc; --problem), 1D, against the exact Riemann solution"
 
@@ -86,7 +86,7 @@ def preset(args) -> dict:
 def resolution(args) -> int:
     n = args.resolution if args.resolution is not None else preset(args)["resolution"]
     if int(n) < 4:
-        raise ValueError(f"resolution: need at least 4 cells (got {n})")
+        raise SceneError("resolution", f"need at least 4 cells (got {n})")
     return int(n)
 
 
@@ -121,7 +121,10 @@ def build(args) -> Scene:
         lattice = line_lattice(hi - lo, n + 1, "planar", origin=lo)
     else:
         rl, rr = pr["left"][0], pr["right"][0]
-        lattice = equal_mass_line_lattice(lo, hi, n, lambda x: np.where(x < x0, rl, rr), breaks=[x0])
+        try:
+            lattice = equal_mass_line_lattice(lo, hi, n, lambda x: np.where(x < x0, rl, rr), breaks=[x0])
+        except ValueError as exc:
+            raise SceneError("lattice", f"equal-mass lattice of {n} cells: {exc}") from None
     density, energy, velocity = cell_averages(lattice, pr)
     gas = Body("gas", lattice, IdealGas(pr["gamma"]), density=density, energy=energy, velocity=velocity)
     if args.problem == "123":
