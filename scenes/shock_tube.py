@@ -47,6 +47,7 @@ import numpy as np
 
 from wsph.analytic import l1_error, riemann_solution, shock_position
 from wsph.lattice import equal_mass_line_lattice, line_cell_bounds, line_lattice, radial_volume
+from wsph.params import Int, Real
 from wsph.scene import Body, FixedVelocity, IdealGas, ReflectingPlane, ScalarViscosity, Scene, SceneError
 
 DESCRIPTION = "Planar shock tubes (Sod, 123, LeBlanc; --problem), 1D, against the exact Riemann solution"
@@ -66,17 +67,23 @@ STUDY_COLUMNS = ("shock_position", "contact_blip", "min_density")
 
 def add_arguments(parser):
     parser.add_argument("--problem", default="sod", choices=sorted(PROBLEMS), help="preset (default sod)")
-    parser.add_argument("--resolution", type=int, default=None,
+    parser.add_argument("--resolution", type=Int(min=4), default=None,
                         help="cells (motion particles) in the tube; stress particles = cells + 1 "
                              "(default: sod 400, 123 400, leblanc 900)")
     parser.add_argument("--lattice", default="uniform", choices=("uniform", "equal-mass"),
                         help="uniform spacing (default) or cells of equal mass")
-    parser.add_argument("--c1", type=float, default=1.0, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=float, default=1.0, help="quadratic viscosity coefficient")
-    parser.add_argument("--cfl", type=float, default=0.5)
-    parser.add_argument("--support", type=float, default=2.0, help="search radius / spacing")
-    parser.add_argument("--blip-spacings", type=float, default=5.0,
+    parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
+    parser.add_argument("--c2", type=Real(ge=0.0), default=1.0, help="quadratic viscosity coefficient")
+    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
+    parser.add_argument("--support", type=Real(gt=1.0, le=8.0), default=2.0, help="search radius / spacing")
+    parser.add_argument("--blip-spacings", type=Real(gt=0.0), default=5.0,
                         help="half width of the window around the contact for the pressure blip, in spacings")
+
+
+def particle_counts(args) -> tuple[int, int]:
+    """(motion, stress) particle counts: one motion particle per cell, cells + 1 nodes."""
+    n = resolution(args)
+    return n, n + 1
 
 
 def preset(args) -> dict:
