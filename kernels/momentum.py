@@ -107,6 +107,109 @@ def motion_acceleration(
 
 
 @wp.kernel
+def direct_acceleration(
+    motion_positions: wp.array(dtype=wp.vec3d),
+    motion_spacing: wp.array(dtype=wp.float64),
+    owner_offsets: wp.array(dtype=wp.int32),
+    owners: wp.array(dtype=wp.int32),
+    stress_positions: wp.array(dtype=wp.vec3d),
+    stress: wp.array(dtype=wp.mat33d),
+    viscous_stress: wp.array(dtype=wp.mat33d),
+    stress_density: wp.array(dtype=wp.float64),
+    stress_spacing: wp.array(dtype=wp.float64),
+    planes: MirrorPlanes,
+    dim: int,
+    n_hoop: int,
+    acceleration: wp.array(dtype=wp.vec3d),
+    motion_density: wp.array(dtype=wp.float64),
+    motion_spacing_out: wp.array(dtype=wp.float64),
+):
+    """The seed's eq. (1) as :func:`motion_acceleration`, over a symmetric neighbour relation.
+
+    The stress neighbours of motion particle ``a`` are the stress particles whose lists
+    contain ``a`` (the exact transpose ``owners[owner_offsets[a]:owner_offsets[a+1]]`` of the
+    stress->motion lists that eq. (2) uses), so ``a`` sees ``s`` exactly when ``s`` sees ``a``:
+    one neighbour relation for both fits (seed section 2.4: motion particles have stress
+    particles as neighbours and vice versa). An owner entry ``(s, code)`` means ``s`` sees
+    the image of ``a`` under the reflections of ``code``; ``a`` then sees the image of ``s``
+    under the same reflections, at the same distance. The stress particles' spacing, which
+    continuity keeps equal to their own neighbourhood's, sets every radius; a motion particle
+    needs no spacing of its own (its output spacing, the weighted mean of its neighbours',
+    sizes only the hourglass pairs).
+
+    Outputs as :func:`motion_acceleration`: acceleration [cm/us^2], the WLS-interpolated
+    density [g/cc] (from the specific volume ``1/rho``, seed section 2.3) and spacing [cm].
+    """
+    a = wp.tid()
+    xa = motion_positions[a]
+    ha = motion_spacing[a]
+    start = owner_offsets[a]
+    end = owner_offsets[a + 1]
+
+    wsum = wp.float64(0.0)
+    dsum = wp.vec3d(0.0, 0.0, 0.0)
+    for idx in range(start, end):
+        d = image_position(owners[idx], stress_positions, planes) - xa
+        w = mls_weight(d, stress_spacing[entry_index(owners[idx])])
+        wsum += w
+        dsum += w * d
+    if wsum <= wp.float64(0.0):
+        # nobody sees this particle: no stress acts on it (a fault is flagged elsewhere if
+        # that matters; a motion particle far outside every stencil carries no force)
+        acceleration[a] = wp.vec3d(0.0, 0.0, 0.0)
+        motion_spacing_out[a] = ha
+        return
+    dbar = dsum / wsum
+
+    m = wp.mat33d(0.0)
+    for idx in range(start, end):
+        d = image_position(owners[idx], stress_positions, planes) - xa
+        w = mls_weight(d, stress_spacing[entry_index(owners[idx])])
+        dd = d - dbar
+        m += w * wp.outer(dd, dd)
+    minv = moment_inverse(m, dim)
+
+    div = wp.vec3d(0.0, 0.0, 0.0)
+    s_here = wp.mat33d(0.0)
+    volume_here = wp.float64(0.0)
+    volume_mean = wp.float64(0.0)
+    h_mean = wp.float64(0.0)
+    for idx in range(start, end):
+        entry = owners[idx]
+        j = entry_index(entry)
+        d = image_position(entry, stress_positions, planes) - xa
+        w = mls_weight(d, stress_spacing[j])
+        g = minv * (d - dbar)
+        s_total = reflect_tensor(stress[j] + viscous_stress[j], entry_code(entry))
+        div += w * (s_total * g)
+        phi = w * (wp.float64(1.0) / wsum - wp.dot(dbar, g))
+        s_here += phi * s_total
+        volume_here += phi / stress_density[j]
+        volume_mean += w / stress_density[j]
+        h_mean += w * stress_spacing[j]
+    # the intercept can undershoot at a steep one-sided boundary: fall back to the mean
+    if volume_here <= wp.float64(0.0):
+        volume_here = volume_mean / wsum
+    rho = wp.float64(1.0) / volume_here
+
+    force = div
+    r = xa[0]
+    if n_hoop > 0 and r > wp.float64(1.0e-12) * ha:
+        hoop_sum = wp.float64(0.0)
+        for k in range(3):
+            if k >= dim and k < dim + n_hoop:
+                hoop_sum += s_here[k, k]
+        force[0] = force[0] + (wp.float64(n_hoop) * s_here[0, 0] - hoop_sum) / r
+        for k in range(1, 3):
+            if k < dim:
+                force[k] = force[k] + wp.float64(n_hoop) * s_here[0, k] / r
+
+    acceleration[a] = force / rho
+    motion_density[a] = rho
+    motion_spacing_out[a] = h_mean / wsum
+
+
+@wp.kernel
 def compatible_acceleration(
     motion_positions: wp.array(dtype=wp.vec3d),
     motion_mass: wp.array(dtype=wp.float64),

@@ -158,6 +158,13 @@ def main(argv=None) -> int:
     dc.add_argument("--tolerance", type=float, default=1e-9, help="relative tolerance for float arrays")
     dc.add_argument("--reference", default=None, help="compare the last device with this file instead")
     dc.add_argument("--write-reference", default=None, help="write the first device's snapshots to this .npz")
+    ab = sub.add_parser("ablate", help="the seed preset, each of this project's replacements one at a time, the "
+                                       "default: error and run time (flags after the name go to the scene)")
+    ab.add_argument("scene")
+    ab.add_argument("--device", default="cpu")
+    ab.add_argument("--output", default=None, help="folder for ablation_SCENE.json/.md (default runs/ablation_SCENE)")
+    ab.add_argument("--markdown", default=None, help="also write the markdown table to this file")
+    ab.add_argument("--append", action="store_true", help="append to --markdown instead of overwriting it")
     pc = sub.add_parser("precompile", help="compile every kernel module for CUDA ahead of time (no GPU needed)")
     pc.add_argument("--arch", type=int, nargs="+", default=[90], help="CUDA architectures (default 90: H100/H200)")
     pc.add_argument("--cache", default=None, help="kernel-cache folder to fill (default: Warp's current one)")
@@ -167,6 +174,10 @@ def main(argv=None) -> int:
 
         precompile(args.arch, args.cache)
         return 0
+    if args.command == "ablate":
+        from .ablate import main as ablate_main
+
+        return ablate_main(args, rest)
     if args.command == "device-check":
         return device_check(args, rest)
     if args.command == "bench":

@@ -71,6 +71,11 @@ def add_common_arguments(parser: argparse.ArgumentParser):
                         help="write a restart file every T us (e.g. 0.1) or every N steps (e.g. 500steps)")
     parser.add_argument("--checkpoint-keep", type=int, default=3, help="checkpoints kept (the last N; default 3)")
     parser.add_argument("--restart", default=None, metavar="FILE", help="continue from this state file")
+    from .methods import METHODS
+
+    parser.add_argument("--method", default="default", choices=sorted(METHODS),
+                        help="method preset (wsph.methods): default (this project's) | seed (the seed paper's "
+                             "choices, docs/seed_method.md); overrides the scene flags it sets")
 
 
 def make_parser(module) -> argparse.ArgumentParser:
@@ -86,6 +91,10 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
     from .simulation import Simulation
 
     scene = module.build(args)
+    if getattr(args, "method", "default") != "default":
+        from .methods import apply_method
+
+        scene = apply_method(scene, args.method)
     name = scene.name
     out = args.output or os.path.join("runs", name)
     if args.t_end is not None:

@@ -534,6 +534,10 @@ class Scene:
             and total energy, so shocks move at the right speed; ``"direct"``: the seed
             paper's eq. (1), an independent MLS stress divergence at motion particles
             (linear-exact, but not conservative where the particle spacing varies).
+        method: the name of a method preset (:mod:`wsph.methods`: ``"default"``, ``"seed"``)
+            or a :class:`wsph.methods.Method`. On construction a preset other than
+            ``"default"`` sets every choice it names (overriding the fields above); it also
+            picks the neighbour search of :class:`wsph.simulation.Simulation`.
     """
 
     name: str
@@ -557,8 +561,13 @@ class Scene:
     domain_margin: float = 0.5
     momentum: str = "compatible"
     density_update: str = "gradient"
+    method: object = "default"
 
     def __post_init__(self):
+        if self.method != "default":  # a preset (wsph.methods) sets its choices on construction
+            from .methods import get_method
+
+            get_method(self.method).configure(self)
         self.validate()
 
     @property
@@ -601,6 +610,9 @@ class Scene:
         _positive(self.energy_floor, "energy_floor", allow_zero=True)
         _positive(self.sound_speed_floor, "sound_speed_floor")
         _positive(self.domain_margin, "domain_margin", allow_zero=True)
+        from .methods import get_method
+
+        get_method(self.method)
         if self.momentum not in ("compatible", "direct"):
             raise SceneError("momentum", f"must be 'compatible' or 'direct' (got {self.momentum!r})")
         if self.density_update not in ("gradient", "stress_lattice"):

@@ -104,7 +104,8 @@ class Simulation:
         progress: print a progress line about every ``progress_seconds``.
         failure_path: where the last good state goes when a run fails (HDF5).
         neighbor_search: ``"hash_grid"`` (a hash-grid query every step) or ``"refresh"`` (the
-            seed's candidates from the previous lists); both give the same lists.
+            seed's candidates from the previous lists); both give the same lists. ``None``
+            (default): the one the scene's method preset names (``hash_grid`` by default).
 
     Checkpoints: set ``sim.checkpoints`` to a :class:`wsph.io.hdf5.CheckpointWriter` to write
     restart files during :meth:`run`; :meth:`restore` (or :meth:`from_checkpoint`) continues
@@ -116,7 +117,11 @@ class Simulation:
 
     def __init__(self, scene: Scene, device=None, capture: bool = True, cadence: int = 50,
                  progress: bool = False, progress_seconds: float = 5.0, failure_path: str | None = None,
-                 neighbor_capacity: int | None = None, neighbor_search: str = "hash_grid"):
+                 neighbor_capacity: int | None = None, neighbor_search: str | None = None):
+        if neighbor_search is None:  # the scene's method preset picks it (wsph.methods)
+            from .methods import get_method
+
+            neighbor_search = get_method(scene.method).neighbor_search
         if neighbor_search not in st.NEIGHBOR_SEARCHES:
             raise ValueError(f"neighbor_search: expected one of {sorted(st.NEIGHBOR_SEARCHES)}, got {neighbor_search!r}")
         self.neighbor_search = neighbor_search
@@ -171,18 +176,14 @@ class Simulation:
         contacts = [bc for bc in scene.boundary_conditions if isinstance(bc, (Contact, RigidWall))]
         self.contact = st.ContactStage(self, self.fit, contacts) if contacts else None
         stages = [self.timestep]
-        if scene.momentum == "compatible" or scene.hourglass is not None:
-            self.transpose = st.TransposeLists(self, "transpose[stress->motion]", self.stress_lists, self.motion.count)
+        # both momentum forms gather over the transpose of the stress->motion lists
+        self.transpose = st.TransposeLists(self, "transpose[stress->motion]", self.stress_lists, self.motion.count)
         if scene.momentum == "compatible":
             stages += [self.stress_lists, self.transpose, self.fit,
                        st.CompatibleMomentum(self, self.transpose, self.fit,
                                              self.contact.normal if self.contact else None)]
         else:
-            self.motion_lists = search(self, "neighbors[motion->stress]", self.motion, self.stress,
-                                                  guess, 0)
-            stages += [self.motion_lists, self.stress_lists, self.fit, st.DirectMomentum(self, self.motion_lists)]
-            if self.transpose is not None:
-                stages.append(self.transpose)
+            stages += [self.stress_lists, self.transpose, self.fit, st.DirectMomentum(self, self.transpose)]
         if scene.hourglass is not None:
             query = st.PairQuery(self.motion, scene.hourglass.support_scale, self.device)
             self.pair_lists = search(self, "neighbors[motion->motion]", query, self.motion, guess, 2)

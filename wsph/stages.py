@@ -187,6 +187,11 @@ class NeighborRefresh(NeighborSearch):
         #: pairs: candidates through a shared stress particle are added to the three hops
         self.bridge = bridge
         super().__init__(sim, name, query, source, capacity, overflow_slot)
+        from .methods import get_method
+
+        reach = get_method(sim.scene.method).hop_reach
+        if reach is not None:  # the method preset's hop reach (the seed's: all three hops)
+            self.hop_reach = float(reach)
         self.kernels = (self.k.build_neighbor_lists, self.k.refresh_lists_rows, self.k.refresh_lists_transposed,
                         self.k.refresh_add_bridged) + self.grid.kernels
 
@@ -351,24 +356,29 @@ class CompatibleMomentum(Stage):
 
 
 class DirectMomentum(Stage):
-    """The seed paper's eq. (1): MLS stress divergence at motion particles, plus hoop terms."""
+    """The seed paper's eq. (1): MLS stress divergence at motion particles, plus hoop terms.
+
+    Motion particle ``a`` fits over the stress particles that list it (the exact transpose of
+    the stress->motion lists), so both MLS fits of the method use one symmetric neighbour
+    relation (:func:`wsph.kernels.momentum.direct_acceleration`; docs/seed_method.md says why).
+    """
 
     name = "momentum (direct MLS divergence)"
 
-    def __init__(self, sim, lists: NeighborSearch):
+    def __init__(self, sim, transpose: "TransposeLists"):
         from .kernels import momentum as k
 
         self.k = k
-        self.kernels = (k.motion_acceleration,)
+        self.kernels = (k.direct_acceleration,)
         self.sim = sim
-        self.lists = lists
+        self.transpose = transpose
 
     def launch(self):
         sim, m, s = self.sim, self.sim.motion, self.sim.stress
-        wp.launch(self.k.motion_acceleration, dim=m.count, device=sim.device,
-                  inputs=[m.positions, m.spacing, self.lists.neighbors, self.lists.count, s.positions, s.stress,
-                          s.viscous_stress, s.density, s.spacing, sim.planes, sim.scene.dim, sim.scene.n_hoop,
-                          m.acceleration, m.density, m.spacing])
+        wp.launch(self.k.direct_acceleration, dim=m.count, device=sim.device,
+                  inputs=[m.positions, m.spacing, self.transpose.offsets, self.transpose.values, s.positions,
+                          s.stress, s.viscous_stress, s.density, s.spacing, sim.planes, sim.scene.dim,
+                          sim.scene.n_hoop, m.acceleration, m.density, m.spacing])
 
 
 class Kick(Stage):

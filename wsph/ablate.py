@@ -1,0 +1,216 @@
+"""``wsph ablate SCENE``: what each of this project's replacements of the seed's choices buys.
+
+Starting from the seed preset (:data:`wsph.methods.METHODS` ``"seed"``), each row switches on
+one replacement that this project's default method uses, the rest staying the seed's; the last
+row is the full default method. A replacement that the scene's default does not use (the
+plane-stress surface in a gas, the lattice density in 1D) has no row. Every row reports the
+scene's error measures (:data:`COLUMNS`), the total energy change, the steps and the run time;
+a run that stops on a guard reports where.
+
+Rows (when they apply):
+
+* ``seed``: the preset itself;
+* ``eq. (1) momentum``: the paper's literal momentum form instead of the preset's compatible
+  one (the one choice where the preset departs from the paper; docs/seed_method.md);
+* ``+ hoop factor`` (1D) / ``+ transverse factor`` (multi-D): the viscosity's hoop tension;
+* ``+ lattice density``: density from the stress particles' own motion (multi-D gases);
+* ``+ switched viscosity``, ``+ plane-stress surface``, ``+ Johnson-Cook``: solids;
+* ``+ two-shell support``: the default neighbour radius (2 spacings, 3 on boundaries);
+* ``+ cell-grid search``: the cell-grid neighbour search instead of the refresh;
+* ``default``: the full default method.
+
+Flags after the scene name go to the scene (``--resolution 100``, ``--t-end 0.3``, ...).
+Writes ``OUT/ablation_SCENE.json`` and ``OUT/ablation_SCENE.md``; ``--markdown PATH`` also
+writes the table there (``--append`` adds it to an existing file).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import time
+
+from .runner import make_parser, scene_module
+
+#: per scene: (metric key, column title, format) of the error measures tabulated
+COLUMNS = {
+    "noh_1d": [("post_shock_density_mean", "plateau (64)", "{:.2f}"),
+               ("shock_offset_spacings", "shock offset [spacings]", "{:+.2f}"),
+               ("l1_density", "L1 density", "{:.3f}")],
+    "sedov_1d": [("shock_radius", "shock [cm] (108.99)", "{:.2f}"),
+                 ("shock_radius_relative_error", "shock error", "{:+.2%}"),
+                 ("peak_pressure", "peak p [Mbar]", "{:.4f}")],
+    "noh_rz": [("density_mean_x", "rho z=0 (64)", "{:.2f}"),
+               ("density_mean_y", "rho axis", "{:.2f}"),
+               ("density_mean_diagonal", "rho diagonal", "{:.2f}"),
+               ("shock_offset_x", "shock z=0 [cm]", "{:+.3f}")],
+    "taylor_impact_rz": [("final_length", "length [cm] (1.98)", "{:.4f}"),
+                         ("contact_radius", "face radius [cm] (0.685)", "{:.4f}"),
+                         ("max_plastic_strain", "max plastic strain", "{:.2f}")],
+}
+
+
+def _variants(seed, default):
+    """(label, scene, neighbour search) rows from the seed-preset scene and the default scene."""
+    from .materials import JohnsonCook, Solid
+    from .scene import FreeSurface, ScalarViscosity, SwitchedTensorViscosity, TensorViscosity
+
+    rows = [("seed", seed, None)]
+
+    def variant(label, change, search=None):
+        scene = copy.deepcopy(seed)
+        if change(scene) is not False:
+            scene.validate()
+            rows.append((label, scene, search))
+
+    if default.momentum != "direct":
+        variant("eq. (1) momentum (paper's literal form)", lambda s: setattr(s, "momentum", "direct"))
+    if seed.dim == 1 and isinstance(default.viscosity, ScalarViscosity):
+        def hoop(s):
+            if s.viscosity.hoop_factor == default.viscosity.hoop_factor:
+                return False
+            s.viscosity.hoop_factor = default.viscosity.hoop_factor
+        variant(f"+ hoop factor {default.viscosity.hoop_factor:g}", hoop)
+    if seed.dim > 1 and isinstance(default.viscosity, TensorViscosity) \
+            and default.viscosity.transverse_factor is not None:
+        def transverse(s):
+            s.viscosity.transverse_factor = default.viscosity.transverse_factor
+        variant(f"+ transverse factor {default.viscosity.transverse_factor:g}", transverse)
+    if default.density_update != seed.density_update:
+        variant(f"+ lattice density ({default.density_update})",
+                lambda s: setattr(s, "density_update", default.density_update))
+    if isinstance(default.viscosity, SwitchedTensorViscosity):
+        variant("+ switched viscosity", lambda s: setattr(s, "viscosity", copy.deepcopy(default.viscosity)))
+    plane = [bc for bc in default.boundary_conditions if isinstance(bc, FreeSurface) and bc.plane_stress]
+    if plane:
+        def plane_stress(s):
+            s.boundary_conditions = [FreeSurface(bc.body, plane_stress=True) if isinstance(bc, FreeSurface) else bc
+                                     for bc in s.boundary_conditions]
+        variant("+ plane-stress surface", plane_stress)
+    if any(isinstance(b.material, Solid) and isinstance(b.material.strength, JohnsonCook) for b in default.bodies):
+        def johnson_cook(s):
+            for body, ref in zip(s.bodies, default.bodies):
+                body.material = copy.deepcopy(ref.material)
+        variant("+ Johnson-Cook", johnson_cook)
+    if (default.support_scale, default.boundary_support_scale) != (seed.support_scale, seed.boundary_support_scale):
+        def support(s):
+            s.support_scale, s.boundary_support_scale = default.support_scale, default.boundary_support_scale
+        variant(f"+ two-shell support ({default.support_scale:g}/{default.boundary_support_scale:g})", support)
+    variant("+ cell-grid search", lambda s: None, search="hash_grid")
+    rows.append(("default (all of the above)", default, "hash_grid"))
+    return rows
+
+
+def _run_row(module, args, label, scene, search, device):
+    from .simulation import Simulation, SimulationFault
+
+    t0 = time.perf_counter()
+    row = {"variant": label, "momentum": scene.momentum, "support": scene.support_scale,
+           "neighbor_search": search or "refresh"}
+    try:
+        sim = Simulation(scene, device=device, neighbor_search=search or "refresh",
+                         failure_path=os.path.join(args.output or "runs", f"ablation_{scene.name}_failed.h5"))
+        result = sim.run()
+    except SimulationFault as exc:
+        row.update(status=f"stopped: {', '.join(exc.info.get('reasons', ['fault']))} at step "
+                          f"{exc.info.get('step')}, t = {exc.info.get('time', float('nan')):.4g} us",
+                   wall_s=time.perf_counter() - t0, metrics={})
+        return row
+    metrics = module.analyse(sim, args)
+    if "shock_radius_x" in metrics:
+        metrics["shock_offset_x"] = metrics["shock_radius_x"] - metrics["shock_radius_exact"]
+    e0, e1 = sim.initial_energy["total"], sim.energy_budget()["total"]
+    row.update(status="ok", steps=result.steps, time_us=result.time, wall_s=result.wall_run,
+               n_motion=result.n_motion, n_stress=result.n_stress, energy_change=(e1 - e0) / e0 if e0 else math.nan,
+               metrics={k: v for k, v in metrics.items() if isinstance(v, (int, float))})
+    return row
+
+
+def ablate(name: str, passthrough: list[str], device: str = "cpu", output: str | None = None,
+           echo: bool = True) -> dict:
+    """Run the ablation rows of scene ``name`` (flags ``passthrough``); returns the table."""
+    from .methods import apply_method
+
+    module = scene_module(name)
+    args = make_parser(module).parse_args(list(passthrough) + ["--quiet", "--no-plot"])
+    if output is not None:
+        args.output = output
+    default = module.build(args)
+    seed = apply_method(default, "seed")
+    rows = []
+    columns = COLUMNS.get(default.name.split("_wall")[0].split("_rigid")[0], [("error", "error", "{:.4g}")])
+    say = print if echo else (lambda *a, **k: None)
+    say(f"ablate {default.name}: {len(_variants(seed, default))} rows, scene flags {' '.join(passthrough) or '(none)'}")
+    for label, scene, search in _variants(seed, default):
+        row = _run_row(module, args, label, scene, search, device)
+        rows.append(row)
+        say("  " + format_row(row, columns), flush=True)
+    table = {"scene": default.name, "passthrough": list(passthrough), "device": device,
+             "columns": [c[0] for c in columns], "rows": rows}
+    return table
+
+
+def format_row(row, columns) -> str:
+    if row["status"] != "ok":
+        return f"{row['variant']}: {row['status']} ({row['wall_s']:.1f} s)"
+    vals = ", ".join(f"{title} {fmt.format(row['metrics'][key])}" for key, title, fmt in columns
+                     if key in row["metrics"])
+    return (f"{row['variant']}: {vals}, energy {100 * row['energy_change']:+.2f}%, {row['steps']} steps, "
+            f"{row['wall_s']:.1f} s")
+
+
+def markdown(table, command: str | None = None) -> str:
+    """The table as markdown (one section per scene)."""
+    name = table["scene"]
+    columns = COLUMNS.get(name, [("error", "error", "{:.4g}")])
+    columns = [c for c in columns if c[0] in table["columns"]] or columns
+    first = next((r for r in table["rows"] if r["status"] == "ok"), None)
+    lines = [f"### {name}", ""]
+    if command:
+        lines += [f"`{command}`", ""]
+    if first is not None:
+        lines += [f"{first['n_motion']} motion + {first['n_stress']} stress particles, to t = {first['time_us']:g} us, "
+                  f"device {table['device']}; run time is the stepping wall clock on that device.", ""]
+    head = ["variant"] + [c[1] for c in columns] + ["energy change", "steps", "run time [s]"]
+    lines.append("| " + " | ".join(head) + " |")
+    lines.append("|" + "---|" * len(head))
+    for row in table["rows"]:
+        if row["status"] != "ok":
+            cells = [row["variant"], row["status"]] + [""] * (len(head) - 3) + [f"{row['wall_s']:.1f}"]
+            lines.append("| " + " | ".join(cells) + " |")
+            continue
+        cells = [row["variant"]] + [fmt.format(row["metrics"][key]) if key in row["metrics"] else "" for key, _, fmt
+                                    in columns]
+        cells += [f"{100 * row['energy_change']:+.2f}%", str(row["steps"]), f"{row['wall_s']:.1f}"]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main(args, rest) -> int:
+    """``wsph ablate SCENE [--output DIR] [--markdown PATH [--append]] [scene flags]``."""
+    from .io.report import write_report
+    from .scene import SceneError
+    from .simulation import DeviceError
+
+    out = args.output or os.path.join("runs", f"ablation_{args.scene}")
+    try:
+        table = ablate(args.scene, rest, device=args.device, output=out)
+    except (SceneError, DeviceError) as exc:
+        import sys
+
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    command = "wsph ablate " + " ".join([args.scene] + list(rest))
+    text = markdown(table, command)
+    os.makedirs(out, exist_ok=True)
+    write_report(os.path.join(out, f"ablation_{args.scene}.json"), table)
+    with open(os.path.join(out, f"ablation_{args.scene}.md"), "w") as fh:
+        fh.write(text)
+    print(f"wrote {out}/ablation_{args.scene}.json and ablation_{args.scene}.md")
+    if args.markdown:
+        with open(args.markdown, "a" if args.append else "w") as fh:
+            fh.write(("\n" if args.append else "") + text)
+        print(f"wrote {args.markdown}")
+    print(text)
+    return 0
