@@ -165,6 +165,9 @@ def main(argv=None) -> int:
     ab.add_argument("--output", default=None, help="folder for ablation_SCENE.json/.md (default runs/ablation_SCENE)")
     ab.add_argument("--markdown", default=None, help="also write the markdown table to this file")
     ab.add_argument("--append", action="store_true", help="append to --markdown instead of overwriting it")
+    ab.add_argument("--base-search", default="refresh", choices=["refresh", "hash_grid"],
+                    help="search of the seed-based rows: refresh (the seed's, default) or hash_grid (the same "
+                         "lists, cheaper in 2D; the search row is then left out)")
     pc = sub.add_parser("precompile", help="compile every kernel module for CUDA ahead of time (no GPU needed)")
     pc.add_argument("--arch", type=int, nargs="+", default=[90], help="CUDA architectures (default 90: H100/H200)")
     pc.add_argument("--cache", default=None, help="kernel-cache folder to fill (default: Warp's current one)")

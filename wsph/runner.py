@@ -76,6 +76,9 @@ def add_common_arguments(parser: argparse.ArgumentParser):
     parser.add_argument("--method", default="default", choices=sorted(METHODS),
                         help="method preset (wsph.methods): default (this project's) | seed (the seed paper's "
                              "choices, docs/seed_method.md); overrides the scene flags it sets")
+    parser.add_argument("--neighbor-search", default=None, choices=["hash_grid", "refresh"],
+                        help="neighbour lists: hash_grid (cell grid) | refresh (the seed's neighbours of neighbours "
+                             "of neighbours); both give the same lists; default: the method's (seed: refresh)")
 
 
 def make_parser(module) -> argparse.ArgumentParser:
@@ -102,7 +105,7 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
         scene.validate()
     say = print if echo else (lambda *a, **k: None)
     sim = Simulation(scene, device=args.device, capture=not args.no_capture, cadence=args.cadence,
-                     progress=not args.quiet, failure_path=os.path.join(out, f"{name}_last_good.h5"))
+                     progress=not args.quiet, neighbor_search=getattr(args, "neighbor_search", None), failure_path=os.path.join(out, f"{name}_last_good.h5"))
     say(f"{name}: {sim.motion.count} motion + {sim.stress.count} stress particles, {scene.geometry} "
         f"{scene.dim}D, device {sim.device}, t_end = {scene.t_end:g} us")
     say(f"  kernel compilation/load {sim.wall_compile:.2f} s ({len(sim.graph.modules())} modules), "
