@@ -105,7 +105,7 @@ def _variants(seed, default, base_search: str = "refresh"):
     return rows
 
 
-def _run_row(module, args, label, scene, search, device):
+def _run_row(module, args, label, scene, search, device, max_wall=None):
     from .simulation import Simulation, SimulationFault
 
     t0 = time.perf_counter()
@@ -113,7 +113,17 @@ def _run_row(module, args, label, scene, search, device):
     try:
         sim = Simulation(scene, device=device, neighbor_search=search,
                          failure_path=os.path.join(args.output or "runs", f"ablation_{scene.name}_failed.h5"))
-        result = sim.run()
+        t_run = time.perf_counter()
+        if max_wall is None:
+            result = sim.run()
+        else:  # in twentieths of the run, stopping once the row has used its wall-clock allowance
+            t_end = scene.t_end
+            for k in range(1, 21):
+                result = sim.run(until=t_end * k / 20.0)
+                if time.perf_counter() - t0 > max_wall and k < 20:
+                    row.update(status=f"stopped: wall-clock limit {max_wall:g} s at t = {sim.time_now():.4g} us, "
+                                      f"step {sim.step_count()}", wall_s=time.perf_counter() - t0, metrics={})
+                    return row
     except SimulationFault as exc:
         row.update(status=f"stopped: {', '.join(exc.info.get('reasons', ['fault']))} at step "
                           f"{exc.info.get('step')}, t = {exc.info.get('time', float('nan')):.4g} us",
@@ -123,14 +133,15 @@ def _run_row(module, args, label, scene, search, device):
     if "shock_radius_x" in metrics:
         metrics["shock_offset_x"] = metrics["shock_radius_x"] - metrics["shock_radius_exact"]
     e0, e1 = sim.initial_energy["total"], sim.energy_budget()["total"]
-    row.update(status="ok", steps=result.steps, time_us=result.time, wall_s=result.wall_run,
+    row.update(status="ok", steps=sim.step_count(), time_us=result.time,
+               wall_s=result.wall_run if max_wall is None else time.perf_counter() - t_run,
                n_motion=result.n_motion, n_stress=result.n_stress, energy_change=(e1 - e0) / e0 if e0 else math.nan,
                metrics={k: v for k, v in metrics.items() if isinstance(v, (int, float))})
     return row
 
 
 def ablate(name: str, passthrough: list[str], device: str = "cpu", output: str | None = None,
-           echo: bool = True, base_search: str = "refresh") -> dict:
+           echo: bool = True, base_search: str = "refresh", max_wall: float | None = None) -> dict:
     """Run the ablation rows of scene ``name`` (flags ``passthrough``); returns the table."""
     from .methods import apply_method
 
@@ -146,7 +157,7 @@ def ablate(name: str, passthrough: list[str], device: str = "cpu", output: str |
     variants = _variants(seed, default, base_search)
     say(f"ablate {default.name}: {len(variants)} rows, scene flags {' '.join(passthrough) or '(none)'}")
     for label, scene, search in variants:
-        row = _run_row(module, args, label, scene, search, device)
+        row = _run_row(module, args, label, scene, search, device, max_wall)
         rows.append(row)
         say("  " + format_row(row, columns), flush=True)
     table = {"scene": default.name, "passthrough": list(passthrough), "device": device, "base_search": base_search,
@@ -218,7 +229,8 @@ def main(args, rest) -> int:
 
     out = args.output or os.path.join("runs", f"ablation_{args.scene}")
     try:
-        table = ablate(args.scene, rest, device=args.device, output=out, base_search=args.base_search)
+        table = ablate(args.scene, rest, device=args.device, output=out, base_search=args.base_search,
+                       max_wall=args.max_wall)
     except (SceneError, DeviceError) as exc:
         import sys
 

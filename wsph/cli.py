@@ -168,6 +168,8 @@ def main(argv=None) -> int:
     ab.add_argument("--base-search", default="refresh", choices=["refresh", "hash_grid"],
                     help="search of the seed-based rows: refresh (the seed's, default) or hash_grid (the same "
                          "lists, cheaper in 2D; the search row is then left out)")
+    ab.add_argument("--max-wall", type=float, default=None,
+                    help="wall-clock allowance per row [s]: a row that uses it stops and says where (default: none)")
     pc = sub.add_parser("precompile", help="compile every kernel module for CUDA ahead of time (no GPU needed)")
     pc.add_argument("--arch", type=int, nargs="+", default=[90], help="CUDA architectures (default 90: H100/H200)")
     pc.add_argument("--cache", default=None, help="kernel-cache folder to fill (default: Warp's current one)")

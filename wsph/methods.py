@@ -173,7 +173,7 @@ def apply_method(scene, method):
     validated, and ``scene.method`` naming it. The scene passed in is not changed."""
     m = get_method(method)
     out = copy.deepcopy(scene)
-    out.method = m.name
+    out.method = m.name if METHODS.get(m.name) is m else m  # a custom Method travels as itself
     m.configure(out)
     out.validate()
     return out
