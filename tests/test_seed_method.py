@@ -36,7 +36,7 @@ def test_seed_preset_sets_every_choice(name):
     scene = apply_method(default, "seed")
     assert default.method == "default" and scene.method == "seed"  # the scene passed in is not changed
     assert scene.momentum == "compatible" and scene.density_update == "gradient"
-    assert (scene.support_scale, scene.boundary_support_scale) == (1.2, 2.2)
+    assert (scene.support_scale, scene.boundary_support_scale) == ((1.2, 2.2) if scene.dim == 1 else (2.0, 3.0))
     c1, c2 = SEED_VISCOSITY[name]
     assert (scene.viscosity.c_linear, scene.viscosity.c_quadratic) == (c1, c2)
     if scene.dim == 1:

@@ -13,9 +13,10 @@ every scene script takes ``--method seed`` (:mod:`wsph.runner`). The same object
   - momentum by the paper's eq. (1), an MLS stress divergence at motion particles
     (``Scene.momentum = "direct"``) with the WLS interpolation of specific volume and stress
     to motion particles (section 2.3);
-  - one symmetric neighbour relation for both MLS fits, the closest shell (support 1.2
+  - one symmetric neighbour relation for both MLS fits; in 1D the closest shell (support 1.2
     spacings; one more layer, 2.2, on boundary particles, section 2.1), as the paper's Fig. 3
-    shows ("the current neighbor list (closest unfilled stars)");
+    shows ("the current neighbor list (closest unfilled stars)"); in 2D and 3D two shells
+    (2.0 / 3.0), because the closest shell (four corners) does not keep the RZ Noh run alive;
   - neighbours by the neighbours-of-neighbours-of-neighbours refresh of the previous lists,
     all three hops (section 2.4; ``Simulation(neighbor_search="refresh")``, hop reach off);
   - viscosity: 1D the standard scalar von Neumann-Richtmyer form, ``q`` added to the pressure
@@ -59,6 +60,8 @@ class Method:
         summary: one line.
         momentum: ``Scene.momentum`` (``"direct"``: the paper's eq. (1); ``"compatible"``).
         support_scale, boundary_support_scale: neighbour radii [spacings] (``Scene`` fields).
+        support_by_dim: ``{dim: (support_scale, boundary_support_scale)}``, per dimension
+            (it takes precedence over the two fields above for the dimensions it lists).
         neighbor_search: how :class:`wsph.simulation.Simulation` builds the lists by default:
             ``"hash_grid"`` (cell grid) or ``"refresh"`` (neighbours of neighbours of neighbours).
         hop_reach: refresh only: first two hops limited to this many spacings (``<= 0``: the
@@ -79,6 +82,7 @@ class Method:
     momentum: str | None = None
     support_scale: float | None = None
     boundary_support_scale: float | None = None
+    support_by_dim: dict = field(default_factory=dict)
     neighbor_search: str = "hash_grid"
     hop_reach: float | None = None
     hoop_factor: float | None = None
@@ -109,6 +113,8 @@ class Method:
             scene.support_scale = float(self.support_scale)
         if self.boundary_support_scale is not None:
             scene.boundary_support_scale = float(self.boundary_support_scale)
+        if scene.dim in self.support_by_dim:
+            scene.support_scale, scene.boundary_support_scale = (float(x) for x in self.support_by_dim[scene.dim])
         if self.density_update is not None:
             scene.density_update = self.density_update
         coefficients = self.coefficients(scene.name)
@@ -146,7 +152,7 @@ METHODS = {
         "seed", "the seed paper's method: eq. (1) momentum, closest-shell neighbours by refresh, "
                 "scalar / tensor vNR viscosity, hourglass force, gradient density, perfect plasticity, "
                 "stress-free projection",
-        momentum="compatible", support_scale=1.2, boundary_support_scale=2.2, neighbor_search="refresh",
+        momentum="compatible", support_by_dim={1: (1.2, 2.2), 2: (2.0, 3.0), 3: (2.0, 3.0)}, neighbor_search="refresh",
         hop_reach=0.0, hoop_factor=1.0, tensor_viscosity=True, viscosity_coefficients=dict(SEED_VISCOSITY),
         hourglass=True, density_update="gradient", perfect_plasticity_yield=SEED_YIELD_STRESS,
         plane_stress=False),
