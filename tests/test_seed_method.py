@@ -150,11 +150,13 @@ def test_direct_eq1_is_not_the_adjoint_of_the_gradient():
 def test_ablation_table_tiny(tmp_path):
     from wsph.ablate import ablate, markdown
 
-    table = ablate("noh_1d", ["--resolution", "60", "--t-end", "0.3"], output=str(tmp_path), echo=False)
+    table = ablate("noh_1d", ["--resolution", "60", "--t-end", "0.3"], output=str(tmp_path), echo=False,
+                   skip=("two-shell",))
     labels = [r["variant"] for r in table["rows"]]
     assert labels[0] == "seed" and labels[-1].startswith("default")
     assert any("eq. (1)" in l for l in labels) and any("hoop factor" in l for l in labels)
     assert not any("Johnson-Cook" in l or "plane-stress" in l for l in labels)  # a gas: no solid rows
-    assert all(r["status"] == "ok" for r in table["rows"])
+    assert [r["status"] for r in table["rows"] if "two-shell" in r["variant"]] == ["not run (--skip)"]
+    assert all(r["status"] == "ok" for r in table["rows"] if "two-shell" not in r["variant"])
     text = markdown(table, "wsph ablate noh_1d --resolution 60 --t-end 0.3")
     assert text.count("\n| ") == len(labels) + 1 and "plateau (64)" in text

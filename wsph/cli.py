@@ -170,6 +170,8 @@ def main(argv=None) -> int:
                          "lists, cheaper in 2D; the search row is then left out)")
     ab.add_argument("--max-wall", type=float, default=None,
                     help="wall-clock allowance per row [s]: a row that uses it stops and says where (default: none)")
+    ab.add_argument("--skip", nargs="+", default=None, metavar="TEXT",
+                    help="leave out the rows whose label contains TEXT (they are listed as not run)")
     pc = sub.add_parser("precompile", help="compile every kernel module for CUDA ahead of time (no GPU needed)")
     pc.add_argument("--arch", type=int, nargs="+", default=[90], help="CUDA architectures (default 90: H100/H200)")
     pc.add_argument("--cache", default=None, help="kernel-cache folder to fill (default: Warp's current one)")
