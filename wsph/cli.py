@@ -187,6 +187,20 @@ def main(argv=None) -> int:
     vf.add_argument("--from-reports", action="store_true",
                     help="rebuild the table from the reports already in --output; run nothing")
     vf.add_argument("--markdown", default=None, help="write the table here (e.g. docs/verification.md)")
+    ab = sub.add_parser("ablate", help="the seed preset, each of this project's replacements one at a time, the "
+                                       "default: error and run time (flags after the name go to the scene)")
+    ab.add_argument("scene")
+    ab.add_argument("--device", default="cpu")
+    ab.add_argument("--output", default=None, help="folder for ablation_SCENE.json/.md (default runs/ablation_SCENE)")
+    ab.add_argument("--markdown", default=None, help="also write the markdown table to this file")
+    ab.add_argument("--append", action="store_true", help="append to --markdown instead of overwriting it")
+    ab.add_argument("--base-search", default="refresh", choices=["refresh", "hash_grid"],
+                    help="search of the seed-based rows: refresh (the seed's, default) or hash_grid (the same "
+                         "lists, cheaper in 2D; the search row is then left out)")
+    ab.add_argument("--max-wall", type=float, default=None,
+                    help="wall-clock allowance per row [s]: a row that uses it stops and says where (default: none)")
+    ab.add_argument("--skip", nargs="+", default=None, metavar="TEXT",
+                    help="leave out the rows whose label contains TEXT (they are listed as not run)")
     pc = sub.add_parser("precompile", help="compile every kernel module for CUDA ahead of time (no GPU needed)")
     pc.add_argument("--arch", type=int, nargs="+", default=[90], help="CUDA architectures (default 90: H100/H200)")
     pc.add_argument("--cache", default=None, help="kernel-cache folder to fill (default: Warp's current one)")
@@ -196,6 +210,10 @@ def main(argv=None) -> int:
 
         precompile(args.arch, args.cache)
         return 0
+    if args.command == "ablate":
+        from .ablate import main as ablate_main
+
+        return ablate_main(args, rest)
     if args.command == "device-check":
         return device_check(args, rest)
     if args.command == "verify":

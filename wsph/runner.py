@@ -102,6 +102,14 @@ def add_common_arguments(parser: argparse.ArgumentParser):
     parser.add_argument("--dry-run", action="store_true",
                         help="print particle counts, stages, memory and an estimated run time; run nothing")
     parser.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    from .methods import METHODS
+
+    parser.add_argument("--method", default="default", choices=sorted(METHODS),
+                        help="method preset (wsph.methods): default (this project's) | seed (the seed paper's "
+                             "choices, docs/seed_method.md); overrides the scene flags it sets")
+    parser.add_argument("--neighbor-search", default=None, choices=["hash_grid", "refresh"],
+                        help="neighbour lists: hash_grid (cell grid) | refresh (the seed's neighbours of neighbours "
+                             "of neighbours); both give the same lists; default: the method's (seed: refresh)")
 
 
 def make_parser(module) -> argparse.ArgumentParser:
@@ -268,6 +276,10 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
         raise
     except ValueError as exc:  # the scene's own checks (SceneError and lattice errors name the field)
         raise UsageError("scene", str(exc)) from None
+    if getattr(args, "method", "default") != "default":
+        from .methods import apply_method
+
+        scene = apply_method(scene, args.method)
     name = scene.name
     if args.t_end is not None:
         scene.t_end = float(args.t_end)
@@ -277,7 +289,8 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
             raise UsageError("--snapshots", f"snapshot time {t:g} us is not before the end time {scene.t_end:g} us")
     progress = Progress(name, enabled=not args.quiet)
     sim = Simulation(scene, device=args.device, capture=not args.no_capture, cadence=args.cadence,
-                     progress=not args.quiet, failure_path=os.path.join(out, f"{name}_last_good.h5"),
+                     progress=not args.quiet, neighbor_search=getattr(args, "neighbor_search", None),
+                     failure_path=os.path.join(out, f"{name}_last_good.h5"),
                      on_compile=None if args.quiet else _compile_notice(lambda text: print(text, file=sys.stderr,
                                                                                            flush=True)))
     sim.on_progress = progress
