@@ -8,10 +8,15 @@ diagonal in curvilinear geometry, unused directions 0), ``D = (L + L^T)/2``,
    rotation ``Q = (I - dt W/2)^-1 (I + dt W/2)``: exactly orthogonal, and to second order
    the Jaumann term ``dt (W S - S W)``, so a rigid spin rotates S and changes no invariant;
 2. elastic trial ``S* = S_r + 2 G dt D'``;
-3. von Mises radial return: with ``q* = sqrt(3/2 S*:S*)`` and the flow stress ``Y``, if
-   ``q* > Y`` then ``S^{n+1} = (Y/q*) S*`` and the equivalent plastic strain grows by
-   ``(q* - Y) / (3 G)``; otherwise ``S^{n+1} = S*`` (elastic states are left alone);
-4. plastic work per unit mass ``dW_p = Y d(eps_p) / rho^{n+1}``; temperature
+3. von Mises radial return: with ``q* = sqrt(3/2 S*:S*)`` and the flow stress ``Y`` at the
+   start of the step, if ``q* > Y`` the equivalent plastic strain grows by
+   ``d eps_p = (q* - Y) / (3 G + H)`` and ``S^{n+1} = ((Y + H d eps_p)/q*) S*``; otherwise
+   ``S^{n+1} = S*`` (elastic states are left alone). ``H`` (``hardening_modulus``) is the
+   slope ``dY/d eps_p`` of a linear-hardening model, for which this return is exact (the
+   consistency condition ``q^{n+1} = Y(eps_p^{n+1})`` holds at the end of the step); it is 0
+   for the other models, whose return is explicit in the hardening (the stress ends on the
+   start-of-step flow stress);
+4. plastic work per unit mass ``dW_p = (Y + H d eps_p / 2) d(eps_p) / rho^{n+1}``; temperature
    ``T = T_room + heat_per_work * W_p`` (``heat_per_work = beta / c_v``, Taylor-Quinney
    ``beta = 0.9``; 0 without thermal softening);
 5. deviatoric work per unit mass of the step, ``dt (S^n + S^{n+1})/2 : D / rho_mid``
@@ -23,7 +28,10 @@ Flow stress (Johnson & Cook 1983)::
     T* = clamp((T - T_room) / (T_melt - T_room), 0, 1),  rate = sqrt(2/3 D':D')
 
 evaluated at the start-of-step plastic strain and temperature (explicit). Perfect
-plasticity is the special case ``A = Y, B = 0, C = 0, heat_per_work = 0``.
+plasticity is the special case ``A = Y, B = 0, C = 0, heat_per_work = 0``; linear hardening
+``Y0 + H eps_p`` is ``A = Y0, B = H, n = 1, C = 0, heat_per_work = 0`` with
+``hardening_modulus = H``; power-law hardening ``Y0 + B eps_p^n`` is ``C = 0,
+heat_per_work = 0``.
 """
 
 import warp as wp
@@ -81,6 +89,7 @@ def strength_update(
     t_melt: wp.float64,
     rate_ref: wp.float64,
     heat_per_work: wp.float64,
+    hardening_modulus: wp.float64,
     deviatoric_stress: wp.array(dtype=wp.mat33d),
     plastic_strain: wp.array(dtype=wp.float64),
     plastic_work: wp.array(dtype=wp.float64),
@@ -88,7 +97,8 @@ def strength_update(
 ):
     """Updates S [Mbar], eps_p [-], W_p [Mbar cc/g]; writes this step's deviatoric work [Mbar cc/g].
 
-    Moduli and stresses in Mbar, ``rate_ref`` in 1/us, ``heat_per_work`` in K g/(Mbar cc).
+    Moduli and stresses in Mbar, ``rate_ref`` in 1/us, ``heat_per_work`` in K g/(Mbar cc),
+    ``hardening_modulus`` (H of a linear-hardening model, else 0) in Mbar.
     """
     s = wp.tid()
     dt = clock[1]
@@ -107,13 +117,15 @@ def strength_update(
     y = johnson_cook_flow_stress(eps_p, rate, temperature, a, b, n, c, m, t_room, t_melt, rate_ref)
     s_new = trial
     d_eps = wp.float64(0.0)
+    y_end = y
     if q_trial > y:
+        d_eps = (q_trial - y) / (wp.float64(3.0) * shear_modulus + hardening_modulus)
+        y_end = y + hardening_modulus * d_eps  # = y exactly when H = 0
         if q_trial > wp.float64(0.0):
-            s_new = (y / q_trial) * trial
-        d_eps = (q_trial - y) / (wp.float64(3.0) * shear_modulus)
+            s_new = (y_end / q_trial) * trial
     rho1 = density[s]
     rho_mid = wp.float64(0.5) * (density_old[s] + rho1)
     plastic_strain[s] = eps_p + d_eps
-    plastic_work[s] = w_p + y * d_eps / rho1
+    plastic_work[s] = w_p + wp.float64(0.5) * (y + y_end) * d_eps / rho1
     deviatoric_work[s] = dt * wp.float64(0.5) * wp.ddot(s_old + s_new, dsym) / rho_mid
     deviatoric_stress[s] = s_new

@@ -49,7 +49,7 @@ def strength_step(dev, lg, dt, device, model, plastic_strain=0.0, plastic_work=0
     dwork = wp.zeros(1, dtype=wp.float64, device=device)
     wp.launch(sk.strength_update, dim=1, device=device,
               inputs=[clock, arr(lg, wp.mat33d), arr(rho, wp.float64), arr(rho, wp.float64),
-                      float(model.shear_modulus)] + [float(p) for p in params] + [s_arr, eps, work, dwork])
+                      float(model.shear_modulus)] + [float(p) for p in params] + [0.0, s_arr, eps, work, dwork])
     return s_arr.numpy()[0], eps.numpy()[0], work.numpy()[0], dwork.numpy()[0]
 
 
@@ -251,7 +251,9 @@ def test_material_table_is_valid_and_sourced():
     for name, make in MATERIALS.items():
         solid = make()
         solid.validate(name)
-        assert set(MATERIAL_SOURCES[name]) >= {"johnson_cook", "mie_gruneisen", "shear_modulus"}
+        keys = set(MATERIAL_SOURCES[name])  # every model and constant has its source
+        assert "shear_modulus" in keys or "elastic" in keys
+        assert keys & {"johnson_cook", "linear_hardening"} and keys & {"mie_gruneisen", "elastic"}
         assert 0.3 < solid.longitudinal_speed() < 0.7  # metals: 3-7 km/s
     iron = MATERIALS["armco_iron"]().strength
     assert (iron.A, iron.B, iron.n, iron.C, iron.m, iron.T_melt) == pytest.approx((175e-5, 380e-5, 0.32, 0.06, 0.55, 1811.0))

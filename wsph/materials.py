@@ -23,6 +23,17 @@ reference formulas the Warp kernels implement; tests compare the two.
   fraction ``beta = 0.9`` (Taylor & Quinney 1934: about 90% of plastic work becomes heat).
   The rate is the equivalent total deviatoric strain rate ``sqrt(2/3 D':D')`` (explicit:
   no iteration on the plastic rate), floored at ``rate0`` so the rate factor is >= 1.
+* :class:`LinearHardening`: von Mises plasticity with linear isotropic hardening,
+  ``Y = Y0 + H eps_p``; the plastic modulus ``H = E E_t / (E - E_t)`` follows from the
+  tangent modulus ``E_t`` (slope of the uniaxial stress-strain curve past yield) and Young's
+  modulus ``E``, since past yield ``d(eps) = d(sigma)/E + d(eps_p)``, so
+  ``1/E_t = 1/E + 1/H``. No rate or thermal terms.
+* :class:`PowerLawHardening`: ``Y = Y0 + B eps_p^n``, no rate or thermal terms.
+* :class:`LinearEOS`: the linear bulk response ``p = K eta``, ``eta = 1 - rho0/rho`` (the
+  Mie-Grueneisen form with ``s = 0``, ``Gamma0 = 0``, which is how the kernels run it).
+* :func:`elastic_moduli`: ``(K, G)`` from ``E`` and ``nu`` (``K = E / (3 (1 - 2 nu))``,
+  ``G = E / (2 (1 + nu))``) or from ``K`` and ``G``; :func:`elastic_solid` builds a
+  :class:`Solid` from those constants (linear bulk EOS plus a strength model).
 * :class:`Solid`: ``eos`` + ``strength`` (``None``: a strengthless, fluid-like solid).
 """
 
@@ -39,6 +50,7 @@ from .scene import SceneError, _positive
 TAYLOR_QUINNEY = 0.9
 
 MPA = 1.0e-5  #: 1 MPa in Mbar
+GPA = 1.0e-2  #: 1 GPa in Mbar
 J_PER_KG_K = 1.0e-8  #: 1 J/(kg K) in Mbar cc/(g K)
 PER_SECOND = 1.0e-6  #: 1/s in 1/us
 
@@ -107,6 +119,93 @@ class MieGruneisen:
         da = dph * (1.0 - 0.5 * g * eta) - 0.5 * g * ph
         p = self.pressure(rho, e)
         return (self.rho0 / rho ** 2) * da + p * g * self.rho0 / rho ** 2
+
+
+@dataclass
+class LinearEOS:
+    """Linear bulk response ``p = K eta`` with ``eta = 1 - rho0/rho``, in compression and tension.
+
+    The energy does not enter the pressure (``Gamma0 = 0``). It is the Mie-Grueneisen model
+    with ``s = 0`` and ``Gamma0 = 0`` and runs on the Mie-Grueneisen kernels with those
+    parameters (``c0 = sqrt(K/rho0)``); this class exists so that a solid given by its elastic
+    constants needs no Hugoniot.
+
+    Attributes:
+        rho0: reference density [g/cc].
+        bulk_modulus: K [Mbar].
+    """
+
+    rho0: float
+    bulk_modulus: float
+    name: str = "linear bulk"
+
+    ETA_LIMIT = MieGruneisen.ETA_LIMIT
+
+    def validate(self, where: str):
+        _positive(self.rho0, f"{where}.rho0")
+        _positive(self.bulk_modulus, f"{where}.bulk_modulus")
+
+    # the Mie-Grueneisen parameters the kernels take
+    @property
+    def c0(self) -> float:
+        """Bulk sound speed ``sqrt(K/rho0)`` [cm/us]."""
+        return math.sqrt(self.bulk_modulus / self.rho0)
+
+    s = 0.0
+    gamma0 = 0.0
+
+    def as_mie_gruneisen(self) -> MieGruneisen:
+        """The same model as a :class:`MieGruneisen` (``s = 0``, ``Gamma0 = 0``)."""
+        return MieGruneisen(rho0=self.rho0, c0=self.c0, s=0.0, gamma0=0.0, name=self.name)
+
+    def eta(self, rho):
+        return 1.0 - self.rho0 / np.asarray(rho, dtype=np.float64)
+
+    def hugoniot_pressure(self, rho):
+        return self.bulk_modulus * self.eta(rho)
+
+    def hugoniot_energy(self, rho):
+        return self.hugoniot_pressure(rho) * self.eta(rho) / (2.0 * self.rho0)
+
+    def pressure(self, rho, e=0.0):
+        """``p = K eta`` [Mbar] (independent of e)."""
+        return self.hugoniot_pressure(rho) + 0.0 * np.asarray(e, dtype=np.float64)
+
+    def sound_speed_squared(self, rho, e=0.0):
+        """``c^2 = dp/drho = K rho0 / rho^2`` [cm^2/us^2]."""
+        rho = np.asarray(rho, dtype=np.float64)
+        return self.bulk_modulus * self.rho0 / rho ** 2 + 0.0 * np.asarray(e, dtype=np.float64)
+
+
+def elastic_moduli(E=None, nu=None, K=None, G=None, where: str = "material") -> tuple[float, float]:
+    """``(K, G)`` [Mbar] from Young's modulus ``E`` [Mbar] and Poisson's ratio ``nu``, or from ``K``, ``G``.
+
+    Isotropic linear elasticity: ``K = E / (3 (1 - 2 nu))``, ``G = E / (2 (1 + nu))``; ``nu``
+    must lie in (-1, 0.5) so both are positive. Give exactly one pair; errors name the field
+    (``where.E``, ``where.nu``, ...).
+    """
+    young = E is not None or nu is not None
+    bulk = K is not None or G is not None
+    if young and bulk:
+        raise SceneError(f"{where}.E", "give either E and nu or K and G, not both")
+    if young:
+        if E is None:
+            raise SceneError(f"{where}.E", "must be given with nu")
+        if nu is None:
+            raise SceneError(f"{where}.nu", "must be given with E")
+        e = _positive(E, f"{where}.E")
+        try:
+            poisson = float(nu)
+        except (TypeError, ValueError):
+            raise SceneError(f"{where}.nu", f"must be a number (got {nu!r})") from None
+        if not (math.isfinite(poisson) and -1.0 < poisson < 0.5):
+            raise SceneError(f"{where}.nu", f"must lie in (-1, 0.5) (got {nu!r})")
+        return e / (3.0 * (1.0 - 2.0 * poisson)), e / (2.0 * (1.0 + poisson))
+    if K is None:
+        raise SceneError(f"{where}.K", "must be given (with G), or give E and nu")
+    if G is None:
+        raise SceneError(f"{where}.G", "must be given with K")
+    return _positive(K, f"{where}.K"), _positive(G, f"{where}.G")
 
 
 # ---------------------------------------------------------------------------------------- strength
@@ -190,31 +289,139 @@ class JohnsonCook:
         return (self.A + self.B * eps ** self.n) * (1.0 + self.C * np.log(rate)) * (1.0 - t_star ** self.m)
 
 
+@dataclass
+class LinearHardening:
+    """von Mises plasticity with linear isotropic hardening: ``Y = Y0 + H eps_p``.
+
+    ``H`` is the plastic modulus (slope of the flow stress against the equivalent plastic
+    strain). Engineers usually quote the tangent modulus ``E_t`` instead, the slope of the
+    uniaxial stress-strain curve past yield; since the total strain is elastic plus plastic,
+    ``1/E_t = 1/E + 1/H``, i.e. ``H = E E_t / (E - E_t)`` (needs Young's modulus E and
+    ``0 <= E_t < E``). Give ``tangent_modulus`` (with ``young_modulus``) or ``plastic_modulus``.
+    The uniaxial curve is then ``sigma = E eps`` up to ``Y0`` and ``Y0 + E_t (eps - Y0/E)``
+    beyond. The kernel's radial return is the exact (consistent) one for this model:
+    ``d eps_p = (q* - Y(eps_p)) / (3 G + H)``.
+
+    Attributes:
+        yield_stress: Y0 [Mbar].
+        tangent_modulus: E_t [Mbar] (or None when ``plastic_modulus`` is given).
+        plastic_modulus: H [Mbar] (or None when ``tangent_modulus`` is given).
+        shear_modulus: G [Mbar] (:func:`elastic_solid` fills it in from E and nu).
+        young_modulus: E [Mbar], needed with ``tangent_modulus`` (:func:`elastic_solid` fills it in).
+    """
+
+    yield_stress: float
+    tangent_modulus: float | None = None
+    plastic_modulus: float | None = None
+    shear_modulus: float | None = None
+    young_modulus: float | None = None
+    name: str = "linear hardening"
+
+    def validate(self, where: str):
+        if self.shear_modulus is None:
+            raise SceneError(f"{where}.shear_modulus", "must be set (or build the solid with elastic_solid(E=, nu=))")
+        _positive(self.shear_modulus, f"{where}.shear_modulus")
+        _positive(self.yield_stress, f"{where}.yield_stress")
+        if (self.tangent_modulus is None) == (self.plastic_modulus is None):
+            raise SceneError(f"{where}.tangent_modulus", "give exactly one of tangent_modulus and plastic_modulus")
+        if self.plastic_modulus is not None:
+            _positive(self.plastic_modulus, f"{where}.plastic_modulus", allow_zero=True)
+            return
+        et = _positive(self.tangent_modulus, f"{where}.tangent_modulus", allow_zero=True)
+        if self.young_modulus is None:
+            raise SceneError(f"{where}.young_modulus", "must be set to turn tangent_modulus into the plastic modulus "
+                                                      "(or build the solid with elastic_solid(E=, nu=))")
+        e = _positive(self.young_modulus, f"{where}.young_modulus")
+        if et >= e:
+            raise SceneError(f"{where}.tangent_modulus", f"must be < young_modulus = {e} Mbar (got {self.tangent_modulus})")
+
+    @property
+    def hardening_modulus(self) -> float:
+        """The plastic modulus H [Mbar]: ``plastic_modulus``, or ``E E_t / (E - E_t)``."""
+        if self.plastic_modulus is not None:
+            return float(self.plastic_modulus)
+        e, et = float(self.young_modulus), float(self.tangent_modulus)
+        return e * et / (e - et)
+
+    def flow_stress(self, plastic_strain=0.0, strain_rate=0.0, temperature=None):
+        """``Y0 + H eps_p`` [Mbar]."""
+        eps = np.maximum(np.asarray(plastic_strain, dtype=np.float64), 0.0)
+        return self.yield_stress + self.hardening_modulus * eps + 0.0 * np.asarray(strain_rate, dtype=np.float64)
+
+    def uniaxial_stress(self, strain, young_modulus=None):
+        """The monotonic uniaxial-stress curve ``sigma(eps)`` [Mbar] of this model (tension positive)."""
+        e = float(self.young_modulus if young_modulus is None else young_modulus)
+        eps = np.asarray(strain, dtype=np.float64)
+        eps_yield = self.yield_stress / e
+        tangent = e * self.hardening_modulus / (e + self.hardening_modulus)
+        mag = np.where(np.abs(eps) <= eps_yield, e * np.abs(eps), self.yield_stress + tangent * (np.abs(eps) - eps_yield))
+        return np.sign(eps) * mag
+
+
+@dataclass
+class PowerLawHardening:
+    """von Mises plasticity with power-law isotropic hardening: ``Y = Y0 + B eps_p^n``.
+
+    Johnson-Cook without its rate and thermal factors (and without their constants). The
+    radial return is explicit in the hardening (flow stress at the start of the step).
+
+    Attributes:
+        yield_stress: Y0 [Mbar].
+        B: hardening coefficient [Mbar].
+        n: hardening exponent, > 0.
+        shear_modulus: G [Mbar] (:func:`elastic_solid` fills it in from the elastic constants).
+    """
+
+    yield_stress: float
+    B: float
+    n: float
+    shear_modulus: float | None = None
+    name: str = "power-law hardening"
+
+    def validate(self, where: str):
+        if self.shear_modulus is None:
+            raise SceneError(f"{where}.shear_modulus", "must be set (or build the solid with elastic_solid(E=, nu=))")
+        _positive(self.shear_modulus, f"{where}.shear_modulus")
+        _positive(self.yield_stress, f"{where}.yield_stress")
+        _positive(self.B, f"{where}.B", allow_zero=True)
+        _positive(self.n, f"{where}.n")
+
+    def flow_stress(self, plastic_strain=0.0, strain_rate=0.0, temperature=None):
+        """``Y0 + B eps_p^n`` [Mbar]."""
+        eps = np.maximum(np.asarray(plastic_strain, dtype=np.float64), 0.0)
+        return self.yield_stress + self.B * eps ** self.n + 0.0 * np.asarray(strain_rate, dtype=np.float64)
+
+
+#: The strength models a :class:`Solid` takes.
+STRENGTH_MODELS = (ElasticPerfectlyPlastic, JohnsonCook, LinearHardening, PowerLawHardening)
+
+
 # ---------------------------------------------------------------------------------------- solid
 @dataclass
 class Solid:
     """A solid material: an equation of state and a strength model (or ``None``).
 
     Attributes:
-        eos: :class:`MieGruneisen`.
-        strength: :class:`ElasticPerfectlyPlastic`, :class:`JohnsonCook` or ``None``.
+        eos: :class:`MieGruneisen` or :class:`LinearEOS`.
+        strength: :class:`ElasticPerfectlyPlastic`, :class:`JohnsonCook`, :class:`LinearHardening`,
+            :class:`PowerLawHardening` or ``None``.
         name: label.
         source: where the numbers come from (free text, for tables and reports).
     """
 
-    eos: MieGruneisen
-    strength: ElasticPerfectlyPlastic | JohnsonCook | None = None
+    eos: MieGruneisen | LinearEOS
+    strength: ElasticPerfectlyPlastic | JohnsonCook | LinearHardening | PowerLawHardening | None = None
     name: str = "solid"
     source: str = ""
 
     def validate(self, where: str):
-        if not isinstance(self.eos, MieGruneisen):
-            raise SceneError(f"{where}.eos", f"must be a MieGruneisen (got {type(self.eos).__name__})")
+        if not isinstance(self.eos, (MieGruneisen, LinearEOS)):
+            raise SceneError(f"{where}.eos", f"must be a MieGruneisen or LinearEOS (got {type(self.eos).__name__})")
         self.eos.validate(f"{where}.eos")
         if self.strength is not None:
-            if not isinstance(self.strength, (ElasticPerfectlyPlastic, JohnsonCook)):
-                raise SceneError(f"{where}.strength", "must be ElasticPerfectlyPlastic, JohnsonCook or None "
-                                                      f"(got {type(self.strength).__name__})")
+            if not isinstance(self.strength, STRENGTH_MODELS):
+                raise SceneError(f"{where}.strength", "must be ElasticPerfectlyPlastic, JohnsonCook, LinearHardening, "
+                                                      f"PowerLawHardening or None (got {type(self.strength).__name__})")
             self.strength.validate(f"{where}.strength")
 
     @property
@@ -225,6 +432,35 @@ class Solid:
         """``c_L = sqrt((K + 4G/3)/rho)`` [cm/us] at the reference state (1D-strain wave speed)."""
         rho = self.eos.rho0 if rho is None else rho
         return math.sqrt((self.eos.bulk_modulus + 4.0 * self.shear_modulus / 3.0) / rho)
+
+
+def elastic_solid(rho0, *, E=None, nu=None, K=None, G=None, strength=None, name: str = "solid",
+                  source: str = "", where: str = "material") -> Solid:
+    """A :class:`Solid` from engineering constants: density, elastic constants, a strength model.
+
+    The bulk response is linear (:class:`LinearEOS`, ``p = K eta``). Give ``E`` [Mbar] and
+    ``nu``, or ``K`` and ``G`` [Mbar] (:func:`elastic_moduli`). ``strength`` (optional) gets
+    its ``shear_modulus`` (and for :class:`LinearHardening` its ``young_modulus``) filled in
+    from these constants when unset; a value already set must agree (within 1e-12).
+
+    Example, the copper of the Taylor benchmark (1 GPa = 0.01 Mbar)::
+
+        elastic_solid(8.93, E=1.17, nu=0.35, strength=LinearHardening(0.004, tangent_modulus=0.001))
+    """
+    bulk, shear = elastic_moduli(E=E, nu=nu, K=K, G=G, where=where)
+    young = 9.0 * bulk * shear / (3.0 * bulk + shear)
+    if strength is not None:
+        for field, value in (("shear_modulus", shear), ("young_modulus", young)):
+            if not hasattr(strength, field):
+                continue
+            old = getattr(strength, field)
+            if old is None:
+                setattr(strength, field, value)
+            elif not (isinstance(old, (int, float)) and abs(float(old) - value) <= 1e-12 * value):
+                raise SceneError(f"{where}.strength.{field}", f"is {old!r} but the elastic constants give {value!r}")
+    solid = Solid(LinearEOS(rho0=rho0, bulk_modulus=bulk, name=name), strength, name=name, source=source)
+    solid.validate(where)
+    return solid
 
 
 # ---------------------------------------------------------------------------------------- table
@@ -246,8 +482,25 @@ def _ofhc_copper() -> Solid:
                  source="JC: Johnson & Cook 1983, Table 1; EOS and G: Steinberg 1996 (UCRL-MA-106439), Cu")
 
 
+def _copper_taylor_benchmark() -> Solid:
+    return elastic_solid(8.93, E=117.0 * GPA, nu=0.35,
+                         strength=LinearHardening(yield_stress=0.4 * GPA, tangent_modulus=0.1 * GPA),
+                         name="copper (Taylor benchmark)",
+                         source="Kamoulakos 1990 copper-bar impact benchmark: see MATERIAL_SOURCES")
+
+
+def _aluminium_2024() -> Solid:
+    eos = MieGruneisen(rho0=2.785, c0=0.5328, s=1.338, gamma0=2.0, name="2024 aluminium")
+    strength = JohnsonCook(shear_modulus=0.286, A=265.0 * MPA, B=426.0 * MPA, n=0.34, C=0.015, m=1.0,
+                           T_room=294.0, T_melt=775.0, specific_heat=875.0 * J_PER_KG_K,
+                           eps_dot_ref=1.0 * PER_SECOND)
+    return Solid(eos, strength, name="2024-T351 aluminium",
+                 source="JC: Johnson & Cook 1983, Table 1 (2024-T351); EOS and G: Steinberg 1996, 2024 Al")
+
+
 #: Ready-made materials (call ``MATERIALS[name]()`` for a fresh, independent copy).
-MATERIALS = {"armco_iron": _armco_iron, "ofhc_copper": _ofhc_copper}
+MATERIALS = {"armco_iron": _armco_iron, "ofhc_copper": _ofhc_copper, "aluminium_2024": _aluminium_2024,
+             "copper_taylor_benchmark": _copper_taylor_benchmark}
 
 #: Where each number of :data:`MATERIALS` comes from.
 MATERIAL_SOURCES = {
@@ -268,5 +521,18 @@ MATERIAL_SOURCES = {
         "mie_gruneisen": "D. J. Steinberg (1996), 'Equation of state and strength properties of selected materials', "
                          "LLNL UCRL-MA-106439, copper: rho0 8.93 g/cc, c0 3.94 km/s, S1 1.489, Gamma0 2.02.",
         "shear_modulus": "Steinberg (1996), copper: G0 0.477 Mbar.",
+    },
+    "aluminium_2024": {
+        "johnson_cook": "Johnson & Cook (1983), Table 1 (2024-T351 aluminium): A 265 MPa, B 426 MPa, n 0.34, "
+                        "C 0.015, m 1.00, T_melt 775 K, c_p 875 J/(kg K).",
+        "mie_gruneisen": "Steinberg (1996), 2024 aluminium: rho0 2.785 g/cc, c0 5.328 km/s, S1 1.338, Gamma0 2.0.",
+        "shear_modulus": "Steinberg (1996), 2024 aluminium: G0 0.286 Mbar.",
+    },
+    "copper_taylor_benchmark": {
+        "elastic": "The copper of the copper-bar impact benchmark (A. Kamoulakos, 'A simple benchmark for impact', "
+                   "NAFEMS Benchmark, 1990; widely recomputed with finite elements and meshfree methods): "
+                   "rho0 8.93 g/cc, E 117 GPa, nu 0.35 (K 130 GPa, G 43.3 GPa), linear bulk response.",
+        "linear_hardening": "Y0 0.4 GPa, tangent modulus E_t 0.1 GPa (plastic modulus H = E E_t/(E - E_t) "
+                            "= 0.1001 GPa); no rate or temperature dependence.",
     },
 }

@@ -819,7 +819,7 @@ class StrengthStage(Stage):
 
     def __init__(self, sim, body: int):
         from .kernels import strength as k
-        from .materials import ElasticPerfectlyPlastic, JohnsonCook
+        from .materials import ElasticPerfectlyPlastic, JohnsonCook, LinearHardening, PowerLawHardening
 
         self.k = k
         self.kernels = (k.strength_update,)
@@ -837,8 +837,16 @@ class StrengthStage(Stage):
         elif isinstance(model, ElasticPerfectlyPlastic):
             # perfect plasticity: Y = A, no hardening, no rate or temperature dependence
             self.params = [model.yield_stress, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
+        elif isinstance(model, LinearHardening):
+            # Y0 + H eps_p: Johnson-Cook with n = 1 and no rate or temperature terms; exact return
+            h = model.hardening_modulus
+            self.params = [model.yield_stress, h, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, h]
+        elif isinstance(model, PowerLawHardening):
+            self.params = [model.yield_stress, model.B, model.n, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
         else:  # pragma: no cover - validated earlier
             raise TypeError(f"unsupported strength model {type(model).__name__}")
+        if len(self.params) == 9:
+            self.params.append(0.0)  # hardening modulus: explicit return in the hardening
         self.params = [float(model.shear_modulus)] + [float(p) for p in self.params]
 
     def initialise(self):
