@@ -52,12 +52,12 @@ from __future__ import annotations
 
 import copy
 
-import numpy as np
-
-from wsph.lattice import grid_lattice
 from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
-from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene,
-                        SwitchedTensorViscosity, SymmetryAxis, TensorViscosity)
+from wsph.scene import Scene
+from wsph.scenes._taylor import (add_method_arguments, cylinder_lattice, impact_faces, plot_rods, rest_checks,
+                                 rod_metrics, rod_scene, viscosity)
+
+__all__ = ["cylinder_lattice", "viscosity"]  # shared with scenes/taylor_copper_rz.py (wsph.scenes._taylor)
 
 DESCRIPTION = ("Taylor impact of Armco iron cylinders in RZ (rod on rod, --wall mirror, --rigid-wall anvil): "
                "final length and face radius")
@@ -90,28 +90,13 @@ def add_arguments(parser):
     parser.add_argument("--radius", type=float, default=RADIUS, help="cylinder radius [cm]")
     parser.add_argument("--length", type=float, default=LENGTH, help="cylinder length [cm]")
     parser.add_argument("--speed", type=float, default=SPEED, help="impact speed of each cylinder [cm/us]")
-    parser.add_argument("--c1", type=float, default=0.3, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=float, default=0.25, help="quadratic viscosity coefficient")
-    parser.add_argument("--viscosity", choices=("tensor", "switched", "switched-linear"), default="switched",
-                        help="switched (default): the tensor viscosity with both terms scaled by the compression "
-                             "switch (the fraction of the compression that changes the volume: 1 in a shock, 0 in "
-                             "isochoric plastic flow); tensor: the seed's tensor viscosity on every compressed "
-                             "principal direction; switched-linear: the linear term only switched")
-    parser.add_argument("--switch-floor", type=float, default=0.0,
-                        help="switched viscosity: the fraction kept in isochoric flow (0: none, 1: the tensor viscosity)")
-    parser.add_argument("--surface-floor", type=float, default=None,
-                        help="switched viscosity: the floor on free-surface particles (default: --switch-floor)")
-    parser.add_argument("--hourglass", type=float, default=0.1, help="hourglass coefficient (0: off)")
-    parser.add_argument("--cfl", type=float, default=0.5)
     parser.add_argument("--rate-coefficient", type=float, default=None,
                         help="Johnson-Cook C (default: the published 0.060; 0 switches the rate term off, for studies)")
     parser.add_argument("--taylor-quinney", type=float, default=None,
                         help="fraction of plastic work that heats (default 0.9; 0 switches thermal softening off)")
-    parser.add_argument("--no-plane-stress", action="store_true",
-                        help="surface particles take their pressure from the continuity density (the projection "
-                             "alone removes the normal stress) instead of being in plane stress")
     parser.add_argument("--gap", type=float, default=0.0,
                         help="initial gap between the two cylinders [cm] (two-body version only)")
+    add_method_arguments(parser)
     parser.set_defaults(scene_t_end=60.0)
 
 
@@ -127,165 +112,34 @@ def material(args) -> Solid:
     return iron
 
 
-def cylinder_lattice(radius: float, length: float, spacing: float, z0: float, direction: int):
-    """RZ lattice of a cylinder ``r <= radius``, ``z`` from ``z0`` to ``z0 + direction * length``.
-
-    Returns ``(lattice, face)``: ``face`` indexes the stress particles on the impact face
-    ``z = z0``. The lattice is built on the cell grid ``round(radius/h) x round(length/h)``
-    and stretched along z so the length is exact (volumes scale with it in RZ).
-    """
-    n_r = int(round(radius / spacing))
-    n_z = int(round(length / spacing))
-    if n_r < 2 or n_z < 2:
-        raise ValueError(f"spacing: {spacing} cm leaves fewer than 2 cells across the radius or length")
-    if abs(n_r * spacing - radius) > 1e-6 * radius:
-        raise ValueError(f"spacing: the radius {radius} cm is not a whole number of spacings {spacing} cm")
-    lat = grid_lattice([0.0, 0.0], [n_r * spacing, n_z * spacing], spacing, "rz")
-    stretch = length / (n_z * spacing)
-    for pos in (lat.stress_positions, lat.motion_positions):
-        pos[:, 1] *= stretch
-    lat.stress_volume = lat.stress_volume * stretch
-    lat.motion_volume = lat.motion_volume * stretch
-    face = np.flatnonzero(np.abs(lat.stress_positions[:, 1]) <= 1e-9 * spacing)
-    if direction < 0:  # mirror the cylinder below z0; loops must stay counter-clockwise
-        for pos in (lat.stress_positions, lat.motion_positions):
-            pos[:, 1] *= -1.0
-        lat.boundary_loops = [loop[::-1].copy() for loop in lat.boundary_loops]
-    for pos in (lat.stress_positions, lat.motion_positions):
-        pos[:, 1] += z0
-    return lat, face
-
-
-def viscosity(args):
-    """The artificial viscosity of ``--viscosity`` with ``--c1``, ``--c2``."""
-    kind = getattr(args, "viscosity", "tensor")
-    if kind == "tensor":
-        return TensorViscosity(args.c1, args.c2)
-    return SwitchedTensorViscosity(args.c1, args.c2, switch_linear=True, switch_quadratic=(kind == "switched"),
-                                   floor=float(getattr(args, "switch_floor", 0.0)),
-                                   surface_floor=getattr(args, "surface_floor", None))
-
-
 def build(args) -> Scene:
     if getattr(args, "resolution", None) is not None:
         if args.resolution < 2:
             raise ValueError(f"resolution: {args.resolution} leaves fewer than 2 cells across the radius")
         args.spacing = args.radius / args.resolution
-    h = float(args.spacing)
-    iron = material(args)
-    rho0 = iron.eos.rho0
-    bodies, conditions = [], [SymmetryAxis()]
-    top, face_top = cylinder_lattice(args.radius, args.length, h, 0.5 * args.gap, +1)
-    bodies.append(Body("cylinder", top, iron, density=rho0, velocity=(0.0, -args.speed, 0.0)))
     rigid = bool(getattr(args, "rigid_wall", False))
     if args.wall and rigid:
         raise ValueError("wall: --wall (mirror plane) and --rigid-wall exclude each other")
-    single = args.wall or rigid
-    if args.wall:
-        conditions.append(ReflectingPlane(axis=1, position=0.0))
-    elif rigid:
-        conditions.append(RigidWall(axis=1, position=0.0, bodies=(0,)))
-    else:
-        bottom, _ = cylinder_lattice(args.radius, args.length, h, -0.5 * args.gap, -1)
-        bodies.append(Body("cylinder (lower)", bottom, material(args), density=rho0,
-                           velocity=(0.0, args.speed, 0.0)))
-    plane_stress = not getattr(args, "no_plane_stress", False)
-    conditions += [FreeSurface(b, plane_stress=plane_stress) for b in range(len(bodies))]
-    if not single:
-        from wsph.scene import Contact
-
-        conditions.append(Contact(bodies=(0, 1)))
-    # room for the mushroomed face (about twice the radius) and a rebound
-    z_lo = 0.0 if single else -args.length - 0.5 * args.gap
-    domain = ((-0.5 * args.radius, z_lo - 0.5 * args.length, -1.0),
-              (4.0 * args.radius, args.length + 0.5 * args.gap + 0.5 * args.length, 1.0))
-    return Scene(
-        name="taylor_impact_rz_wall" if args.wall else ("taylor_impact_rz_rigid_wall" if rigid else "taylor_impact_rz"),
-        geometry="rz", bodies=bodies, boundary_conditions=conditions,
-        t_end=args.t_end if args.t_end is not None else args.scene_t_end,
-        viscosity=viscosity(args),
-        hourglass=HourglassControl(args.hourglass) if args.hourglass > 0 else None,
-        cfl=args.cfl, domain=domain,
-    )
+    name = "taylor_impact_rz_wall" if args.wall else ("taylor_impact_rz_rigid_wall" if rigid else "taylor_impact_rz")
+    return rod_scene(args, material, name, mirror=args.wall, rigid=rigid, gap=args.gap)
 
 
 def _impact_faces(sim, args):
     """Per body: indices (into the packed stress set) of the stress particles that started on
     the impact face."""
-    out = []
-    for b, body in enumerate(sim.scene.bodies):
-        start, _ = sim.stress.ranges[b]
-        z = body.lattice.stress_positions[:, 1]
-        face_z = z.min() if (b == 0) else z.max()
-        out.append(start + np.flatnonzero(np.abs(z - face_z) <= 1e-6 * args.spacing))
-    return out
+    return impact_faces(sim, args.spacing)
 
 
 def analyse(sim, args) -> dict:
-    s = sim.fields()
-    y = s["stress"]["positions"]
-    v = s["motion"]["velocity"]
-    out = {"spacing": float(args.spacing), "n_bodies": len(sim.scene.bodies)}
-    lengths, radii, footprints = [], [], []
-    for b, face in enumerate(_impact_faces(sim, args)):
-        a, e = sim.stress.ranges[b]
-        z = y[a:e, 1]
-        lengths.append(float(z.max() - z.min()))
-        radii.append(float(y[face, 0].max()))
-        # the footprint: outermost stress particle within one spacing of the body's impact end
-        # (whatever particle it started as: side material that rolls onto the face counts)
-        z_face = z.min() if b == 0 else z.max()
-        near = np.abs(z - z_face) <= args.spacing
-        footprints.append(float(y[a:e, 0][near].max()))
-    out["final_length"] = float(np.mean(lengths))
-    out["contact_radius"] = float(np.mean(radii))
-    out["footprint_radius"] = float(np.mean(footprints))
-    if len(lengths) > 1:
-        out["final_length_lower"] = lengths[1]
-        out["contact_radius_lower"] = radii[1]
-        # the two faces: closest approach of the face particles (> 0: separated)
-        out["face_gap"] = float(y[_impact_faces(sim, args)[0], 1].min() - y[_impact_faces(sim, args)[1], 1].max())
+    out = rod_metrics(sim, args.spacing, args.speed)
     out["final_length_rel_error"] = out["final_length"] / EXPERIMENT["length"] - 1.0
     out["contact_radius_rel_error"] = out["contact_radius"] / EXPERIMENT["radius"] - 1.0
-    energy0 = sim.initial_energy
-    energy = sim.energy_budget()
-    out["energy_kinetic_initial"] = energy0["kinetic"]
-    out["energy_kinetic"] = energy["kinetic"]
-    out["energy_internal"] = energy["internal"]
-    out["energy_plastic_work"] = energy.get("plastic_work", 0.0)
-    out["energy_total_rel_change"] = (energy["total"] - energy0["total"]) / energy0["kinetic"]
-    speed = np.linalg.norm(v, axis=1)
-    out["max_speed_over_impact"] = float(speed.max() / args.speed)
-    # a rod that has separated from the other one moves off as a whole (the rebound): the
-    # flow has stopped when the speed relative to the body's centre of mass is small
-    mass = s["motion"]["mass"]
-    rebound, relative = [], []
-    for a, e in sim.motion.ranges:
-        v_cm = np.sum(mass[a:e, None] * v[a:e], axis=0) / mass[a:e].sum()
-        rebound.append(float(np.linalg.norm(v_cm)))
-        relative.append(float(np.linalg.norm(v[a:e] - v_cm, axis=1).max()))
-    out["rebound_speed_over_impact"] = max(rebound) / args.speed
-    out["max_relative_speed_over_impact"] = max(relative) / args.speed
-    out["max_plastic_strain"] = float(s["stress"]["plastic_strain"].max())
-    out["finite"] = bool(np.isfinite(y).all() and np.isfinite(v).all())
     out["error"] = abs(out["final_length_rel_error"])
     return out
 
 
 def checks(metrics, args) -> list:
-    out = [
-        ("finite", metrics["finite"], "no NaN or Inf"),
-        ("near rest", metrics["max_speed_over_impact"] < 0.02,
-         f"largest speed {100 * metrics['max_speed_over_impact']:.2f}% of the impact speed (< 2%)"),
-        ("energy", abs(metrics["energy_total_rel_change"]) < 0.02,
-         f"total energy change {100 * metrics['energy_total_rel_change']:+.2f}% of the initial kinetic (< 2%)"),
-    ]
-    if metrics["n_bodies"] > 1 or getattr(args, "rigid_wall", False):
-        # rods that have separated move off as wholes: rest in each rod's frame
-        out.insert(2, ("rest in each rod's frame", metrics["max_relative_speed_over_impact"] < 0.02,
-                       f"largest speed relative to its rod's centre of mass "
-                       f"{100 * metrics['max_relative_speed_over_impact']:.2f}% (< 2%; each rod moves off at "
-                       f"{100 * metrics['rebound_speed_over_impact']:.2f}%, the elastic rebound)"))
+    out = rest_checks(metrics, metrics["n_bodies"] > 1 or getattr(args, "rigid_wall", False))
     if args.strength == "johnson-cook" and abs(args.spacing - 0.076) < 1e-9 and abs(args.speed - SPEED) < 1e-12:
         out += [
             ("final length", abs(metrics["final_length_rel_error"]) < 0.03,
@@ -299,36 +153,10 @@ def checks(metrics, args) -> list:
 
 
 def plot(sim, args, path):
-    from wsph.io.plot import _pyplot
-
-    plt = _pyplot()
-    s = sim.fields()["stress"]
-    fig, axes = plt.subplots(1, 2, figsize=(9.0, 6.0), sharey=True)
-    for b, body in enumerate(sim.scene.bodies):
-        y0 = body.lattice.stress_positions
-        x0 = body.lattice.motion_positions
-        axes[0].plot(y0[:, 0], y0[:, 1], ".", ms=3, color="tab:blue", label="stress" if b == 0 else None)
-        axes[0].plot(x0[:, 0], x0[:, 1], "+", ms=3, color="tab:orange", label="motion" if b == 0 else None)
-    axes[0].set_title("initial", fontsize=10)
-    sc = axes[1].scatter(s["positions"][:, 0], s["positions"][:, 1], c=s["plastic_strain"], s=6, cmap="magma_r")
-    fig.colorbar(sc, ax=axes[1], label="equivalent plastic strain")
-    m = sim.fields()["motion"]["positions"]
-    axes[1].plot(m[:, 0], m[:, 1], "+", ms=2, color="0.5")
-    axes[1].set_title(f"t = {sim.time_now():.3g} us", fontsize=10)
-    for ax in axes:
-        ax.set_aspect("equal")
-        ax.set_xlabel("r [cm]")
-        ax.axvline(EXPERIMENT["radius"], color="k", lw=0.6, ls=":")
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("z [cm]")
-    axes[0].legend(fontsize=8, loc="upper right")
     kind = "rod on a rigid wall" if args.wall else "rod on rod"
-    fig.suptitle(f"Taylor impact RZ ({kind}, {args.strength}, h = {args.spacing} cm, "
-                 f"{sim.stress.count} stress particles); dotted: experimental face radius", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return plot_rods(sim, path, f"Taylor impact RZ ({kind}, {args.strength}, h = {args.spacing} cm, "
+                                f"{sim.stress.count} stress particles); dotted: experimental face radius",
+                     EXPERIMENT["radius"])
 
 
 if __name__ == "__main__":

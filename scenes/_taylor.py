@@ -1,0 +1,233 @@
+"""What the Taylor-impact scenes share: the RZ cylinder, the flags, the set-up of rod on rod,
+mirror wall or rigid wall, the measurements at the end, the checks of rest and the plot.
+
+Used by ``scenes/taylor_impact_rz.py`` (Armco iron, the seed's problem) and
+``scenes/taylor_copper_rz.py`` (the copper-bar benchmark). Units: cm, g, us.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wsph.lattice import grid_lattice
+from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene,
+                        SwitchedTensorViscosity, SymmetryAxis, TensorViscosity)
+
+
+def add_method_arguments(parser):
+    """The flags of the method that both Taylor scenes take (viscosity, hourglass, CFL, surfaces)."""
+    parser.add_argument("--c1", type=float, default=0.3, help="linear viscosity coefficient")
+    parser.add_argument("--c2", type=float, default=0.25, help="quadratic viscosity coefficient")
+    parser.add_argument("--viscosity", choices=("tensor", "switched", "switched-linear"), default="switched",
+                        help="switched (default): the tensor viscosity with both terms scaled by the compression "
+                             "switch (the fraction of the compression that changes the volume: 1 in a shock, 0 in "
+                             "isochoric plastic flow); tensor: the seed's tensor viscosity on every compressed "
+                             "principal direction; switched-linear: the linear term only switched")
+    parser.add_argument("--switch-floor", type=float, default=0.0,
+                        help="switched viscosity: the fraction kept in isochoric flow (0: none, 1: the tensor viscosity)")
+    parser.add_argument("--surface-floor", type=float, default=None,
+                        help="switched viscosity: the floor on free-surface particles (default: --switch-floor)")
+    parser.add_argument("--hourglass", type=float, default=0.1, help="hourglass coefficient (0: off)")
+    parser.add_argument("--cfl", type=float, default=0.5)
+    parser.add_argument("--no-plane-stress", action="store_true",
+                        help="surface particles take their pressure from the continuity density (the projection "
+                             "alone removes the normal stress) instead of being in plane stress")
+
+
+def cylinder_lattice(radius: float, length: float, spacing: float, z0: float, direction: int):
+    """RZ lattice of a cylinder ``r <= radius``, ``z`` from ``z0`` to ``z0 + direction * length``.
+
+    Returns ``(lattice, face)``: ``face`` indexes the stress particles on the impact face
+    ``z = z0``. The lattice is built on the cell grid ``round(radius/h) x round(length/h)``
+    and stretched along z so the length is exact (volumes scale with it in RZ).
+    """
+    n_r = int(round(radius / spacing))
+    n_z = int(round(length / spacing))
+    if n_r < 2 or n_z < 2:
+        raise ValueError(f"spacing: {spacing} cm leaves fewer than 2 cells across the radius or length")
+    if abs(n_r * spacing - radius) > 1e-6 * radius:
+        raise ValueError(f"spacing: the radius {radius} cm is not a whole number of spacings {spacing} cm")
+    lat = grid_lattice([0.0, 0.0], [n_r * spacing, n_z * spacing], spacing, "rz")
+    stretch = length / (n_z * spacing)
+    for pos in (lat.stress_positions, lat.motion_positions):
+        pos[:, 1] *= stretch
+    lat.stress_volume = lat.stress_volume * stretch
+    lat.motion_volume = lat.motion_volume * stretch
+    face = np.flatnonzero(np.abs(lat.stress_positions[:, 1]) <= 1e-9 * spacing)
+    if direction < 0:  # mirror the cylinder below z0; loops must stay counter-clockwise
+        for pos in (lat.stress_positions, lat.motion_positions):
+            pos[:, 1] *= -1.0
+        lat.boundary_loops = [loop[::-1].copy() for loop in lat.boundary_loops]
+    for pos in (lat.stress_positions, lat.motion_positions):
+        pos[:, 1] += z0
+    return lat, face
+
+
+def viscosity(args):
+    """The artificial viscosity of ``--viscosity`` with ``--c1``, ``--c2``."""
+    kind = getattr(args, "viscosity", "tensor")
+    if kind == "tensor":
+        return TensorViscosity(args.c1, args.c2)
+    return SwitchedTensorViscosity(args.c1, args.c2, switch_linear=True, switch_quadratic=(kind == "switched"),
+                                   floor=float(getattr(args, "switch_floor", 0.0)),
+                                   surface_floor=getattr(args, "surface_floor", None))
+
+
+def rod_scene(args, make_material, name: str, *, mirror: bool, rigid: bool, rod_names=("cylinder", "cylinder (lower)"),
+              gap: float = 0.0) -> Scene:
+    """One rod (``args.radius``, ``args.length``, spacing ``args.spacing``) moving down at
+    ``args.speed`` onto z = 0: a mirror plane (``mirror``), a rigid wall that only pushes
+    (``rigid``), or (neither) a second rod moving up at the same speed, joined by contact.
+    ``make_material(args)`` gives a fresh material per rod."""
+    if mirror and rigid:
+        raise ValueError("wall: the mirror plane and the rigid wall exclude each other")
+    h = float(args.spacing)
+    solid = make_material(args)
+    rho0 = solid.eos.rho0
+    bodies, conditions = [], [SymmetryAxis()]
+    top, _ = cylinder_lattice(args.radius, args.length, h, 0.5 * gap, +1)
+    bodies.append(Body(rod_names[0], top, solid, density=rho0, velocity=(0.0, -args.speed, 0.0)))
+    single = mirror or rigid
+    if mirror:
+        conditions.append(ReflectingPlane(axis=1, position=0.0))
+    elif rigid:
+        conditions.append(RigidWall(axis=1, position=0.0, bodies=(0,)))
+    else:
+        bottom, _ = cylinder_lattice(args.radius, args.length, h, -0.5 * gap, -1)
+        bodies.append(Body(rod_names[1], bottom, make_material(args), density=rho0, velocity=(0.0, args.speed, 0.0)))
+    plane_stress = not getattr(args, "no_plane_stress", False)
+    conditions += [FreeSurface(b, plane_stress=plane_stress) for b in range(len(bodies))]
+    if not single:
+        from wsph.scene import Contact
+
+        conditions.append(Contact(bodies=(0, 1)))
+    # room for the mushroomed face (about twice the radius) and a rebound
+    z_lo = 0.0 if single else -args.length - 0.5 * gap
+    domain = ((-0.5 * args.radius, z_lo - 0.5 * args.length, -1.0),
+              (4.0 * args.radius, args.length + 0.5 * gap + 0.5 * args.length, 1.0))
+    return Scene(
+        name=name, geometry="rz", bodies=bodies, boundary_conditions=conditions,
+        t_end=args.t_end if args.t_end is not None else args.scene_t_end,
+        viscosity=viscosity(args),
+        hourglass=HourglassControl(args.hourglass) if args.hourglass > 0 else None,
+        cfl=args.cfl, domain=domain,
+    )
+
+
+def impact_faces(sim, spacing: float):
+    """Per body: indices (into the packed stress set) of the stress particles that started on
+    the impact face (body 0 faces down, body 1 up)."""
+    out = []
+    for b, body in enumerate(sim.scene.bodies):
+        start, _ = sim.stress.ranges[b]
+        z = body.lattice.stress_positions[:, 1]
+        face_z = z.min() if (b == 0) else z.max()
+        out.append(start + np.flatnonzero(np.abs(z - face_z) <= 1e-6 * spacing))
+    return out
+
+
+def rod_metrics(sim, spacing: float, speed: float) -> dict:
+    """Shape, energy budget and rest of the rods at the end of a run.
+
+    ``final_length``: axial extent of each rod's stress particles (mean over rods);
+    ``contact_radius``: largest radius of the stress particles that started on the impact face;
+    ``footprint_radius``: outermost stress particle within one spacing of the impact end
+    (whatever it started as); energies [Mbar cc per radian]; speeds over the impact speed."""
+    s = sim.fields()
+    y = s["stress"]["positions"]
+    v = s["motion"]["velocity"]
+    out = {"spacing": float(spacing), "n_bodies": len(sim.scene.bodies)}
+    lengths, radii, footprints = [], [], []
+    faces = impact_faces(sim, spacing)
+    for b, face in enumerate(faces):
+        a, e = sim.stress.ranges[b]
+        z = y[a:e, 1]
+        lengths.append(float(z.max() - z.min()))
+        radii.append(float(y[face, 0].max()))
+        # the footprint: outermost stress particle within one spacing of the body's impact end
+        # (whatever particle it started as: side material that rolls onto the face counts)
+        z_face = z.min() if b == 0 else z.max()
+        near = np.abs(z - z_face) <= spacing
+        footprints.append(float(y[a:e, 0][near].max()))
+    out["final_length"] = float(np.mean(lengths))
+    out["contact_radius"] = float(np.mean(radii))
+    out["footprint_radius"] = float(np.mean(footprints))
+    if len(lengths) > 1:
+        out["final_length_lower"] = lengths[1]
+        out["contact_radius_lower"] = radii[1]
+        # the two faces: closest approach of the face particles (> 0: separated)
+        out["face_gap"] = float(y[faces[0], 1].min() - y[faces[1], 1].max())
+    energy0 = sim.initial_energy
+    energy = sim.energy_budget()
+    out["energy_kinetic_initial"] = energy0["kinetic"]
+    out["energy_kinetic"] = energy["kinetic"]
+    out["energy_internal"] = energy["internal"]
+    out["energy_plastic_work"] = energy.get("plastic_work", 0.0)
+    out["energy_total_rel_change"] = (energy["total"] - energy0["total"]) / energy0["kinetic"]
+    speed_now = np.linalg.norm(v, axis=1)
+    out["max_speed_over_impact"] = float(speed_now.max() / speed)
+    # a rod that has separated from the other one moves off as a whole (the rebound): the
+    # flow has stopped when the speed relative to the body's centre of mass is small
+    mass = s["motion"]["mass"]
+    rebound, relative = [], []
+    for a, e in sim.motion.ranges:
+        v_cm = np.sum(mass[a:e, None] * v[a:e], axis=0) / mass[a:e].sum()
+        rebound.append(float(np.linalg.norm(v_cm)))
+        relative.append(float(np.linalg.norm(v[a:e] - v_cm, axis=1).max()))
+    out["rebound_speed_over_impact"] = max(rebound) / speed
+    out["max_relative_speed_over_impact"] = max(relative) / speed
+    out["max_plastic_strain"] = float(s["stress"]["plastic_strain"].max())
+    out["finite"] = bool(np.isfinite(y).all() and np.isfinite(v).all())
+    return out
+
+
+def rest_checks(metrics, separated: bool, energy_tolerance: float = 0.02) -> list:
+    """Finite, at rest (in each rod's frame when the rods may move off), energy accounted."""
+    out = [
+        ("finite", metrics["finite"], "no NaN or Inf"),
+        ("near rest", metrics["max_speed_over_impact"] < 0.02,
+         f"largest speed {100 * metrics['max_speed_over_impact']:.2f}% of the impact speed (< 2%)"),
+        ("energy", abs(metrics["energy_total_rel_change"]) < energy_tolerance,
+         f"total energy change {100 * metrics['energy_total_rel_change']:+.2f}% of the initial kinetic "
+         f"(< {100 * energy_tolerance:g}%)"),
+    ]
+    if separated:
+        # rods that have separated move off as wholes: rest in each rod's frame
+        out.insert(2, ("rest in each rod's frame", metrics["max_relative_speed_over_impact"] < 0.02,
+                       f"largest speed relative to its rod's centre of mass "
+                       f"{100 * metrics['max_relative_speed_over_impact']:.2f}% (< 2%; each rod moves off at "
+                       f"{100 * metrics['rebound_speed_over_impact']:.2f}%, the elastic rebound)"))
+    return out
+
+
+def plot_rods(sim, path, title: str, reference_radius: float | None = None):
+    """Initial lattice beside the final stress particles coloured by equivalent plastic strain."""
+    from wsph.io.plot import _pyplot
+
+    plt = _pyplot()
+    s = sim.fields()["stress"]
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 6.0), sharey=True)
+    for b, body in enumerate(sim.scene.bodies):
+        y0 = body.lattice.stress_positions
+        x0 = body.lattice.motion_positions
+        axes[0].plot(y0[:, 0], y0[:, 1], ".", ms=3, color="tab:blue", label="stress" if b == 0 else None)
+        axes[0].plot(x0[:, 0], x0[:, 1], "+", ms=3, color="tab:orange", label="motion" if b == 0 else None)
+    axes[0].set_title("initial", fontsize=10)
+    sc = axes[1].scatter(s["positions"][:, 0], s["positions"][:, 1], c=s["plastic_strain"], s=6, cmap="magma_r")
+    fig.colorbar(sc, ax=axes[1], label="equivalent plastic strain")
+    m = sim.fields()["motion"]["positions"]
+    axes[1].plot(m[:, 0], m[:, 1], "+", ms=2, color="0.5")
+    axes[1].set_title(f"t = {sim.time_now():.3g} us", fontsize=10)
+    for ax in axes:
+        ax.set_aspect("equal")
+        ax.set_xlabel("r [cm]")
+        if reference_radius is not None:
+            ax.axvline(reference_radius, color="k", lw=0.6, ls=":")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("z [cm]")
+    axes[0].legend(fontsize=8, loc="upper right")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
