@@ -29,6 +29,11 @@ def add_method_arguments(parser):
                         help="switched viscosity: the floor on free-surface particles (default: --switch-floor)")
     parser.add_argument("--hourglass", type=float, default=0.1, help="hourglass coefficient (0: off)")
     parser.add_argument("--cfl", type=float, default=0.5)
+    parser.add_argument("--support", choices=("isotropic", "stretch"), default="isotropic",
+                        help="stress particles' neighbour support: isotropic (a circle of 2 spacings) or stretch "
+                             "(also the deformed reference circle, which follows the principal stretches)")
+    parser.add_argument("--stretch-limit", type=float, default=4.0,
+                        help="--support stretch: the longest semi-axis of the ellipse, in support radii")
     parser.add_argument("--no-plane-stress", action="store_true",
                         help="surface particles take their pressure from the continuity density (the projection "
                              "alone removes the normal stress) instead of being in plane stress")
@@ -111,6 +116,7 @@ def rod_scene(args, make_material, name: str, *, mirror: bool, rigid: bool, rod_
         viscosity=viscosity(args),
         hourglass=HourglassControl(args.hourglass) if args.hourglass > 0 else None,
         cfl=args.cfl, domain=domain,
+        support=getattr(args, "support", "isotropic"), support_stretch_limit=getattr(args, "stretch_limit", 4.0),
     )
 
 

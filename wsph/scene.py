@@ -513,6 +513,13 @@ class Scene:
         max_volume_change: largest relative volume change of a stress particle in one step.
         support_scale: neighbour search radius in units of the particle spacing.
         boundary_support_scale: the same for boundary stress particles (one more layer).
+        support: ``"isotropic"`` (default): a stress particle's neighbours are the motion
+            particles within ``support_scale h``; ``"stretch"``: also those within the
+            deformed reference circle, the ellipse that follows the principal stretches of
+            the particle's neighbourhood (:mod:`wsph.kernels.support`), so the neighbours
+            along a stretched direction stay in the fit (large plastic flow).
+        support_stretch_limit: with ``support="stretch"``, the longest semi-axis of the
+            ellipse in units of ``support_scale h`` (>= 1).
         energy_floor: lower bound on specific internal energy [Mbar cc/g].
         sound_speed_floor: lower bound on sound speed [cm/us].
         domain: ``(lo, hi)`` corners [cm] of the neighbour-search box; a particle leaving it
@@ -557,6 +564,8 @@ class Scene:
     domain_margin: float = 0.5
     momentum: str = "compatible"
     density_update: str = "gradient"
+    support: str = "isotropic"
+    support_stretch_limit: float = 4.0
 
     def __post_init__(self):
         self.validate()
@@ -608,6 +617,10 @@ class Scene:
         if self.density_update == "stress_lattice":
             if self.momentum != "compatible" or not all(isinstance(b.material, IdealGas) for b in self.bodies):
                 raise SceneError("density_update", "'stress_lattice' needs ideal gases and compatible momentum")
+        if self.support not in ("isotropic", "stretch"):
+            raise SceneError("support", f"must be 'isotropic' or 'stretch' (got {self.support!r})")
+        if _positive(self.support_stretch_limit, "support_stretch_limit") < 1.0:
+            raise SceneError("support_stretch_limit", f"must be >= 1 (got {self.support_stretch_limit})")
         if self.viscosity is not None:
             self.viscosity.validate("viscosity")
         if self.hourglass is not None:

@@ -164,7 +164,17 @@ class Simulation:
         scene = self.scene
         guess = capacity or 32
         search = st.NEIGHBOR_SEARCHES[self.neighbor_search]
-        self.stress_lists = search(self, "neighbors[stress->motion]", self.stress, self.motion, guess, 1)
+        self.support_tracker = None
+        if scene.support == "stretch":  # the support follows the deformation (wsph/support.py)
+            from .support import StretchedNeighborSearch
+
+            if self.neighbor_search != "hash_grid":
+                raise ValueError("support: 'stretch' needs the hash_grid neighbour search")
+            self.stress_lists = StretchedNeighborSearch(self, "neighbors[stress->motion]", self.stress, self.motion,
+                                                        guess, 1)
+            self.support_tracker = self.stress_lists.tracker
+        else:
+            self.stress_lists = search(self, "neighbors[stress->motion]", self.stress, self.motion, guess, 1)
         self.timestep = st.TimeStep(self)
         self.fit = st.FitGeometry(self, self.stress_lists)
         self.motion_lists = self.transpose = self.pair_lists = None
@@ -201,6 +211,8 @@ class Simulation:
         elif isinstance(scene.viscosity, SwitchedTensorViscosity):
             stages.append(st.SwitchedTensorViscosityStage(self))
         stages.append(st.Continuity(self))
+        if self.support_tracker is not None:
+            stages.append(self.support_tracker)
         self.eos_stages = []
         for b, body in enumerate(scene.bodies):
             if isinstance(body.material, IdealGas):
@@ -255,7 +267,9 @@ class Simulation:
         return ([getattr(m, f) for f in m.state_fields] + [getattr(s, f) for f in s.state_fields]
                 + [self.fit.min_spacing, self.clock, self.steps]
                 + (list(self.surface_stage.checkpoint_arrays().values()) if self.surface_stage is not None else [])
-                + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else []))
+                + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else [])
+                + (list(self.support_tracker.checkpoint_arrays().values()) if self.support_tracker is not None
+                   else []))
 
     # ------------------------------------------------------------------ running
     def _keep_good_state(self):

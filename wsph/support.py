@@ -1,0 +1,66 @@
+"""The stress particles' support that follows the deformation (``Scene(support="stretch")``).
+
+Two stages share three per-stress-particle arrays (:mod:`wsph.kernels.support` explains the
+method): :class:`StretchedNeighborSearch` builds the stress->motion lists with the circle
+``|d| <= radius_scale h`` united with the deformed reference circle ``d^T Bhat^-1 d <= R^2``,
+and :class:`StretchTracking` (after the continuity stage, which applies the same map to the
+density and the spacing) advances ``B <- (I + dt L) B (I + dt L)^T`` and the search metric.
+The arrays are checkpointed with the tracking stage, so a restart continues exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import warp as wp
+
+from .stages import NeighborSearch, Stage
+
+
+class StretchedNeighborSearch(NeighborSearch):
+    """Stress->motion lists with the deformation-following support (hash-grid candidates)."""
+
+    def __init__(self, sim, name: str, query, source, capacity: int, overflow_slot: int):
+        from .kernels import support as ks
+
+        self.ks = ks
+        n, d = query.count, sim.device
+        eye = np.tile(np.eye(3), (n, 1, 1))
+        #: in-plane left Cauchy-Green tensor ``B = F F^T`` of each stress particle (1 at start)
+        self.left_stretch = wp.array(eye, dtype=wp.mat33d, device=d)
+        #: ``Bhat^-1``, the unit-determinant search metric (capped, see follow_stretch)
+        self.unit_metric = wp.array(eye, dtype=wp.mat33d, device=d)
+        #: the ellipse's long semi-axis in units of ``radius_scale h`` (>= 1)
+        self.reach = wp.ones(n, dtype=wp.float64, device=d)
+        super().__init__(sim, name, query, source, capacity, overflow_slot)
+        self.kernels = (ks.build_neighbor_lists_stretched,) + self.grid.kernels
+        self.tracker = StretchTracking(sim, self)
+
+    def build_exact(self):
+        self.grid.build(self.source.positions, self.source.body)
+        wp.launch(self.ks.build_neighbor_lists_stretched, dim=self.query.count, device=self.sim.device,
+                  inputs=[self.grid.grid, self.query.positions, self.query.spacing, self.query.radius_scale,
+                          self.unit_metric, self.reach, self.query.body, self.source.positions,
+                          self.source.spacing, self.sim.planes, self.neighbors, self.count, self.sim.overflow,
+                          self.overflow_slot])
+
+
+class StretchTracking(Stage):
+    """``B`` of every stress particle over the step, and the search metric of the next step."""
+
+    name = "support[stretch]"
+
+    def __init__(self, sim, search: StretchedNeighborSearch):
+        self.sim = sim
+        self.search = search
+        self.ks = search.ks
+        self.kernels = (self.ks.follow_stretch,)
+
+    def checkpoint_arrays(self) -> dict:
+        s = self.search
+        return {"left_stretch": s.left_stretch, "unit_metric": s.unit_metric, "reach": s.reach}
+
+    def launch(self):
+        sim, s = self.sim, self.search
+        wp.launch(self.ks.follow_stretch, dim=sim.stress.count, device=sim.device,
+                  inputs=[sim.clock, sim.stress.velocity_gradient, sim.scene.dim,
+                          float(sim.scene.support_stretch_limit), s.left_stretch, s.unit_metric, s.reach])
