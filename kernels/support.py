@@ -77,6 +77,7 @@ def follow_stretch(
     velocity_gradient: wp.array(dtype=wp.mat33d),
     dim: int,
     stretch_limit: wp.float64,
+    follows: wp.array(dtype=wp.int32),
     left_stretch: wp.array(dtype=wp.mat33d),
     unit_metric: wp.array(dtype=wp.mat33d),
     reach: wp.array(dtype=wp.float64),
@@ -84,7 +85,8 @@ def follow_stretch(
     """``B <- F B F^T`` with ``F = I + dt L`` (used block); writes ``Bhat^-1`` (the search
     metric, unit determinant) and ``reach`` = the ellipse's long semi-axis over ``R``
     (the square root of Bhat's largest eigenvalue, capped at ``stretch_limit``; >= 1).
-    With dt = 0 (after the end or a fault) nothing changes."""
+    With dt = 0 (after the end or a fault) nothing changes. Particles with ``follows`` 0
+    track B but keep the circle (identity metric, reach 1)."""
     s = wp.tid()
     dt = clock[1]
     lg = velocity_gradient[s]
@@ -96,6 +98,10 @@ def follow_stretch(
     b = f * left_stretch[s] * wp.transpose(f)
     b = wp.float64(0.5) * (b + wp.transpose(b))  # symmetric to round-off
     left_stretch[s] = b
+    if follows[s] == 0:  # this particle keeps the circle
+        unit_metric[s] = wp.identity(n=3, dtype=wp.float64)
+        reach[s] = wp.float64(1.0)
+        return
     bhat = unit_stretch(b, dim)
     longest = wp.sqrt(wp.max(largest_eigenvalue(bhat, dim), wp.float64(1.0)))
     if longest > stretch_limit:

@@ -33,6 +33,10 @@ class StretchedNeighborSearch(NeighborSearch):
         self.reach = wp.ones(n, dtype=wp.float64, device=d)
         super().__init__(sim, name, query, source, capacity, overflow_slot)
         self.kernels = (ks.build_neighbor_lists_stretched,) + self.grid.kernels
+        #: 1 where the support follows the stretch: interior particles only (the boundary
+        #: particles have the wider one-sided support, and on the axis of the copper bar's face
+        #: the ellipse made the axis column fold and gain energy: docs/taylor_copper.md)
+        self.follows = wp.array((query.boundary.numpy() == 0).astype(np.int32), dtype=wp.int32, device=d)
         self.tracker = StretchTracking(sim, self)
 
     def build_exact(self):
@@ -63,4 +67,5 @@ class StretchTracking(Stage):
         sim, s = self.sim, self.search
         wp.launch(self.ks.follow_stretch, dim=sim.stress.count, device=sim.device,
                   inputs=[sim.clock, sim.stress.velocity_gradient, sim.scene.dim,
-                          float(sim.scene.support_stretch_limit), s.left_stretch, s.unit_metric, s.reach])
+                          float(sim.scene.support_stretch_limit), s.follows, s.left_stretch, s.unit_metric,
+                          s.reach])
