@@ -20,7 +20,10 @@ Variants:
 ``--resolution N`` sets the spacing to R / N (N cells across the radius; default 8) so that
 ``wsph study taylor_copper_rz --resolutions 4 8 16`` runs a ladder. The method flags
 (viscosity, hourglass, CFL, plane stress) are those of ``taylor_impact_rz``
-(``scenes/_taylor.py``).
+(``scenes/_taylor.py``); ``--support stretch`` selects the neighbour support that follows the
+principal stretches (:mod:`wsph.kernels.support`), which carries the 16-cell bar past the
+time-step collapse of the isotropic support at 20.6 us (to 38.6 us, where the particles at
+the stagnation point on the axis of the face stack up: docs/taylor_copper.md).
 
 Printed at the end: final length, face radius (largest radius of the particles that started
 on the face), foot radius (outermost particle within one spacing of the impact end), the

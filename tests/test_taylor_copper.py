@@ -33,6 +33,8 @@ def test_copper_bar_variants_and_resolution():
     z = rods.bodies[0].lattice.stress_positions[:, 1]
     assert z.max() - z.min() == pytest.approx(cu.LENGTH, rel=1e-12)
     assert np.unique(np.round(rods.bodies[0].lattice.stress_positions[:, 0], 9)).size == 5
+    assert scene.support == "isotropic"
+    assert cu.build(scene_args(cu, "--support", "stretch", "--stretch-limit", "3")).support_stretch_limit == 3.0
     with pytest.raises(ValueError, match="^wall:"):
         cu.build(scene_args(cu, "--wall", "--rods"))
     with pytest.raises(ValueError, match="^resolution:"):
