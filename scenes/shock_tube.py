@@ -63,6 +63,8 @@ PROBLEMS = {
 }
 
 STUDY_COLUMNS = ("shock_position", "contact_blip", "min_density")
+#: what the headline error of ``wsph study`` is
+ERROR_LABEL = "L1 density error over the tube [g/cc]\n(spacing-weighted mean |rho - exact|)"
 
 
 def add_arguments(parser):

@@ -536,6 +536,13 @@ class Scene:
         max_volume_change: largest relative volume change of a stress particle in one step.
         support_scale: neighbour search radius in units of the particle spacing.
         boundary_support_scale: the same for boundary stress particles (one more layer).
+        support: ``"isotropic"`` (default): a stress particle's neighbours are the motion
+            particles within ``support_scale h``; ``"stretch"``: also those within the
+            deformed reference circle, the ellipse that follows the principal stretches of
+            the particle's neighbourhood (:mod:`wsph.kernels.support`), so the neighbours
+            along a stretched direction stay in the fit (large plastic flow).
+        support_stretch_limit: with ``support="stretch"``, the longest semi-axis of the
+            ellipse in units of ``support_scale h`` (>= 1).
         energy_floor: lower bound on specific internal energy [Mbar cc/g].
         sound_speed_floor: lower bound on sound speed [cm/us].
         domain: ``(lo, hi)`` corners [cm] of the neighbour-search box; a particle leaving it
@@ -586,6 +593,8 @@ class Scene:
     momentum: str = "compatible"
     density_update: str = "gradient"
     method: object = "default"
+    support: str = "isotropic"
+    support_stretch_limit: float = 4.0
 
     def __post_init__(self):
         if self.method != "default":  # a preset (wsph.methods) sets its choices on construction
@@ -655,6 +664,10 @@ class Scene:
         if self.density_update == "stress_lattice":
             if self.momentum != "compatible" or not all(isinstance(b.material, IdealGas) for b in self.bodies):
                 raise SceneError("density_update", "'stress_lattice' needs ideal gases and compatible momentum")
+        if self.support not in ("isotropic", "stretch"):
+            raise SceneError("support", f"must be 'isotropic' or 'stretch' (got {self.support!r})")
+        if _positive(self.support_stretch_limit, "support_stretch_limit") < 1.0:
+            raise SceneError("support_stretch_limit", f"must be >= 1 (got {self.support_stretch_limit})")
         if self.viscosity is not None:
             self.viscosity.validate("viscosity")
         if self.hourglass is not None:
