@@ -19,12 +19,25 @@ The fit depends only on positions, so it is split in two kernels: ``stress_fit_g
 stores ``B, M^-1, dbar, W, e`` per stress particle (before the momentum sweep, which needs
 the same coefficients), and ``stress_velocity_gradient`` applies them to the new velocities.
 ``D = (L + L^T)/2`` is the deformation rate and ``(L - L^T)/2`` the spin.
+
+Integration-constraint correction (``Scene.integration_correction``, docs/exactness.md): the
+gradient weights ``G_sa`` (``L_s = sum_a v_a (x) G_sa``) get a correction
+
+    f_sa = xi_a - Xi_a d_a                    (a vector and a matrix per motion particle)
+    Delta_sa = w_a (f_sa - fbar_s - C_s (d_a - dbar)),
+
+with ``fbar_s + C_s (d - dbar)`` the weighted linear least-squares fit of ``f_s.`` over the
+neighbourhood of s, so ``sum_a Delta_sa = 0`` and ``sum_a Delta_sa (x) d_a = 0``: constants and
+linear fields keep their exact gradients whatever ``xi, Xi`` are. They are chosen
+(:mod:`.quadrature`) so that the force of a uniform stress vanishes at every motion particle
+away from open surfaces while the force's first moments (the motion particles' effective
+volumes) stay those of the uncorrected fit.
 """
 
 import warp as wp
 
 from .constraints import impose_prescribed
-from .mirror import MirrorPlanes, entry_code, entry_index, image_position, reflect_vector
+from .mirror import MirrorPlanes, entry_code, entry_index, image_position, reflect_tensor, reflect_vector
 from .mls import complete_velocity_gradient, moment_inverse, mls_weight, smallest_spacing, spacing_tensor
 
 
@@ -32,6 +45,65 @@ from .mls import complete_velocity_gradient, moment_inverse, mls_weight, smalles
 def intercept_weight(d: wp.vec3d, w: wp.float64, wsum: wp.float64, dbar: wp.vec3d, minv: wp.mat33d) -> wp.float64:
     """phi for one neighbour: weight of its value in the WLS intercept (sum phi = 1)."""
     return w * (wp.float64(1.0) / wsum - wp.dot(dbar, minv * (d - dbar)))
+
+
+@wp.func
+def correction_value(entry: int, d: wp.vec3d, correction: wp.array(dtype=wp.vec3d),
+                     correction_moment: wp.array(dtype=wp.mat33d)) -> wp.vec3d:
+    """``f = xi - Xi d`` of the neighbour list ``entry`` at offset ``d`` [cm], in the frame of
+    the (possibly mirrored) image the list entry stands for."""
+    code = entry_code(entry)
+    j = entry_index(entry)
+    return reflect_vector(correction[j], code) - reflect_tensor(correction_moment[j], code) * d
+
+
+@wp.func
+def correction_weight(d: wp.vec3d, w: wp.float64, f: wp.vec3d, mean: wp.vec3d, slope: wp.mat33d,
+                      dbar: wp.vec3d) -> wp.vec3d:
+    """Delta for one neighbour at offset ``d`` [cm] with weight ``w`` [cm^-3] and correction
+    value ``f`` (:func:`correction_value`); ``mean``/``slope`` are the stress particle's linear
+    fit of ``f`` (:func:`correction_fit`)."""
+    return w * (f - mean - slope * (d - dbar))
+
+
+@wp.kernel
+def correction_fit(
+    stress_positions: wp.array(dtype=wp.vec3d),
+    stress_spacing: wp.array(dtype=wp.float64),
+    neighbors: wp.array2d(dtype=wp.int32),
+    neighbor_count: wp.array(dtype=wp.int32),
+    motion_positions: wp.array(dtype=wp.vec3d),
+    correction: wp.array(dtype=wp.vec3d),
+    correction_moment: wp.array(dtype=wp.mat33d),
+    planes: MirrorPlanes,
+    fit_minv: wp.array(dtype=wp.mat33d),
+    fit_dbar: wp.array(dtype=wp.vec3d),
+    fit_wsum: wp.array(dtype=wp.float64),
+    mean: wp.array(dtype=wp.vec3d),
+    slope: wp.array(dtype=wp.mat33d),
+):
+    """Weighted linear least-squares fit ``mean + slope (d - dbar)`` of the correction values
+    ``f = xi - Xi d`` of each stress particle's neighbours (the weights and moment matrix of
+    :func:`stress_fit_geometry`)."""
+    s = wp.tid()
+    n = wp.min(neighbor_count[s], neighbors.shape[1])
+    ys = stress_positions[s]
+    hs = stress_spacing[s]
+    dbar = fit_dbar[s]
+    xsum = wp.vec3d(0.0, 0.0, 0.0)
+    for k in range(n):
+        entry = neighbors[s, k]
+        d = image_position(entry, motion_positions, planes) - ys
+        xsum += mls_weight(d, hs) * correction_value(entry, d, correction, correction_moment)
+    xbar = xsum / fit_wsum[s]
+    moment = wp.mat33d(0.0)
+    for k in range(n):
+        entry = neighbors[s, k]
+        d = image_position(entry, motion_positions, planes) - ys
+        xi = correction_value(entry, d, correction, correction_moment)
+        moment += mls_weight(d, hs) * wp.outer(xi - xbar, d - dbar)
+    mean[s] = xbar
+    slope[s] = moment * fit_minv[s]
 
 
 @wp.kernel
@@ -101,6 +173,11 @@ def stress_velocity_gradient(
     fit_e: wp.array(dtype=wp.vec3d),
     fixed_mask: wp.array(dtype=wp.int32),
     fixed_velocity: wp.array(dtype=wp.vec3d),
+    correction: wp.array(dtype=wp.vec3d),
+    correction_moment: wp.array(dtype=wp.mat33d),
+    correction_mean: wp.array(dtype=wp.vec3d),
+    correction_slope: wp.array(dtype=wp.mat33d),
+    use_correction: int,
     dim: int,
     n_hoop: int,
     velocity: wp.array(dtype=wp.vec3d),
@@ -109,6 +186,8 @@ def stress_velocity_gradient(
     """velocity [cm/us] and velocity gradient L [1/us] at each stress particle.
 
     ``fixed_mask`` bit k set: velocity component k is prescribed as ``fixed_velocity[s][k]``.
+    ``use_correction`` 1: add the integration-constraint correction ``sum_a v_a (x) Delta_sa``
+    (module docstring); the arrays are then per motion / per stress particle, else unread.
     """
     s = wp.tid()
     n = wp.min(neighbor_count[s], neighbors.shape[1])
@@ -127,6 +206,9 @@ def stress_velocity_gradient(
         va = reflect_vector(motion_velocity[entry_index(entry)], entry_code(entry))
         vs += intercept_weight(d, w, wsum, dbar, minv) * va
         g += w * wp.outer(va, binv * d)
+        if use_correction != 0:
+            f = correction_value(entry, d, correction, correction_moment)
+            g += wp.outer(va, correction_weight(d, w, f, correction_mean[s], correction_slope[s], dbar))
     vs = impose_prescribed(vs, fixed_mask[s], fixed_velocity[s], dim)
     lg = g - wp.outer(vs, fit_e[s])
     lg = complete_velocity_gradient(lg, vs, ys[0], hs, dim, n_hoop)

@@ -125,6 +125,12 @@ def compatible_acceleration(
     fit_e: wp.array(dtype=wp.vec3d),
     stress_fixed_mask: wp.array(dtype=wp.int32),
     stress_constraint_normal: wp.array(dtype=wp.vec3d),
+    correction: wp.array(dtype=wp.vec3d),
+    correction_moment: wp.array(dtype=wp.mat33d),
+    correction_mean: wp.array(dtype=wp.vec3d),
+    correction_slope: wp.array(dtype=wp.mat33d),
+    use_correction: int,
+    base: wp.float64,
     planes: MirrorPlanes,
     dim: int,
     n_hoop: int,
@@ -145,6 +151,11 @@ def compatible_acceleration(
     ``stress_constraint_normal[s]``, a unit vector ``n`` (zero: none), marks a velocity
     prescribed along ``n`` (contact, :mod:`.contact`): then ``dv_s/dv_a = phi P`` with
     ``P = diag(free components) - n n^T`` and the force is the adjoint of that gradient.
+
+    ``use_correction`` 1 adds the integration-constraint correction ``Delta_sa`` of
+    :mod:`.deformation` to the gradient weights (the same one the deformation sweep adds, so
+    the force stays the exact adjoint). ``base`` multiplies the uncorrected weights (1 for the
+    force).
     """
     a = wp.tid()
     xa = motion_positions[a]
@@ -157,8 +168,11 @@ def compatible_acceleration(
         # image, reflected back, is the force on a (v_image = M v_a)
         d = reflect_point(xa, code, planes) - ys
         w = mls_weight(d, stress_spacing[s])
-        phi = w * (wp.float64(1.0) / fit_wsum[s] - wp.dot(fit_dbar[s], fit_minv[s] * (d - fit_dbar[s])))
-        bd = w * (fit_b[s] * d)
+        phi = base * w * (wp.float64(1.0) / fit_wsum[s] - wp.dot(fit_dbar[s], fit_minv[s] * (d - fit_dbar[s])))
+        bd = base * w * (fit_b[s] * d)
+        if use_correction != 0:
+            f = reflect_vector(correction[a], code) - reflect_tensor(correction_moment[a], code) * d
+            bd += w * (f - correction_mean[s] - correction_slope[s] * (d - fit_dbar[s]))
         e = fit_e[s]
         sig = stress[s] + viscous_stress[s]
         volume = stress_mass[s] / stress_density[s]

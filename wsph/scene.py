@@ -534,6 +534,13 @@ class Scene:
             and total energy, so shocks move at the right speed; ``"direct"``: the seed
             paper's eq. (1), an independent MLS stress divergence at motion particles
             (linear-exact, but not conservative where the particle spacing varies).
+        integration_correction: conjugate-gradient iterations per step of the
+            integration-constraint correction of the compatible gradient (docs/exactness.md):
+            a uniform stress at rest stays at rest on any particle arrangement (the discrete
+            divergence theorem ``sum_s V_s G_sa = 0`` at every motion particle away from open
+            surfaces), with the gradient still exact for linear fields, momentum and energy
+            still conserved. The first step solves to convergence, later steps refine the
+            previous solution. 0: off.
     """
 
     name: str
@@ -557,6 +564,7 @@ class Scene:
     domain_margin: float = 0.5
     momentum: str = "compatible"
     density_update: str = "gradient"
+    integration_correction: int = 0
 
     def __post_init__(self):
         self.validate()
@@ -608,6 +616,11 @@ class Scene:
         if self.density_update == "stress_lattice":
             if self.momentum != "compatible" or not all(isinstance(b.material, IdealGas) for b in self.bodies):
                 raise SceneError("density_update", "'stress_lattice' needs ideal gases and compatible momentum")
+        if isinstance(self.integration_correction, bool) or not isinstance(self.integration_correction, int) \
+                or self.integration_correction < 0:
+            raise SceneError("integration_correction", f"must be an int >= 0 (got {self.integration_correction!r})")
+        if self.integration_correction and self.momentum != "compatible":
+            raise SceneError("integration_correction", "needs momentum='compatible'")
         if self.viscosity is not None:
             self.viscosity.validate("viscosity")
         if self.hourglass is not None:

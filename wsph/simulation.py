@@ -173,10 +173,15 @@ class Simulation:
         stages = [self.timestep]
         if scene.momentum == "compatible" or scene.hourglass is not None:
             self.transpose = st.TransposeLists(self, "transpose[stress->motion]", self.stress_lists, self.motion.count)
+        self.correction = None
         if scene.momentum == "compatible":
-            stages += [self.stress_lists, self.transpose, self.fit,
-                       st.CompatibleMomentum(self, self.transpose, self.fit,
-                                             self.contact.normal if self.contact else None)]
+            stages += [self.stress_lists, self.transpose, self.fit]
+            if scene.integration_correction:
+                self.correction = st.IntegrationCorrection(self, self.stress_lists, self.transpose, self.fit,
+                                                           scene.integration_correction)
+                stages.append(self.correction)
+            stages.append(st.CompatibleMomentum(self, self.transpose, self.fit,
+                                                self.contact.normal if self.contact else None, self.correction))
         else:
             self.motion_lists = search(self, "neighbors[motion->stress]", self.motion, self.stress,
                                                   guess, 0)
@@ -191,7 +196,7 @@ class Simulation:
         if scene.density_update == "stress_lattice":
             self.stress_stress_lists = search(self, "neighbors[stress->stress]", self.stress, self.stress, guess, 3)
             stages.append(self.stress_stress_lists)
-        stages += [st.Kick(self), st.Deformation(self, self.stress_lists, self.fit)]
+        stages += [st.Kick(self), st.Deformation(self, self.stress_lists, self.fit, self.correction)]
         if self.contact is not None:
             stages.append(self.contact)
         if isinstance(scene.viscosity, ScalarViscosity):
@@ -249,13 +254,16 @@ class Simulation:
         for stage in self.graph.stages:
             if isinstance(stage, (st.FitGeometry, st.Deformation, st.DirectMomentum, st.CompatibleMomentum)):
                 stage.launch()
+            elif isinstance(stage, st.IntegrationCorrection):
+                self.correction_solve = stage.solve()
 
     def _state_arrays(self) -> list:
         m, s = self.motion, self.stress
         return ([getattr(m, f) for f in m.state_fields] + [getattr(s, f) for f in s.state_fields]
                 + [self.fit.min_spacing, self.clock, self.steps]
                 + (list(self.surface_stage.checkpoint_arrays().values()) if self.surface_stage is not None else [])
-                + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else []))
+                + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else [])
+                + (self.correction.state_arrays() if self.correction is not None else []))
 
     # ------------------------------------------------------------------ running
     def _keep_good_state(self):

@@ -324,12 +324,171 @@ class FitGeometry(Stage):
                           sim.planes, sim.scene.dim] + self.arrays() + [self.min_spacing])
 
 
+class IntegrationCorrection(Stage):
+    """Correction ``(xi, Xi)`` of the compatible gradient that makes the discrete divergence
+    theorem hold (:mod:`wsph.kernels.quadrature`): ``iterations`` preconditioned CG
+    iterations per step from the previous step's solution; :meth:`solve` converges it fully
+    (at the start)."""
+
+    name = "integration correction"
+    #: > 0: the first moments (effective volumes of the motion particles) are held too, and may
+    #: change at this cost relative to the Jacobi diagonal; 0: only the integration constraint
+    #: (measured in docs/exactness.md: holding the first moments did not help the Sod rarefaction
+    #: and slowed the solve)
+    moment_penalty = 0.0
+    chunk = 256
+    max_partials = 1024
+
+    def __init__(self, sim, lists: NeighborSearch, transpose: TransposeLists, fit: FitGeometry, iterations: int):
+        from .kernels import deformation as kd
+        from .kernels import quadrature as k
+
+        self.k, self.kd = k, kd
+        self.kernels = (k.interior_set, k.jacobi_diagonal, k.correction_moments, k.start_residual, k.partial_dot,
+                        k.finish_dot, k.step_solution, k.step_direction, k.shift_scalars, kd.correction_fit)
+        self.sim, self.lists, self.transpose, self.fit = sim, lists, transpose, fit
+        self.iterations = int(iterations)
+        d, nm, ns = sim.device, sim.motion.count, sim.stress.count
+
+        def pair(n):
+            return wp.zeros(n, dtype=wp.vec3d, device=d), wp.zeros(n, dtype=wp.mat33d, device=d)
+
+        self.xi, self.xi_m = pair(nm)
+        self.residual, self.residual_m = pair(nm)
+        self.preconditioned, self.preconditioned_m = pair(nm)
+        self.direction, self.direction_m = pair(nm)
+        self.applied, self.applied_m = pair(nm)
+        self.mean, self.slope = pair(ns)
+        self.direction_mean, self.direction_slope = pair(ns)
+        self.inverse_diagonal = wp.zeros(nm, dtype=wp.float64, device=d)
+        self.inverse_diagonal_m = wp.zeros(nm, dtype=wp.vec3d, device=d)
+        self.interior = wp.zeros(nm, dtype=wp.int32, device=d)
+        self.cg = wp.zeros(k.CG_SIZE, dtype=wp.float64, device=d)
+        self.partial = wp.zeros(max(1, min(self.max_partials, (nm + self.chunk - 1) // self.chunk)),
+                                dtype=wp.float64, device=d)
+        self.stress_open = wp.array(open_stress_particles(sim.scene, sim.stress.fixed_mask.numpy()),
+                                    dtype=wp.int32, device=d)
+
+    def arrays(self):
+        """What the momentum and deformation sweeps take: xi, Xi, their fit (mean, slope), on."""
+        return [self.xi, self.xi_m, self.mean, self.slope, 1]
+
+    def checkpoint_arrays(self) -> dict:
+        return {"xi": self.xi, "xi_moment": self.xi_m}
+
+    def state_arrays(self) -> list:
+        return [self.xi, self.xi_m]
+
+    def _dot(self, x, xm, y, ym, slot):
+        wp.launch(self.k.partial_dot, dim=self.partial.shape[0], device=self.sim.device,
+                  inputs=[x, xm, y, ym, self.partial])
+        wp.launch(self.k.finish_dot, dim=1, device=self.sim.device, inputs=[self.partial, slot, self.cg])
+
+    def _fit(self, field, field_m, mean, slope):
+        sim, s, m = self.sim, self.sim.stress, self.sim.motion
+        wp.launch(self.kd.correction_fit, dim=s.count, device=sim.device,
+                  inputs=[s.positions, s.spacing, self.lists.neighbors, self.lists.count, m.positions, field, field_m,
+                          sim.planes, self.fit.minv, self.fit.dbar, self.fit.wsum, mean, slope])
+
+    def _moments(self, field, field_m, mean, slope, base):
+        """The conditions (base 1) or their linear part (base 0) into applied/applied_m."""
+        sim, m, s = self.sim, self.sim.motion, self.sim.stress
+        wp.launch(self.k.correction_moments, dim=m.count, device=sim.device,
+                  inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
+                          s.density, s.mass] + self.fit.arrays()
+                  + [s.fixed_mask, field, field_m, mean, slope, float(base), self.interior, self.inverse_diagonal_m,
+                     float(self.moment_penalty), sim.planes, sim.scene.dim, sim.scene.n_hoop, self.applied,
+                     self.applied_m])
+
+    def _start(self):
+        sim, m, s, k = self.sim, self.sim.motion, self.sim.stress, self.k
+        wp.launch(k.interior_set, dim=m.count, device=sim.device,
+                  inputs=[self.transpose.offsets, self.transpose.values, self.stress_open, m.fixed_mask,
+                          self.interior])
+        wp.launch(k.jacobi_diagonal, dim=m.count, device=sim.device,
+                  inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
+                          s.density, s.mass, self.fit.minv, self.fit.dbar, self.fit.wsum, self.interior,
+                          int(self.moment_penalty > 0.0), sim.planes, self.inverse_diagonal, self.inverse_diagonal_m])
+        self._fit(self.xi, self.xi_m, self.mean, self.slope)
+        self._moments(self.xi, self.xi_m, self.mean, self.slope, 1.0)
+        wp.launch(k.start_residual, dim=m.count, device=sim.device,
+                  inputs=[self.applied, self.applied_m, self.inverse_diagonal, self.inverse_diagonal_m, self.residual,
+                          self.residual_m, self.preconditioned, self.preconditioned_m, self.direction,
+                          self.direction_m])
+        self._dot(self.residual, self.residual_m, self.preconditioned, self.preconditioned_m, k.RZ)
+
+    def _iterate(self):
+        sim, m, k = self.sim, self.sim.motion, self.k
+        self._fit(self.direction, self.direction_m, self.direction_mean, self.direction_slope)
+        self._moments(self.direction, self.direction_m, self.direction_mean, self.direction_slope, 0.0)
+        self._dot(self.direction, self.direction_m, self.applied, self.applied_m, k.PKP)
+        wp.launch(k.step_solution, dim=m.count, device=sim.device,
+                  inputs=[self.cg, self.direction, self.direction_m, self.applied, self.applied_m,
+                          self.inverse_diagonal, self.inverse_diagonal_m, self.xi, self.xi_m, self.residual,
+                          self.residual_m, self.preconditioned, self.preconditioned_m])
+        self._dot(self.residual, self.residual_m, self.preconditioned, self.preconditioned_m, k.RZ_NEW)
+        wp.launch(k.step_direction, dim=m.count, device=sim.device,
+                  inputs=[self.cg, self.preconditioned, self.preconditioned_m, self.direction, self.direction_m])
+        wp.launch(k.shift_scalars, dim=1, device=sim.device, inputs=[self.cg])
+
+    def launch(self):
+        self._start()
+        for _ in range(self.iterations):
+            self._iterate()
+        self._fit(self.xi, self.xi_m, self.mean, self.slope)
+
+    def residual_norm(self) -> float:
+        """Largest |r_a| of the integration constraint on the interior set (host read)."""
+        return float(np.abs(self.residual.numpy()).max()) if self.sim.motion.count else 0.0
+
+    def solve(self, tolerance: float = 1.0e-14, max_iterations: int = 50000, check: int = 50) -> dict:
+        """Converge the correction at the current positions (host loop; outside the captured step).
+
+        Runs CG until the largest interior residual of the integration constraint is below
+        ``tolerance`` times the area scale ``max_s V_s / h_s`` (or ``max_iterations``),
+        restarting twice from the solution so the residual it reports is computed afresh.
+        Returns {"iterations", "residual", "scale"}."""
+        s = self.sim.stress
+        scale = float(np.max(s.mass.numpy() / s.density.numpy() / s.spacing.numpy())) if s.count else 1.0
+        done = 0
+        for _ in range(3):
+            self._start()
+            now = self.residual_norm()
+            while done < max_iterations and now > tolerance * scale:
+                for _ in range(check):
+                    self._iterate()
+                done += check
+                now = self.residual_norm()
+            self._start()
+            if self.residual_norm() <= tolerance * scale:
+                break
+        self._fit(self.xi, self.xi_m, self.mean, self.slope)
+        return {"iterations": done, "residual": self.residual_norm(), "scale": scale}
+
+
+def open_stress_particles(scene, fixed_mask: np.ndarray) -> np.ndarray:
+    """1 for stress particles whose neighbourhood is open: surface particles that stay one-sided
+    once the mirror images in reflecting planes are counted, and particles with a velocity
+    prescribed by a :class:`~wsph.scene.FixedVelocity` (not by a reflecting plane)."""
+    from .scene import FixedVelocity
+    from .state import _needs_extra_layer
+
+    boundary = np.concatenate([b.lattice.stress_boundary for b in scene.bodies]).astype(np.int32)
+    out = _needs_extra_layer(scene, boundary).astype(np.int32)
+    starts = np.concatenate([[0], np.cumsum([b.lattice.n_stress for b in scene.bodies])]).astype(int)
+    for bc in scene.boundary_conditions:
+        if isinstance(bc, FixedVelocity) and bc.particles == "stress":
+            local = np.arange(scene.bodies[bc.body].lattice.n_stress)[np.asarray(bc.indices, dtype=np.int64).ravel()]
+            out[starts[bc.body] + local] = 1
+    return out
+
+
 class CompatibleMomentum(Stage):
     """Acceleration of motion particles as the adjoint of the stress-particle velocity gradient."""
 
     name = "momentum (compatible)"
 
-    def __init__(self, sim, transpose: TransposeLists, fit: FitGeometry, constraint_normal=None):
+    def __init__(self, sim, transpose: TransposeLists, fit: FitGeometry, constraint_normal=None, correction=None):
         from .kernels import momentum as k
 
         self.k = k
@@ -340,14 +499,24 @@ class CompatibleMomentum(Stage):
         # velocities prescribed along a normal (contact); zero when the scene has no contact
         self.constraint_normal = constraint_normal if constraint_normal is not None else \
             wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
+        self.correction = correction_arrays(sim, correction)
 
     def launch(self):
         sim, m, s = self.sim, self.sim.motion, self.sim.stress
         wp.launch(self.k.compatible_acceleration, dim=m.count, device=sim.device,
                   inputs=[m.positions, m.mass, self.transpose.offsets, self.transpose.values, s.positions,
                           s.spacing, s.stress, s.viscous_stress, s.density, s.mass] + self.fit.arrays()
-                  + [s.fixed_mask, self.constraint_normal, sim.planes, sim.scene.dim, sim.scene.n_hoop,
-                     m.acceleration])
+                  + [s.fixed_mask, self.constraint_normal] + self.correction + [1.0, sim.planes, sim.scene.dim,
+                                                                                sim.scene.n_hoop, m.acceleration])
+
+
+def correction_arrays(sim, correction) -> list:
+    """The (xi, Xi, mean, slope, on) arguments of the corrected sweeps; placeholders when off."""
+    if correction is not None:
+        return correction.arrays()
+    d = sim.device
+    return [wp.zeros(1, dtype=wp.vec3d, device=d), wp.zeros(1, dtype=wp.mat33d, device=d),
+            wp.zeros(1, dtype=wp.vec3d, device=d), wp.zeros(1, dtype=wp.mat33d, device=d), 0]
 
 
 class DirectMomentum(Stage):
@@ -394,7 +563,7 @@ class Deformation(Stage):
 
     name = "deformation"
 
-    def __init__(self, sim, lists: NeighborSearch, fit: FitGeometry):
+    def __init__(self, sim, lists: NeighborSearch, fit: FitGeometry, correction=None):
         from .kernels import deformation as k
 
         self.k = k
@@ -402,14 +571,15 @@ class Deformation(Stage):
         self.sim = sim
         self.lists = lists
         self.fit = fit
+        self.correction = correction_arrays(sim, correction)
 
     def launch(self):
         sim, m, s = self.sim, self.sim.motion, self.sim.stress
         wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=sim.device,
                   inputs=[s.positions, s.spacing, self.lists.neighbors, self.lists.count, m.positions, m.velocity,
                           sim.planes] + self.fit.arrays()
-                  + [s.fixed_mask, s.fixed_velocity, sim.scene.dim, sim.scene.n_hoop, s.velocity,
-                     s.velocity_gradient])
+                  + [s.fixed_mask, s.fixed_velocity] + self.correction + [sim.scene.dim, sim.scene.n_hoop,
+                                                                          s.velocity, s.velocity_gradient])
 
 
 class ScalarViscosityStage(Stage):

@@ -1,0 +1,326 @@
+"""The integration constraint of the compatible force, solved for the correction vectors ``xi``.
+
+The compatible force of a uniform stress ``sigma`` on motion particle ``a`` is
+``F_a = -sigma . sum_s V_s G_sa`` (planar; curvilinear geometry adds the hoop rates), where
+``L_s = sum_a v_a (x) G_sa`` is the stress particles' velocity gradient. A uniform stress is an
+equilibrium only if the discrete divergence theorem ``sum_s V_s G_sa = 0`` holds at every
+motion particle away from open surfaces, which the MLS weights do not satisfy where the
+spacing varies. :mod:`.deformation` adds to ``G_sa`` a correction ``Delta_sa(xi)`` that keeps
+the gradient exact for linear fields whatever the per-motion-particle vectors ``xi`` are
+(``sum_a Delta_sa = 0``, ``sum_a Delta_sa (x) d_a = 0``); this module finds ``xi`` with
+
+    r_a = F_a[sigma = -I, m = 1] = 0                             (the integration constraint)
+    sum_s V_s Delta_sa (x) (y_s - x_a) = 0                       (first moments unchanged)
+
+for every motion particle a in the interior set I, and ``xi_a = 0, Xi_a = 0`` elsewhere.
+Without the second condition the smallest correction spreads over the whole body (its
+operator is of fourth order) and changes the motion particles' effective volumes, which
+spoils smooth flow (a Sod rarefaction doubled its density error); with it the correction
+stays where the spacing changes.
+
+The conditions are affine in ``u = (xi, Xi)``; their linear part is
+``<v, K u> = sum_s V_s f_s(v) . W_s (1 - P_s) f_s(u)`` (``P_s`` the weighted linear
+least-squares projector of stress particle s, hoop rate on the axis included), symmetric
+positive semi-definite, and consistent on its null space. The solve is a Jacobi-preconditioned
+conjugate gradient started from the previous step's ``u``. Dot products are two-pass
+reductions (strided partial sums, then one thread): no atomics, deterministic, capture-safe.
+The CG scalars live in ``cg``: 0 r.z, 1 p.Kp, 2 new r.z.
+"""
+
+import warp as wp
+
+from .deformation import correction_weight
+from .mirror import MirrorPlanes, entry_code, entry_index, reflect_point, reflect_tensor, reflect_vector
+from .mls import mls_weight
+
+RZ = 0
+PKP = 1
+RZ_NEW = 2
+CG_SIZE = 3
+
+
+@wp.kernel
+def interior_set(
+    owner_offsets: wp.array(dtype=wp.int32),
+    owners: wp.array(dtype=wp.int32),
+    stress_open: wp.array(dtype=wp.int32),
+    motion_fixed_mask: wp.array(dtype=wp.int32),
+    interior: wp.array(dtype=wp.int32),
+):
+    """interior[a] = 1 when motion particle ``a`` has no prescribed velocity and no stress
+    particle with an open (one-sided, or prescribed-velocity) neighbourhood lists it."""
+    a = wp.tid()
+    inside = 1
+    if motion_fixed_mask[a] != 0:
+        inside = 0
+    for idx in range(owner_offsets[a], owner_offsets[a + 1]):
+        if stress_open[entry_index(owners[idx])] != 0:
+            inside = 0
+    interior[a] = inside
+
+
+@wp.func
+def mask_matrix(m: wp.mat33d, dim: int) -> wp.mat33d:
+    out = m
+    for k in range(3):
+        for l in range(3):
+            if k >= dim or l >= dim:
+                out[k, l] = wp.float64(0.0)
+    return out
+
+
+@wp.func
+def mask_vector(v: wp.vec3d, dim: int) -> wp.vec3d:
+    out = v
+    for k in range(3):
+        if k >= dim:
+            out[k] = wp.float64(0.0)
+    return out
+
+
+@wp.kernel
+def correction_moments(
+    motion_positions: wp.array(dtype=wp.vec3d),
+    owner_offsets: wp.array(dtype=wp.int32),
+    owners: wp.array(dtype=wp.int32),
+    stress_positions: wp.array(dtype=wp.vec3d),
+    stress_spacing: wp.array(dtype=wp.float64),
+    stress_density: wp.array(dtype=wp.float64),
+    stress_mass: wp.array(dtype=wp.float64),
+    fit_b: wp.array(dtype=wp.mat33d),
+    fit_minv: wp.array(dtype=wp.mat33d),
+    fit_dbar: wp.array(dtype=wp.vec3d),
+    fit_wsum: wp.array(dtype=wp.float64),
+    fit_e: wp.array(dtype=wp.vec3d),
+    stress_fixed_mask: wp.array(dtype=wp.int32),
+    field: wp.array(dtype=wp.vec3d),
+    field_moment: wp.array(dtype=wp.mat33d),
+    field_mean: wp.array(dtype=wp.vec3d),
+    field_slope: wp.array(dtype=wp.mat33d),
+    base: wp.float64,
+    interior: wp.array(dtype=wp.int32),
+    inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
+    moment_penalty: wp.float64,
+    planes: MirrorPlanes,
+    dim: int,
+    n_hoop: int,
+    zeroth: wp.array(dtype=wp.vec3d),
+    first: wp.array(dtype=wp.mat33d),
+):
+    """For the correction ``(field, field_moment)`` (its per-stress fit in ``field_mean``,
+    ``field_slope``): ``zeroth[a]`` = the compatible force of the stress ``-I`` with unit mass
+    (the uncorrected weights scaled by ``base``: 1 gives the residual of the integration
+    constraint, 0 the linear part), ``first[a] = sum_s V_s kappa Delta_sa (x) (y_s - x_a)``
+    (the correction's first moments); both 0 off the interior set. Mirrors the force of
+    :func:`wsph.kernels.momentum.compatible_acceleration` term by term (``kappa``: the hoop
+    rate of a particle on the axis, ``L_hoop = L_00``)."""
+    a = wp.tid()
+    xa = motion_positions[a]
+    force = wp.vec3d(0.0, 0.0, 0.0)
+    moment = wp.mat33d(0.0)
+    for idx in range(owner_offsets[a], owner_offsets[a + 1]):
+        s = entry_index(owners[idx])
+        code = entry_code(owners[idx])
+        ys = stress_positions[s]
+        d = reflect_point(xa, code, planes) - ys
+        w = mls_weight(d, stress_spacing[s])
+        dbar = fit_dbar[s]
+        phi = base * w * (wp.float64(1.0) / fit_wsum[s] - wp.dot(dbar, fit_minv[s] * (d - dbar)))
+        f = reflect_vector(field[a], code) - reflect_tensor(field_moment[a], code) * d
+        delta = correction_weight(d, w, f, field_mean[s], field_slope[s], dbar)
+        bd = base * w * (fit_b[s] * d) + delta
+        e = fit_e[s]
+        volume = stress_mass[s] / stress_density[s]
+        mask = stress_fixed_mask[s]
+        on_axis = ys[0] <= wp.float64(1.0e-9) * stress_spacing[s]
+        image_force = wp.vec3d(0.0, 0.0, 0.0)
+        kappa_delta = delta
+        for alpha in range(3):
+            if alpha < dim:
+                free = (mask >> alpha) & 1 == 0
+                c = bd[alpha]
+                if free:
+                    c = c - phi * e[alpha]
+                t = c
+                if alpha == 0 and n_hoop > 0:
+                    c0 = bd[0]
+                    if (mask & 1) == 0:
+                        c0 = c0 - phi * e[0]
+                    if on_axis:
+                        t += wp.float64(n_hoop) * c0
+                        kappa_delta[0] = kappa_delta[0] + wp.float64(n_hoop) * delta[0]
+                    elif free:
+                        t += wp.float64(n_hoop) * phi / ys[0]
+                image_force[alpha] = volume * t
+        force += reflect_vector(image_force, code)
+        moment += reflect_tensor(wp.outer(volume * kappa_delta, -d), code)
+    # the first moments may change, at a cost: + eta D Xi (D the Jacobi diagonal of the Xi rows)
+    xm = field_moment[a]
+    dinv = inverse_diagonal_moment[a]
+    for k in range(3):
+        for l in range(3):
+            if dinv[l] > wp.float64(0.0):
+                moment[k, l] = moment[k, l] + moment_penalty * xm[k, l] / dinv[l]
+    if interior[a] == 0:
+        force = wp.vec3d(0.0, 0.0, 0.0)
+        moment = wp.mat33d(0.0)
+    zeroth[a] = mask_vector(force, dim)
+    first[a] = mask_matrix(moment, dim)
+
+
+@wp.kernel
+def jacobi_diagonal(
+    motion_positions: wp.array(dtype=wp.vec3d),
+    owner_offsets: wp.array(dtype=wp.int32),
+    owners: wp.array(dtype=wp.int32),
+    stress_positions: wp.array(dtype=wp.vec3d),
+    stress_spacing: wp.array(dtype=wp.float64),
+    stress_density: wp.array(dtype=wp.float64),
+    stress_mass: wp.array(dtype=wp.float64),
+    fit_minv: wp.array(dtype=wp.mat33d),
+    fit_dbar: wp.array(dtype=wp.vec3d),
+    fit_wsum: wp.array(dtype=wp.float64),
+    interior: wp.array(dtype=wp.int32),
+    use_moments: int,
+    planes: MirrorPlanes,
+    inverse_diagonal: wp.array(dtype=wp.float64),
+    inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
+):
+    """Approximate inverse diagonal of K on the interior set (0 elsewhere), for ``xi``
+    (``sum_s V_s w (1 - leverage)``) and for column k of ``Xi`` (the same times ``d_k^2``); the
+    coupling of a particle with its own mirror image is left out. ``use_moments`` 0: the
+    ``Xi`` part is 0 (then ``Xi`` stays 0: the first moments are free)."""
+    a = wp.tid()
+    diag = wp.float64(0.0)
+    diag_moment = wp.vec3d(0.0, 0.0, 0.0)
+    xa = motion_positions[a]
+    for idx in range(owner_offsets[a], owner_offsets[a + 1]):
+        s = entry_index(owners[idx])
+        d = reflect_point(xa, entry_code(owners[idx]), planes) - stress_positions[s]
+        w = mls_weight(d, stress_spacing[s])
+        dd = d - fit_dbar[s]
+        leverage = w * (wp.float64(1.0) / fit_wsum[s] + wp.dot(dd, fit_minv[s] * dd))
+        term = stress_mass[s] / stress_density[s] * w * wp.max(wp.float64(1.0) - leverage, wp.float64(0.0))
+        diag += term
+        dm = wp.cw_mul(d, d)
+        diag_moment += term * dm
+    out = wp.float64(0.0)
+    out_moment = wp.vec3d(0.0, 0.0, 0.0)
+    if interior[a] != 0:
+        if diag > wp.float64(0.0):
+            out = wp.float64(1.0) / diag
+        for k in range(3):
+            if use_moments != 0 and diag_moment[k] > wp.float64(1.0e-300):
+                out_moment[k] = wp.float64(1.0) / diag_moment[k]
+    inverse_diagonal[a] = out
+    inverse_diagonal_moment[a] = out_moment
+
+
+@wp.func
+def precondition(r: wp.vec3d, rm: wp.mat33d, dinv: wp.float64, dinv_moment: wp.vec3d):
+    zm = wp.mat33d(0.0)
+    for k in range(3):
+        for l in range(3):
+            zm[k, l] = rm[k, l] * dinv_moment[l]
+    return dinv * r, zm
+
+
+@wp.kernel
+def start_residual(
+    residual_force: wp.array(dtype=wp.vec3d),
+    residual_moment: wp.array(dtype=wp.mat33d),
+    inverse_diagonal: wp.array(dtype=wp.float64),
+    inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
+    residual: wp.array(dtype=wp.vec3d),
+    residual_m: wp.array(dtype=wp.mat33d),
+    preconditioned: wp.array(dtype=wp.vec3d),
+    preconditioned_m: wp.array(dtype=wp.mat33d),
+    direction: wp.array(dtype=wp.vec3d),
+    direction_m: wp.array(dtype=wp.mat33d),
+):
+    """r = -(conditions), z = D^-1 r, p = z."""
+    a = wp.tid()
+    r = -residual_force[a]
+    rm = -residual_moment[a]
+    z, zm = precondition(r, rm, inverse_diagonal[a], inverse_diagonal_moment[a])
+    residual[a] = r
+    residual_m[a] = rm
+    preconditioned[a] = z
+    preconditioned_m[a] = zm
+    direction[a] = z
+    direction_m[a] = zm
+
+
+@wp.kernel
+def partial_dot(x: wp.array(dtype=wp.vec3d), xm: wp.array(dtype=wp.mat33d), y: wp.array(dtype=wp.vec3d),
+                ym: wp.array(dtype=wp.mat33d), partial: wp.array(dtype=wp.float64)):
+    """partial[k] = sum of x_i . y_i + xm_i : ym_i over i = k, k + P, ... (P = partial.shape[0])."""
+    k = wp.tid()
+    total = wp.float64(0.0)
+    for i in range(k, x.shape[0], partial.shape[0]):
+        total += wp.dot(x[i], y[i]) + wp.ddot(xm[i], ym[i])
+    partial[k] = total
+
+
+@wp.kernel
+def finish_dot(partial: wp.array(dtype=wp.float64), slot: int, cg: wp.array(dtype=wp.float64)):
+    """cg[slot] = sum of the partial sums (one thread, fixed order)."""
+    total = wp.float64(0.0)
+    for k in range(partial.shape[0]):
+        total += partial[k]
+    cg[slot] = total
+
+
+@wp.func
+def safe_ratio(num: wp.float64, den: wp.float64) -> wp.float64:
+    """num/den, 0 when den is not positive (a converged or empty system)."""
+    out = wp.float64(0.0)
+    if den > wp.float64(1.0e-300):
+        out = num / den
+    return out
+
+
+@wp.kernel
+def step_solution(
+    cg: wp.array(dtype=wp.float64),
+    direction: wp.array(dtype=wp.vec3d),
+    direction_m: wp.array(dtype=wp.mat33d),
+    applied: wp.array(dtype=wp.vec3d),
+    applied_m: wp.array(dtype=wp.mat33d),
+    inverse_diagonal: wp.array(dtype=wp.float64),
+    inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
+    solution: wp.array(dtype=wp.vec3d),
+    solution_m: wp.array(dtype=wp.mat33d),
+    residual: wp.array(dtype=wp.vec3d),
+    residual_m: wp.array(dtype=wp.mat33d),
+    preconditioned: wp.array(dtype=wp.vec3d),
+    preconditioned_m: wp.array(dtype=wp.mat33d),
+):
+    """alpha = r.z / p.Kp; u += alpha p; r -= alpha Kp; z = D^-1 r."""
+    a = wp.tid()
+    alpha = safe_ratio(cg[RZ], cg[PKP])
+    solution[a] = solution[a] + alpha * direction[a]
+    solution_m[a] = solution_m[a] + alpha * direction_m[a]
+    r = residual[a] - alpha * applied[a]
+    rm = residual_m[a] - alpha * applied_m[a]
+    residual[a] = r
+    residual_m[a] = rm
+    z, zm = precondition(r, rm, inverse_diagonal[a], inverse_diagonal_moment[a])
+    preconditioned[a] = z
+    preconditioned_m[a] = zm
+
+
+@wp.kernel
+def step_direction(cg: wp.array(dtype=wp.float64), preconditioned: wp.array(dtype=wp.vec3d),
+                   preconditioned_m: wp.array(dtype=wp.mat33d), direction: wp.array(dtype=wp.vec3d),
+                   direction_m: wp.array(dtype=wp.mat33d)):
+    """beta = r.z_new / r.z_old; p = z + beta p."""
+    a = wp.tid()
+    beta = safe_ratio(cg[RZ_NEW], cg[RZ])
+    direction[a] = preconditioned[a] + beta * direction[a]
+    direction_m[a] = preconditioned_m[a] + beta * direction_m[a]
+
+
+@wp.kernel
+def shift_scalars(cg: wp.array(dtype=wp.float64)):
+    cg[RZ] = cg[RZ_NEW]
