@@ -214,3 +214,30 @@ def stress_velocity_gradient(
     lg = complete_velocity_gradient(lg, vs, ys[0], hs, dim, n_hoop)
     velocity[s] = vs
     velocity_gradient[s] = lg
+
+
+@wp.kernel
+def stress_power_heating(
+    clock: wp.array(dtype=wp.float64),
+    velocity_gradient: wp.array(dtype=wp.mat33d),
+    stress: wp.array(dtype=wp.mat33d),
+    viscous_stress: wp.array(dtype=wp.mat33d),
+    density: wp.array(dtype=wp.float64),
+    mass: wp.array(dtype=wp.float64),
+    energy: wp.array(dtype=wp.float64),
+    heat: wp.array(dtype=wp.float64),
+):
+    """Half of the step's stress work into the specific energy [Mbar cc/g] (and ``heat`` [Mbar cc],
+    cumulative): ``e += (dt_kick / 2) V (sigma + Q) : L / m`` with ``L`` the gradient of one of the
+    two velocities around the kick (called once before it with ``v^{n-1/2}``, once after with
+    ``v^{n+1/2}``), ``sigma + Q`` the stress the force used and ``dt_kick = (dt + dt_prev)/2``.
+    The two calls give ``dt_kick V (sigma + Q) : L(vbar)``, ``vbar = (v^{n-1/2} + v^{n+1/2})/2``, which
+    is exactly minus the work of the compatible force, ``-dt_kick sum_a F_a . vbar_a``, i.e. the
+    change of ``sum m |v|^2 / 2`` over the kick: kinetic plus internal energy is conserved to
+    round-off, the prescribed velocities' work apart (docs/exactness.md)."""
+    s = wp.tid()
+    dt_kick = wp.float64(0.5) * (clock[1] + clock[2])
+    volume = mass[s] / density[s]
+    work = wp.float64(0.5) * dt_kick * volume * wp.ddot(stress[s] + viscous_stress[s], velocity_gradient[s])
+    energy[s] = energy[s] + work / mass[s]
+    heat[s] = heat[s] + work

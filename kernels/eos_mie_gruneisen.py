@@ -67,10 +67,16 @@ def signal_speed(c2: wp.float64, shear_modulus: wp.float64, rho: wp.float64, flo
 
 @wp.func
 def mg_energy_step(e0: wp.float64, p0: wp.float64, rho0_step: wp.float64, rho1: wp.float64, a1: wp.float64,
-                   gamma_rho0: wp.float64, extra: wp.float64) -> wp.float64:
-    """Solve ``e1 = e0 - (p0 + a1 + gamma_rho0 e1) dV/2 + extra`` for e1 [Mbar cc/g]."""
+                   gamma_rho0: wp.float64, extra: wp.float64, staggered: int) -> wp.float64:
+    """Solve ``e1 = e0 - (p0 + a1 + gamma_rho0 e1) dV/2 + extra`` for e1 [Mbar cc/g]; with
+    ``staggered`` 1 (``e0`` the conserved half-step energy of the compatible energy scheme)
+    only half of that increment is added: the predicted whole-step energy of the pressure."""
     dvol = wp.float64(1.0) / rho1 - wp.float64(1.0) / rho0_step
-    return (e0 - wp.float64(0.5) * (p0 + a1) * dvol + extra) / (wp.float64(1.0) + wp.float64(0.5) * gamma_rho0 * dvol)
+    half = wp.float64(1.0)
+    if staggered != 0:
+        half = wp.float64(0.5)
+    return (e0 - half * wp.float64(0.5) * (p0 + a1) * dvol + half * extra) / (
+        wp.float64(1.0) + half * wp.float64(0.5) * gamma_rho0 * dvol)
 
 
 @wp.kernel
@@ -85,6 +91,7 @@ def mie_gruneisen_update(
     slope: wp.float64,
     gamma0: wp.float64,
     sound_speed_floor: wp.float64,
+    staggered: int,
     energy: wp.array(dtype=wp.float64),
     pressure: wp.array(dtype=wp.float64),
     sound_speed: wp.array(dtype=wp.float64),
@@ -100,9 +107,10 @@ def mie_gruneisen_update(
     viscous = dt * wp.ddot(viscous_stress[s], dsym) / rho_mid
     eta = mg_eta(rho1, rho0, slope)
     ref = mg_reference(eta, rho0, c0, slope, gamma0)
-    e1 = mg_energy_step(energy[s], pressure[s], density_old[s], rho1, ref[0], gamma0 * rho0, viscous)
+    e1 = mg_energy_step(energy[s], pressure[s], density_old[s], rho1, ref[0], gamma0 * rho0, viscous, staggered)
     p1 = ref[0] + gamma0 * rho0 * e1
-    energy[s] = e1
+    if staggered == 0:
+        energy[s] = e1
     pressure[s] = p1
     c2 = mg_sound_speed_squared(rho1, p1, ref[1], rho0, gamma0)
     sound_speed[s] = signal_speed(c2, wp.float64(0.0), rho1, sound_speed_floor)
@@ -124,6 +132,7 @@ def mie_gruneisen_update_solid(
     gamma0: wp.float64,
     shear_modulus: wp.float64,
     sound_speed_floor: wp.float64,
+    staggered: int,
     energy: wp.array(dtype=wp.float64),
     pressure: wp.array(dtype=wp.float64),
     sound_speed: wp.array(dtype=wp.float64),
@@ -140,9 +149,10 @@ def mie_gruneisen_update_solid(
     extra = dt * wp.ddot(viscous_stress[s], dsym) / rho_mid + deviatoric_work[s]
     eta = mg_eta(rho1, rho0, slope)
     ref = mg_reference(eta, rho0, c0, slope, gamma0)
-    e1 = mg_energy_step(energy[s], pressure[s], density_old[s], rho1, ref[0], gamma0 * rho0, extra)
+    e1 = mg_energy_step(energy[s], pressure[s], density_old[s], rho1, ref[0], gamma0 * rho0, extra, staggered)
     p1 = ref[0] + gamma0 * rho0 * e1
-    energy[s] = e1
+    if staggered == 0:
+        energy[s] = e1
     pressure[s] = p1
     c2 = mg_sound_speed_squared(rho1, p1, ref[1], rho0, gamma0)
     sound_speed[s] = signal_speed(c2, shear_modulus, rho1, sound_speed_floor)

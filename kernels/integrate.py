@@ -19,14 +19,26 @@ def kick(
     acceleration: wp.array(dtype=wp.vec3d),
     fixed_mask: wp.array(dtype=wp.int32),
     fixed_velocity: wp.array(dtype=wp.vec3d),
+    mass: wp.array(dtype=wp.float64),
     dim: int,
     velocity: wp.array(dtype=wp.vec3d),
+    force_work: wp.array(dtype=wp.float64),
+    constraint_work: wp.array(dtype=wp.float64),
 ):
-    """v += dt_avg a [cm/us]; prescribed components (``fixed_mask`` bit k) are imposed."""
+    """v += dt_avg a [cm/us]; prescribed components (``fixed_mask`` bit k) are imposed.
+
+    Energy budget [Mbar cc], cumulative per particle: ``force_work += dt_avg F . (v_old + v_new)/2``
+    (the work of the forces with the time-centred velocity) and ``constraint_work`` += the rest
+    of the kinetic-energy change, the work of the prescribed velocity (0 for a free particle)."""
     a = wp.tid()
     dt_avg = wp.float64(0.5) * (clock[1] + clock[2])
-    v = velocity[a] + dt_avg * acceleration[a]
-    velocity[a] = impose_prescribed(v, fixed_mask[a], fixed_velocity[a], dim)
+    v_old = velocity[a]
+    v = impose_prescribed(v_old + dt_avg * acceleration[a], fixed_mask[a], fixed_velocity[a], dim)
+    m = mass[a]
+    work = dt_avg * m * wp.dot(acceleration[a], wp.float64(0.5) * (v_old + v))
+    force_work[a] = force_work[a] + work
+    constraint_work[a] = constraint_work[a] + (wp.float64(0.5) * m * (wp.dot(v, v) - wp.dot(v_old, v_old)) - work)
+    velocity[a] = v
 
 
 @wp.kernel

@@ -121,6 +121,13 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
     result = sim.run()
     say(f"  {result.steps} steps to t = {result.time:.6g} us in {result.wall_run:.2f} s "
         f"({result.particle_steps_per_second:.3g} particle-steps/s)")
+    budget = result.energy
+    if "residual" in budget:
+        say(f"  energy budget [Mbar cc]: total {energy0['total']:.10g} -> {budget['total']:.10g}; "
+            f"prescribed velocities (motion) {budget['work_prescribed_motion']:.4g}, "
+            f"stress work - force work (prescribed stress velocities, contact, hourglass) "
+            f"{budget['work_prescribed_stress']:.4g}, other internal-energy sources {budget['other_internal']:.4g}, "
+            f"residual {budget['residual']:.3g} ({budget['relative_residual']:.2g} of the total)")
     metrics = module.analyse(sim, args)
     report = {
         "scene": name, "device": result.device, "n_motion": result.n_motion, "n_stress": result.n_stress,

@@ -541,6 +541,13 @@ class Scene:
             surfaces), with the gradient still exact for linear fields, momentum and energy
             still conserved. The first step solves to convergence, later steps refine the
             previous solution. 0: off.
+        energy_scheme: ``"compatible"`` (default): the internal energy takes the stress work of
+            each kick with the time-centred velocity ``(v^{n-1/2} + v^{n+1/2})/2``, exactly minus the
+            work of the compatible force, so kinetic plus internal energy is conserved to round-off
+            at any CFL (the energy is then carried at half steps; the pressure uses a predicted
+            whole-step energy); ``"centred"``: the earlier update ``-(p^n + p^{n+1})/2 dV`` with the
+            half-step velocity, which loses energy in proportion to dt at shocks
+            (docs/exactness.md).
     """
 
     name: str
@@ -565,6 +572,7 @@ class Scene:
     momentum: str = "compatible"
     density_update: str = "gradient"
     integration_correction: int = 0
+    energy_scheme: str = "compatible"
 
     def __post_init__(self):
         self.validate()
@@ -619,6 +627,8 @@ class Scene:
         if isinstance(self.integration_correction, bool) or not isinstance(self.integration_correction, int) \
                 or self.integration_correction < 0:
             raise SceneError("integration_correction", f"must be an int >= 0 (got {self.integration_correction!r})")
+        if self.energy_scheme not in ("compatible", "centred"):
+            raise SceneError("energy_scheme", f"must be 'compatible' or 'centred' (got {self.energy_scheme!r})")
         if self.integration_correction and self.momentum != "compatible":
             raise SceneError("integration_correction", "needs momentum='compatible'")
         if self.viscosity is not None:

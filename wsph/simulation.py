@@ -93,6 +93,26 @@ class RunResult:
         return (self.n_motion + self.n_stress) * self.steps / max(self.wall_run, 1e-12)
 
 
+class EnergyBudgetArrays:
+    """Cumulative per-particle terms of the energy budget [Mbar cc] (device arrays, summed on
+    the host by :meth:`Simulation.energy_budget`): ``force_work`` (motion: the work of all
+    forces with the time-centred velocity of each kick), ``constraint_work`` (motion: the rest
+    of the kinetic-energy change, done by prescribed velocities), ``stress_heat`` (stress: the
+    stress work put into the internal energy by the compatible energy scheme)."""
+
+    def __init__(self, n_motion: int, n_stress: int, device):
+        self.force_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
+        self.constraint_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
+        self.stress_heat = wp.zeros(n_stress, dtype=wp.float64, device=device)
+
+    def arrays(self) -> list:
+        return [self.force_work, self.constraint_work, self.stress_heat]
+
+    def checkpoint_arrays(self) -> dict:
+        return {"force_work": self.force_work, "constraint_work": self.constraint_work,
+                "stress_heat": self.stress_heat}
+
+
 class Simulation:
     """One run of a scene on one device.
 
@@ -140,6 +160,7 @@ class Simulation:
         self.planes.flags = int(flags)
         self.motion = MotionParticles(scene, d)
         self.stress = StressParticles(scene, d)
+        self.budget = EnergyBudgetArrays(self.motion.count, self.stress.count, d)
         clock = np.zeros(clock_slots.CLOCK_SIZE)
         clock[clock_slots.T_END] = scene.t_end
         self.clock = wp.array(clock, dtype=wp.float64, device=d)
@@ -196,9 +217,15 @@ class Simulation:
         if scene.density_update == "stress_lattice":
             self.stress_stress_lists = search(self, "neighbors[stress->stress]", self.stress, self.stress, guess, 3)
             stages.append(self.stress_stress_lists)
+        # the stress work equals minus the force's work only with the compatible force
+        self.staggered_energy = scene.energy_scheme == "compatible" and scene.momentum == "compatible"
+        if self.staggered_energy:
+            stages.append(st.StressPowerHeating(self, self.stress_lists, self.fit, self.correction, old=True))
         stages += [st.Kick(self), st.Deformation(self, self.stress_lists, self.fit, self.correction)]
         if self.contact is not None:
             stages.append(self.contact)
+        if self.staggered_energy:
+            stages.append(st.StressPowerHeating(self, self.stress_lists, self.fit, self.correction))
         if isinstance(scene.viscosity, ScalarViscosity):
             stages.append(st.ScalarViscosityStage(self))
         elif isinstance(scene.viscosity, TensorViscosity):
@@ -263,7 +290,8 @@ class Simulation:
                 + [self.fit.min_spacing, self.clock, self.steps]
                 + (list(self.surface_stage.checkpoint_arrays().values()) if self.surface_stage is not None else [])
                 + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else [])
-                + (self.correction.state_arrays() if self.correction is not None else []))
+                + (self.correction.state_arrays() if self.correction is not None else [])
+                + self.budget.arrays())
 
     # ------------------------------------------------------------------ running
     def _keep_good_state(self):
@@ -402,7 +430,7 @@ class Simulation:
         m, s = self.motion, self.stress
         motion = dict.fromkeys(tuple(m.state_fields) + ("acceleration", "density"))
         stress = dict.fromkeys(tuple(s.state_fields) + ("density_old",))
-        stages = {}
+        stages = {"energy budget": self.budget.checkpoint_arrays()}
         for stage in self.graph.stages:
             kept = getattr(stage, "checkpoint_arrays", None)
             if kept is not None:
@@ -483,10 +511,22 @@ class Simulation:
         return {"motion": motion, "stress": stress}
 
     def energy_budget(self) -> dict:
-        """Kinetic, internal and total energy [Mbar cc] (geometry-weighted, see wsph.lattice).
+        """Kinetic, internal and total energy [Mbar cc] (geometry-weighted, see wsph.lattice),
+        and the named terms of the budget since the start of the run.
 
         With strength, ``plastic_work`` is the plastic work done so far: already part of
         ``internal`` (it heats the material), reported separately, not added again.
+
+        Terms (each cumulative, [Mbar cc]):
+          ``work_prescribed_motion``: work of the prescribed motion-particle velocities (the
+          part of each particle's kinetic-energy change the forces did not do);
+          ``work_prescribed_stress``: stress work minus force work, ``sum_s heat_s + sum_a
+          W_a`` — the work done through prescribed stress-particle velocities (fixed
+          velocities, contact) and by forces that are not the adjoint of the stress work
+          (hourglass); 0 to round-off in a closed system (compatible energy scheme only);
+          ``other_internal``: the rest of the internal-energy change (hourglass heat, surface
+          corrections, energy floor; and with ``energy_scheme="centred"`` all of it);
+          ``residual``: total change minus the three terms: 0 to round-off.
         """
         v = self.motion.velocity.numpy()
         kinetic = 0.5 * float(np.sum(self.motion.mass.numpy() * np.sum(v * v, axis=1)))
@@ -494,4 +534,15 @@ class Simulation:
         out = {"kinetic": kinetic, "internal": internal, "total": kinetic + internal}
         if self.stress.has_strength:
             out["plastic_work"] = float(np.sum(self.stress.mass.numpy() * self.stress.plastic_work.numpy()))
+        start = getattr(self, "initial_energy", None)
+        if start is not None:
+            force = float(np.sum(self.budget.force_work.numpy()))
+            heat = float(np.sum(self.budget.stress_heat.numpy()))
+            motion = float(np.sum(self.budget.constraint_work.numpy()))
+            stress = heat + force if self.staggered_energy else 0.0
+            other = internal - start["internal"] - heat
+            change = out["total"] - start["total"]
+            out.update(work_prescribed_motion=motion, work_prescribed_stress=stress, other_internal=other,
+                       residual=change - motion - stress - other,
+                       relative_residual=(change - motion - stress - other) / max(abs(start["total"]), 1e-300))
         return out

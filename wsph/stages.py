@@ -555,7 +555,8 @@ class Kick(Stage):
     def launch(self):
         sim, m = self.sim, self.sim.motion
         wp.launch(self.k.kick, dim=m.count, device=sim.device,
-                  inputs=[sim.clock, m.acceleration, m.fixed_mask, m.fixed_velocity, sim.scene.dim, m.velocity])
+                  inputs=[sim.clock, m.acceleration, m.fixed_mask, m.fixed_velocity, m.mass, sim.scene.dim, m.velocity,
+                          sim.budget.force_work, sim.budget.constraint_work])
 
 
 class Deformation(Stage):
@@ -580,6 +581,40 @@ class Deformation(Stage):
                           sim.planes] + self.fit.arrays()
                   + [s.fixed_mask, s.fixed_velocity] + self.correction + [sim.scene.dim, sim.scene.n_hoop,
                                                                           s.velocity, s.velocity_gradient])
+
+
+class StressPowerHeating(Stage):
+    """Half of the kick's stress work into the internal energy (compatible energy scheme,
+    :func:`wsph.kernels.deformation.stress_power_heating`). ``old=True``: before the kick, with
+    the gradient of ``v^{n-1/2}`` at the current positions (computed here into scratch arrays);
+    otherwise after the deformation (and contact) stage, with the gradient of ``v^{n+1/2}``."""
+
+    def __init__(self, sim, lists: NeighborSearch, fit: FitGeometry, correction=None, old: bool = False):
+        from .kernels import deformation as k
+
+        self.k = k
+        self.old = old
+        self.name = "stress work (v^{n-1/2})" if old else "stress work (v^{n+1/2})"
+        self.kernels = (k.stress_power_heating,) + ((k.stress_velocity_gradient,) if old else ())
+        self.sim, self.lists, self.fit = sim, lists, fit
+        self.correction = correction_arrays(sim, correction)
+        if old:
+            self.velocity = wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
+            self.velocity_gradient = wp.zeros(sim.stress.count, dtype=wp.mat33d, device=sim.device)
+
+    def launch(self):
+        sim, m, s = self.sim, self.sim.motion, self.sim.stress
+        lg = s.velocity_gradient
+        if self.old:
+            lg = self.velocity_gradient
+            wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=sim.device,
+                      inputs=[s.positions, s.spacing, self.lists.neighbors, self.lists.count, m.positions, m.velocity,
+                              sim.planes] + self.fit.arrays()
+                      + [s.fixed_mask, s.fixed_velocity] + self.correction + [sim.scene.dim, sim.scene.n_hoop,
+                                                                              self.velocity, lg])
+        wp.launch(self.k.stress_power_heating, dim=s.count, device=sim.device,
+                  inputs=[sim.clock, lg, s.stress, s.viscous_stress, s.density, s.mass, s.energy,
+                          sim.budget.stress_heat])
 
 
 class ScalarViscosityStage(Stage):
@@ -665,7 +700,7 @@ class IdealGasStage(Stage):
         wp.launch(self.update, dim=self.n, device=sim.device,
                   inputs=[sim.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"],
                           self.gamma, float(sim.scene.energy_floor), float(sim.scene.sound_speed_floor),
-                          v["energy"], v["pressure"], v["sound_speed"], v["stress"]])
+                          int(sim.staggered_energy), v["energy"], v["pressure"], v["sound_speed"], v["stress"]])
 
 
 class Drift(Stage):
@@ -804,6 +839,8 @@ class SurfaceStress(Stage):
                   inputs=[s.normal, s.free_surface, s.shear_free_mask, s.stress, s.viscous_stress])
         if self.contact is not None:
             self.contact.launch_stress(self.raw_stress, self.raw_viscous_stress)
+        if sim.staggered_energy:
+            return  # the stress work is taken with the projected stress the force used
         wp.launch(self.k.surface_work_correction, dim=s.count, device=sim.device,
                   inputs=[sim.clock, s.free_surface, s.shear_free_mask, s.velocity_gradient, s.density,
                           s.density_old, self.updated_stress, self.raw_viscous_stress, s.stress, s.viscous_stress,
@@ -1060,10 +1097,11 @@ class MieGruneisenStage(Stage):
         if self.with_strength:
             wp.launch(self.k.mie_gruneisen_update_solid, dim=self.n, device=sim.device,
                       inputs=head + [v["deviatoric_stress"], v["deviatoric_work"]] + self.eos_params
-                      + [self.shear_modulus, float(sim.scene.sound_speed_floor)] + tail)
+                      + [self.shear_modulus, float(sim.scene.sound_speed_floor), int(sim.staggered_energy)] + tail)
         else:
             wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=sim.device,
-                      inputs=head + self.eos_params + [float(sim.scene.sound_speed_floor)] + tail)
+                      inputs=head + self.eos_params + [float(sim.scene.sound_speed_floor), int(sim.staggered_energy)]
+                      + tail)
 
 
 def solid_stages(sim, body: int) -> list:
