@@ -13,6 +13,12 @@ from wsph.kernels import deformation, momentum, neighbors
 from wsph.kernels.mirror import CODE_BITS, MirrorPlanes
 
 
+
+def no_correction(device) -> list:
+    """Placeholder arguments of the integration-constraint correction (off)."""
+    return [wp.zeros(1, dtype=wp.vec3d, device=device), wp.zeros(1, dtype=wp.mat33d, device=device),
+            wp.zeros(1, dtype=wp.vec3d, device=device), wp.zeros(1, dtype=wp.mat33d, device=device), 0]
+
 def no_planes():
     return MirrorPlanes()  # flags = 0: no reflecting planes
 
@@ -53,7 +59,8 @@ def fit(device, dim, stress, motion, velocity, n_hoop=0, fixed_mask=None, radius
     mask = np.zeros(ns, dtype=np.int32) if fixed_mask is None else fixed_mask
     wp.launch(deformation.stress_velocity_gradient, dim=ns, device=device,
               inputs=[ys, hs, nb, ct, xm, arr(velocity, wp.vec3d), no_planes()] + geo
-              + [arr(mask, wp.int32), wp.zeros(ns, dtype=wp.vec3d, device=device), dim, n_hoop, vs, lg])
+              + [arr(mask, wp.int32), wp.zeros(ns, dtype=wp.vec3d, device=device)] + no_correction(device)
+              + [dim, n_hoop, vs, lg])
     return dict(nbr=nbr, count=count, geo=geo, vs=vs.numpy(), L=lg.numpy(), arrays=(ys, hs, nb, ct, xm))
 
 
@@ -151,7 +158,8 @@ def test_compatible_force_is_adjoint_of_gradient(device, dim, n_hoop):
         xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs,
         wp.array(sig, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
         wp.full(ns, 1.0, dtype=wp.float64, device=device), wp.array(vol, dtype=wp.float64, device=device)]
-        + out["geo"] + [wp.array(mask, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device), no_planes(), dim, n_hoop, acc])
+        + out["geo"] + [wp.array(mask, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device)]
+        + no_correction(device) + [1.0, no_planes(), dim, n_hoop, acc])
     force = acc.numpy()
     power = np.sum(vol * np.einsum("sij,sij->s", sig, out["L"]))
     assert np.sum(force * velocity) == pytest.approx(-power, rel=1e-11, abs=1e-11)
@@ -163,5 +171,6 @@ def test_compatible_force_is_adjoint_of_gradient(device, dim, n_hoop):
             xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs,
             wp.array(sig, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
             wp.full(ns, 1.0, dtype=wp.float64, device=device), wp.array(vol, dtype=wp.float64, device=device)]
-            + free["geo"] + [wp.zeros(ns, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device), no_planes(), dim, 0, acc])
+            + free["geo"] + [wp.zeros(ns, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device)]
+            + no_correction(device) + [1.0, no_planes(), dim, 0, acc])
         np.testing.assert_allclose(acc.numpy().sum(axis=0), 0.0, atol=1e-10 * np.abs(acc.numpy()).max())

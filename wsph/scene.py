@@ -541,13 +541,13 @@ class Scene:
             surfaces), with the gradient still exact for linear fields, momentum and energy
             still conserved. The first step solves to convergence, later steps refine the
             previous solution. 0: off.
-        energy_scheme: ``"compatible"`` (default): the internal energy takes the stress work of
-            each kick with the time-centred velocity ``(v^{n-1/2} + v^{n+1/2})/2``, exactly minus the
-            work of the compatible force, so kinetic plus internal energy is conserved to round-off
-            at any CFL (the energy is then carried at half steps; the pressure uses a predicted
-            whole-step energy); ``"centred"``: the earlier update ``-(p^n + p^{n+1})/2 dV`` with the
-            half-step velocity, which loses energy in proportion to dt at shocks
-            (docs/exactness.md).
+        energy_scheme: ``"centred"`` (default): ``e^{n+1} = e^n - (p^n + p^{n+1})/2 dV + ...`` with
+            the half-step velocity's gradient, which loses energy in proportion to dt at shocks;
+            ``"compatible"`` (compatible momentum only): the internal energy takes the stress work
+            of each kick with the time-centred velocity ``(v^{n-1/2} + v^{n+1/2})/2``, exactly minus
+            the work of the compatible force, so kinetic plus internal energy is conserved to
+            round-off at any CFL (the energy is then carried at half steps; the pressure uses a
+            predicted whole-step energy). Measurements of both: docs/exactness.md.
     """
 
     name: str
@@ -572,7 +572,7 @@ class Scene:
     momentum: str = "compatible"
     density_update: str = "gradient"
     integration_correction: int = 0
-    energy_scheme: str = "compatible"
+    energy_scheme: str = "centred"
 
     def __post_init__(self):
         self.validate()

@@ -1,0 +1,143 @@
+"""Exactness of the discretisation (docs/exactness.md).
+
+* A uniform pressure at rest stays at rest on non-uniform particle arrangements once the
+  integration-constraint correction of the compatible gradient is on
+  (``Scene.integration_correction``): a 1D spacing jump, jittered 2D and 3D lattices. Without
+  the correction the same arrangements start moving (the tests check that too, so they can fail).
+* The correction keeps the velocity gradient exact for linear fields and the force its adjoint.
+* The compatible energy scheme conserves kinetic plus internal energy to round-off at any CFL
+  (planar Noh, short), and the budget names the work of prescribed velocities.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wsph.lattice import Lattice, grid_lattice, radial_volume
+from wsph.scene import Body, FixedVelocity, IdealGas, ReflectingPlane, ScalarViscosity, Scene
+from wsph.simulation import Simulation
+
+GAMMA = 1.4
+SOUND_SPEED = np.sqrt(GAMMA)  # p = 1, rho = 1
+
+
+def graded_line(nodes: np.ndarray, geometry: str) -> Lattice:
+    """1D staggered lattice on the given node positions [cm] (stress particles on the nodes,
+    motion particles at the cell centres; per-particle spacings and dual-cell volumes)."""
+    n = len(nodes)
+    centres = 0.5 * (nodes[1:] + nodes[:-1])
+    faces = np.concatenate([[nodes[0]], centres, [nodes[-1]]])
+    gaps = np.diff(nodes)
+    stress_spacing = 0.5 * (np.concatenate([[gaps[0]], gaps]) + np.concatenate([gaps, [gaps[-1]]]))
+    stress = np.zeros((n, 3))
+    stress[:, 0] = nodes
+    motion = np.zeros((n - 1, 3))
+    motion[:, 0] = centres
+    boundary = np.zeros(n, dtype=np.int32)
+    boundary[[0, -1]] = 1
+    return Lattice(dim=1, motion_positions=motion, motion_volume=radial_volume(nodes[:-1], nodes[1:], geometry),
+                   stress_positions=stress, stress_volume=radial_volume(faces[:-1], faces[1:], geometry),
+                   stress_boundary=boundary, spacing=float(gaps.max()), motion_spacing=gaps,
+                   stress_spacing=stress_spacing)
+
+
+def jump_nodes(n_left: int, ratio: int) -> np.ndarray:
+    """Nodes on [0, 1] with spacing 0.5/n_left below x = 0.5 and ``ratio`` times finer above."""
+    right = np.linspace(0.5, 1.0, n_left * ratio + 1)
+    return np.concatenate([np.linspace(0.0, 0.5, n_left + 1), right[1:]])
+
+
+def gas_at_rest(lattice: Lattice, geometry: str, planes, correction: int) -> Scene:
+    # support 2.2 spacings: on these commensurate lattices 2.0 puts neighbours exactly on the
+    # search radius, where round-off flips them in and out of the lists (docs/exactness.md)
+    gas = Body("gas", lattice, IdealGas(GAMMA), density=1.0, energy=1.0 / ((GAMMA - 1.0) * 1.0))
+    return Scene(name="rest", geometry=geometry, bodies=[gas], t_end=1.0e9, boundary_conditions=planes,
+                 integration_correction=correction, support_scale=2.2, boundary_support_scale=3.2)
+
+
+def largest_speed(sim) -> float:
+    return float(np.abs(sim.motion.velocity.numpy()).max()) / SOUND_SPEED
+
+
+@pytest.mark.parametrize("geometry", ["planar", "spherical"])
+def test_spacing_jump_1d_stays_at_rest(geometry):
+    planes = [ReflectingPlane(0, 0.0), ReflectingPlane(0, 1.0)]
+    lattice = graded_line(jump_nodes(20, 2), geometry)
+    sim = Simulation(gas_at_rest(lattice, geometry, planes, correction=20), device="cpu")
+    assert sim.correction_solve["residual"] <= 1.0e-12 * sim.correction_solve["scale"]
+    sim.advance(300)
+    assert largest_speed(sim) < 1.0e-10
+    # the defect the correction removes
+    plain = Simulation(gas_at_rest(lattice, geometry, planes, correction=0), device="cpu")
+    plain.advance(300)
+    assert largest_speed(plain) > 1.0e-3
+
+
+def test_jittered_2d_lattice_stays_at_rest():
+    lattice = grid_lattice([0.0, 0.0], [1.0, 1.0], 1.0 / 8, jitter=0.2, seed=1)
+    planes = [ReflectingPlane(k, p) for k in range(2) for p in (0.0, 1.0)]
+    sim = Simulation(gas_at_rest(lattice, "planar", planes, correction=20), device="cpu")
+    sim.advance(300)
+    assert largest_speed(sim) < 1.0e-10
+    plain = Simulation(gas_at_rest(lattice, "planar", planes, correction=0), device="cpu")
+    plain.advance(40)
+    assert largest_speed(plain) > 1.0e-3
+
+
+def test_correction_keeps_linear_exactness_and_adjoint():
+    """With the correction converged on a jittered lattice: L of a linear velocity field is
+    exact, sum_a F_a = 0 and sum_a F_a . v_a = -sum_s V_s sigma_s : L_s (one step's fields)."""
+    lattice = grid_lattice([0.0, 0.0], [1.0, 1.0], 1.0 / 8, jitter=0.2, seed=2)
+    grad = np.array([[0.3, -0.2, 0.0], [0.1, 0.25, 0.0], [0.0, 0.0, 0.0]])
+    gas = Body("gas", lattice, IdealGas(GAMMA), density=1.0, energy=2.5,
+               velocity=lambda x: (x - 0.5) @ grad.T)
+    scene = Scene(name="linear", geometry="planar", bodies=[gas], t_end=1.0, integration_correction=5,
+                  support_scale=2.2, boundary_support_scale=3.2)
+    sim = Simulation(scene, device="cpu", capture=False)
+    assert np.abs(sim.correction.xi.numpy()).max() > 0.0  # the correction is not trivially zero
+    lg = sim.stress.velocity_gradient.numpy()
+    np.testing.assert_allclose(lg, np.broadcast_to(grad, lg.shape), atol=1e-11)
+    # adjoint and momentum with a random stress field
+    import warp as wp
+
+    rng = np.random.default_rng(3)
+    sig = rng.normal(size=(sim.stress.count, 3, 3))
+    sig = 0.5 * (sig + np.transpose(sig, (0, 2, 1)))
+    sig[:, 2, :] = sig[:, :, 2] = 0.0
+    sim.stress.stress.assign(wp.array(sig, dtype=wp.mat33d))
+    for stage in sim.graph.stages:
+        if type(stage).__name__ == "CompatibleMomentum":
+            stage.launch()
+    force = sim.motion.acceleration.numpy() * sim.motion.mass.numpy()[:, None]
+    volume = sim.stress.mass.numpy() / sim.stress.density.numpy()
+    power = float(np.sum(volume * np.einsum("sij,sij->s", sig, lg)))
+    v = sim.motion.velocity.numpy()
+    assert float(np.sum(force * v)) == pytest.approx(-power, rel=1e-10)
+    np.testing.assert_allclose(force.sum(axis=0), 0.0, atol=1e-11 * np.abs(force).max())
+
+
+def noh_planar(cfl: float, scheme: str) -> Scene:
+    nodes = np.linspace(0.0, 1.0, 60)
+    lattice = graded_line(nodes, "planar")
+    gas = Body("gas", lattice, IdealGas(5.0 / 3.0), density=1.0, energy=0.0, velocity=(-1.0, 0.0, 0.0))
+    return Scene(name="noh", geometry="planar", bodies=[gas], t_end=0.3, cfl=cfl, energy_scheme=scheme,
+                 boundary_conditions=[FixedVelocity(0, "stress", [0], (0.0, 0.0, 0.0), "x"),
+                                      FixedVelocity(0, "stress", [-1], (-1.0, 0.0, 0.0), "x")],
+                 viscosity=ScalarViscosity(1.0, 1.0))
+
+
+@pytest.mark.parametrize("cfl", [0.5, 0.125])
+def test_noh_conserves_total_energy_to_round_off(cfl):
+    sim = Simulation(noh_planar(cfl, "compatible"), device="cpu")
+    sim.run()
+    budget = sim.energy_budget()
+    start = sim.initial_energy["total"]
+    assert abs(budget["relative_residual"]) < 1.0e-12
+    # cold gas: the prescribed boundary velocities do no work, so the total itself is constant
+    assert abs(budget["total"] - start) < 1.0e-10 * start
+    assert abs(budget["work_prescribed_stress"]) < 1.0e-12 * start
+    # the earlier scheme loses energy in proportion to dt (the defect removed)
+    old = Simulation(noh_planar(cfl, "centred"), device="cpu")
+    old.run()
+    assert abs(old.energy_budget()["total"] - start) > 1.0e-5 * start
