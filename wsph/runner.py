@@ -126,7 +126,9 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
         say(f"  energy budget [Mbar cc]: total {energy0['total']:.10g} -> {budget['total']:.10g}; "
             f"prescribed velocities (motion) {budget['work_prescribed_motion']:.4g}, "
             f"stress work - force work (prescribed stress velocities, contact, hourglass) "
-            f"{budget['work_prescribed_stress']:.4g}, other internal-energy sources {budget['other_internal']:.4g}, "
+            f"{budget['work_prescribed_stress']:.4g}, other internal-energy sources "
+            f"{'(with the centred update: + its time-centring error) ' if scene.energy_scheme == 'centred' else ''}"
+            f"{budget['other_internal']:.4g}, "
             f"residual {budget['residual']:.3g} ({budget['relative_residual']:.2g} of the total)")
     metrics = module.analyse(sim, args)
     report = {

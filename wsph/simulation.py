@@ -525,7 +525,8 @@ class Simulation:
           velocities, contact) and by forces that are not the adjoint of the stress work
           (hourglass); 0 to round-off in a closed system (compatible energy scheme only);
           ``other_internal``: the rest of the internal-energy change (hourglass heat, surface
-          corrections, energy floor; and with ``energy_scheme="centred"`` all of it);
+          corrections, energy floor); with ``energy_scheme="centred"``: the internal-energy
+          change plus the force work, which includes that scheme's time-centring error;
           ``residual``: total change minus the three terms: 0 to round-off.
         """
         v = self.motion.velocity.numpy()
@@ -539,8 +540,10 @@ class Simulation:
             force = float(np.sum(self.budget.force_work.numpy()))
             heat = float(np.sum(self.budget.stress_heat.numpy()))
             motion = float(np.sum(self.budget.constraint_work.numpy()))
-            stress = heat + force if self.staggered_energy else 0.0
-            other = internal - start["internal"] - heat
+            if self.staggered_energy:
+                stress, other = heat + force, internal - start["internal"] - heat
+            else:
+                stress, other = 0.0, internal - start["internal"] + force
             change = out["total"] - start["total"]
             out.update(work_prescribed_motion=motion, work_prescribed_stress=stress, other_internal=other,
                        residual=change - motion - stress - other,
