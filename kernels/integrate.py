@@ -64,3 +64,20 @@ def drift(
             v[k] = -v[k]
     positions[a] = x
     velocity[a] = v
+
+
+@wp.kernel
+def centred_dissipation(
+    acceleration_before: wp.array(dtype=wp.vec3d),
+    acceleration: wp.array(dtype=wp.vec3d),
+    mass: wp.array(dtype=wp.float64),
+    velocity: wp.array(dtype=wp.vec3d),
+    dissipation: wp.array(dtype=wp.float64),
+):
+    """Hourglass power [Mbar cc/us] with the kick's time-centred velocity (compatible energy
+    scheme): ``dissipation`` holds ``-F . v^{n-1/2}`` from the hourglass sweep; after the kick it
+    becomes ``-F . (v^{n-1/2} + v^{n+1/2})/2``, with ``F = m (a - a_before)`` the hourglass part of
+    the acceleration, so the heat equals the kinetic energy the force removed."""
+    a = wp.tid()
+    force = mass[a] * (acceleration[a] - acceleration_before[a])
+    dissipation[a] = wp.float64(0.5) * dissipation[a] - wp.float64(0.5) * wp.dot(force, velocity[a])

@@ -194,6 +194,8 @@ class Simulation:
         stages = [self.timestep]
         if scene.momentum == "compatible" or scene.hourglass is not None:
             self.transpose = st.TransposeLists(self, "transpose[stress->motion]", self.stress_lists, self.motion.count)
+        # the stress work equals minus the force's work only with the compatible force
+        self.staggered_energy = scene.energy_scheme == "compatible" and scene.momentum == "compatible"
         self.correction = None
         if scene.momentum == "compatible":
             stages += [self.stress_lists, self.transpose, self.fit]
@@ -212,16 +214,18 @@ class Simulation:
         if scene.hourglass is not None:
             query = st.PairQuery(self.motion, scene.hourglass.support_scale, self.device)
             self.pair_lists = search(self, "neighbors[motion->motion]", query, self.motion, guess, 2)
-            stages += [self.pair_lists, st.Hourglass(self, self.transpose, self.pair_lists, self.stress_lists)]
+            hourglass = st.Hourglass(self, self.transpose, self.pair_lists, self.stress_lists)
+            stages += [self.pair_lists, hourglass]
         self.stress_stress_lists = None
         if scene.density_update == "stress_lattice":
             self.stress_stress_lists = search(self, "neighbors[stress->stress]", self.stress, self.stress, guess, 3)
             stages.append(self.stress_stress_lists)
-        # the stress work equals minus the force's work only with the compatible force
-        self.staggered_energy = scene.energy_scheme == "compatible" and scene.momentum == "compatible"
         if self.staggered_energy:
             stages.append(st.StressPowerHeating(self, self.stress_lists, self.fit, self.correction, old=True))
-        stages += [st.Kick(self), st.Deformation(self, self.stress_lists, self.fit, self.correction)]
+        stages.append(st.Kick(self))
+        if self.staggered_energy and scene.hourglass is not None:
+            stages.append(st.HourglassHeating(self, hourglass))
+        stages.append(st.Deformation(self, self.stress_lists, self.fit, self.correction))
         if self.contact is not None:
             stages.append(self.contact)
         if self.staggered_energy:

@@ -583,6 +583,30 @@ class Deformation(Stage):
                                                                           s.velocity, s.velocity_gradient])
 
 
+class HourglassHeating(Stage):
+    """Compatible energy scheme: the hourglass heat with the kick's time-centred velocity, after
+    the kick (:func:`wsph.kernels.integrate.centred_dissipation`, then the hourglass module's
+    hand-over to the stress particles), so it equals the kinetic energy the force removed."""
+
+    name = "hourglass heat"
+
+    def __init__(self, sim, hourglass):
+        from .kernels import integrate as k
+
+        self.k = k
+        self.kernels = (k.centred_dissipation, hourglass.k.hourglass_heating)
+        self.sim, self.hourglass = sim, hourglass
+
+    def launch(self):
+        sim, m, s, hg = self.sim, self.sim.motion, self.sim.stress, self.hourglass
+        wp.launch(self.k.centred_dissipation, dim=m.count, device=sim.device,
+                  inputs=[hg.acceleration_before, m.acceleration, m.mass, m.velocity, hg.dissipation])
+        wp.launch(hg.k.hourglass_heating, dim=s.count, device=sim.device,
+                  inputs=[sim.clock, s.positions, s.spacing, s.mass, hg.stress_lists.neighbors,
+                          hg.stress_lists.count, m.positions, sim.planes, hg.dissipation, hg.owner_weight,
+                          s.energy])
+
+
 class StressPowerHeating(Stage):
     """Half of the kick's stress work into the internal energy (compatible energy scheme,
     :func:`wsph.kernels.deformation.stress_power_heating`). ``old=True``: before the kick, with
@@ -986,6 +1010,8 @@ class Hourglass(Stage):
         self.sound_speed = wp.zeros(n, dtype=wp.float64, device=sim.device)
         self.owner_weight = wp.zeros(n, dtype=wp.float64, device=sim.device)
         self.dissipation = wp.zeros(n, dtype=wp.float64, device=sim.device)
+        # compatible energy scheme: the heat is taken after the kick (HourglassHeating)
+        self.acceleration_before = wp.zeros(n, dtype=wp.vec3d, device=sim.device) if sim.staggered_energy else None
 
     def launch(self):
         sim, m, s = self.sim, self.sim.motion, self.sim.stress
@@ -993,11 +1019,15 @@ class Hourglass(Stage):
                   inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
                           s.velocity_gradient, s.sound_speed, sim.planes, self.velocity_gradient, self.sound_speed,
                           m.spacing, self.owner_weight])
+        if self.acceleration_before is not None:
+            wp.copy(self.acceleration_before, m.acceleration)
         wp.launch(self.k.hourglass_acceleration, dim=m.count, device=sim.device,
                   inputs=[m.positions, m.velocity, m.mass, m.spacing, self.velocity_gradient, self.sound_speed,
                           self.pairs.neighbors, self.pairs.count, sim.planes, float(sim.scene.hourglass.coefficient),
                           1.0 if sim.scene.hourglass.quadratic else 0.0, sim.scene.dim, m.acceleration,
                           self.dissipation])
+        if self.acceleration_before is not None:
+            return
         # the removed kinetic energy becomes heat of the stress particles (before their EOS update)
         wp.launch(self.k.hourglass_heating, dim=s.count, device=sim.device,
                   inputs=[sim.clock, s.positions, s.spacing, s.mass, self.stress_lists.neighbors,
