@@ -141,3 +141,27 @@ def test_noh_conserves_total_energy_to_round_off(cfl):
     old = Simulation(noh_planar(cfl, "centred"), device="cpu")
     old.run()
     assert abs(old.energy_budget()["total"] - start) > 1.0e-5 * start
+
+
+def test_captured_step_equals_eager_with_correction_and_compatible_energy():
+    """Moving gas on a 2:1 jump with both options: graph replay equals eager launches bit for
+    bit, and the energy budget closes."""
+
+    def scene():
+        lattice = graded_line(jump_nodes(10, 2), "planar")
+        gas = Body("gas", lattice, IdealGas(GAMMA), density=1.0, energy=2.5,
+                   velocity=lambda x: 0.1 * np.sin(6.0 * x))
+        return Scene(name="moving", geometry="planar", bodies=[gas], t_end=1.0,
+                     boundary_conditions=[ReflectingPlane(0, 0.0), ReflectingPlane(0, 1.0)],
+                     viscosity=ScalarViscosity(1.0, 1.0), integration_correction=4, energy_scheme="compatible",
+                     support_scale=2.2, boundary_support_scale=3.2)
+
+    captured = Simulation(scene(), device="cpu", capture=True)
+    eager = Simulation(scene(), device="cpu", capture=False)
+    captured.advance(50)
+    eager.advance(50)
+    for field in ("velocity", "positions"):
+        assert np.array_equal(getattr(captured.motion, field).numpy(), getattr(eager.motion, field).numpy())
+    assert np.array_equal(captured.stress.energy.numpy(), eager.stress.energy.numpy())
+    budget = captured.energy_budget()
+    assert abs(budget["total"] - captured.initial_energy["total"]) < 1.0e-12 * captured.initial_energy["total"]
