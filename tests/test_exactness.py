@@ -165,3 +165,40 @@ def test_captured_step_equals_eager_with_correction_and_compatible_energy():
     assert np.array_equal(captured.stress.energy.numpy(), eager.stress.energy.numpy())
     budget = captured.energy_budget()
     assert abs(budget["total"] - captured.initial_energy["total"]) < 1.0e-12 * captured.initial_energy["total"]
+
+
+def sod(correction: int, n_right: int = 12) -> Simulation:
+    """Sod (rho 1 / 0.125, p 1 / 0.1, gamma 1.4) on equal-mass particles: 8:1 spacing jump at the
+    diaphragm x = 0.5. The motion-particle masses are set to their cells' masses."""
+    n_left = 8 * n_right
+    nodes = np.concatenate([np.linspace(0.0, 0.5, n_left + 1), np.linspace(0.5, 1.0, n_right + 1)[1:]])
+    lattice = graded_line(nodes, "planar")
+    y = lattice.stress_positions[:, 0]
+    rho = np.where(y < 0.5, 1.0, 0.125)
+    e = np.where(y < 0.5, 2.5, 2.0)
+    half_left, half_right = 0.25 / n_left, 0.25 / n_right  # the diaphragm node's half cells
+    mass = half_left * 1.0 + half_right * 0.125
+    rho[n_left] = mass / lattice.stress_volume[n_left]
+    e[n_left] = (half_left * 2.5 + half_right * 0.125 * 2.0) / mass
+    gas = Body("gas", lattice, IdealGas(GAMMA), density=rho, energy=e)
+    scene = Scene(name="sod", geometry="planar", bodies=[gas], t_end=0.2, viscosity=ScalarViscosity(1.0, 1.0),
+                  boundary_conditions=[ReflectingPlane(0, 0.0), ReflectingPlane(0, 1.0)],
+                  integration_correction=correction)
+    sim = Simulation(scene, device="cpu")
+    x = lattice.motion_positions[:, 0]
+    sim.motion.mass.assign(np.where(x < 0.5, 1.0, 0.125) * lattice.motion_volume)
+    sim.run()
+    return sim
+
+
+def contact_blip(sim) -> float:
+    """Largest |p / p* - 1| within 0.1 cm of the exact contact (p* = 0.30313, contact at 0.6855)."""
+    s = sim.fields()["stress"]
+    x, p = s["positions"][:, 0], s["pressure"]
+    near = np.abs(x - 0.6855) < 0.1
+    return float(np.abs(p[near] / 0.30313 - 1.0).max())
+
+
+def test_sod_contact_has_no_pressure_blip_with_the_correction():
+    assert contact_blip(sod(4)) < 0.05
+    assert contact_blip(sod(0)) > 0.2
