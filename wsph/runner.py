@@ -107,6 +107,12 @@ def add_common_arguments(parser: argparse.ArgumentParser):
     parser.add_argument("--method", default="default", choices=sorted(METHODS),
                         help="method preset (wsph.methods): default (this project's) | seed (the seed paper's "
                              "choices, docs/seed_method.md); overrides the scene flags it sets")
+    parser.add_argument("--energy-scheme", default=None, choices=["centred", "compatible"],
+                        help="internal-energy update: centred (default) or compatible (kinetic + internal "
+                             "energy conserved to round-off at any CFL; docs/exactness.md)")
+    parser.add_argument("--integration-correction", type=Int(min=0), default=None, metavar="N",
+                        help="integration-constraint correction of the gradient, N conjugate-gradient iterations "
+                             "per step (uniform stress stays at rest on any arrangement; docs/exactness.md; 0: off)")
     parser.add_argument("--neighbor-search", default=None, choices=["hash_grid", "refresh"],
                         help="neighbour lists: hash_grid (cell grid) | refresh (the seed's neighbours of neighbours "
                              "of neighbours); both give the same lists; default: the method's (seed: refresh)")
@@ -280,6 +286,11 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
         from .methods import apply_method
 
         scene = apply_method(scene, args.method)
+    if getattr(args, "energy_scheme", None) is not None:
+        scene.energy_scheme = args.energy_scheme
+    if getattr(args, "integration_correction", None) is not None:
+        scene.integration_correction = int(args.integration_correction)
+    scene.validate()
     name = scene.name
     if args.t_end is not None:
         scene.t_end = float(args.t_end)
@@ -345,6 +356,15 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
     progress.close()
     say(f"  {result.steps} steps to t = {result.time:.6g} us in {result.wall_run:.2f} s "
         f"({result.particle_steps_per_second:.3g} particle-steps/s)")
+    budget = result.energy
+    if "residual" in budget:
+        say(f"  energy budget [Mbar cc]: total {energy0['total']:.10g} -> {budget['total']:.10g}; "
+            f"prescribed velocities (motion) {budget['work_prescribed_motion']:.4g}, "
+            f"stress work - force work (prescribed stress velocities, contact, hourglass) "
+            f"{budget['work_prescribed_stress']:.4g}, other internal-energy sources "
+            f"{'(with the centred update: + its time-centring error) ' if scene.energy_scheme == 'centred' else ''}"
+            f"{budget['other_internal']:.4g}, "
+            f"residual {budget['residual']:.3g} ({budget['relative_residual']:.2g} of the total)")
     final = os.path.join(out, f"{name}.h5")
     if write_outputs:  # the state first: a failing analysis or plot never loses the run
         write_state(final, sim)

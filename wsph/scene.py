@@ -568,6 +568,20 @@ class Scene:
             or a :class:`wsph.methods.Method`. On construction a preset other than
             ``"default"`` sets every choice it names (overriding the fields above); it also
             picks the neighbour search of :class:`wsph.simulation.Simulation`.
+        integration_correction: conjugate-gradient iterations per step of the
+            integration-constraint correction of the compatible gradient (docs/exactness.md):
+            a uniform stress at rest stays at rest on any particle arrangement (the discrete
+            divergence theorem ``sum_s V_s G_sa = 0`` at every motion particle away from open
+            surfaces), with the gradient still exact for linear fields, momentum and energy
+            still conserved. The first step solves to convergence, later steps refine the
+            previous solution. 0: off.
+        energy_scheme: ``"centred"`` (default): ``e^{n+1} = e^n - (p^n + p^{n+1})/2 dV + ...`` with
+            the half-step velocity's gradient, which loses energy in proportion to dt at shocks;
+            ``"compatible"`` (compatible momentum only): the internal energy takes the stress work
+            of each kick with the time-centred velocity ``(v^{n-1/2} + v^{n+1/2})/2``, exactly minus
+            the work of the compatible force, so kinetic plus internal energy is conserved to
+            round-off at any CFL (the energy is then carried at half steps; the pressure uses a
+            predicted whole-step energy). Measurements of both: docs/exactness.md.
     """
 
     name: str
@@ -595,6 +609,8 @@ class Scene:
     method: object = "default"
     support: str = "isotropic"
     support_stretch_limit: float = 4.0
+    integration_correction: int = 0
+    energy_scheme: str = "centred"
 
     def __post_init__(self):
         if self.method != "default":  # a preset (wsph.methods) sets its choices on construction
@@ -668,6 +684,13 @@ class Scene:
             raise SceneError("support", f"must be 'isotropic' or 'stretch' (got {self.support!r})")
         if _positive(self.support_stretch_limit, "support_stretch_limit") < 1.0:
             raise SceneError("support_stretch_limit", f"must be >= 1 (got {self.support_stretch_limit})")
+        if isinstance(self.integration_correction, bool) or not isinstance(self.integration_correction, int) \
+                or self.integration_correction < 0:
+            raise SceneError("integration_correction", f"must be an int >= 0 (got {self.integration_correction!r})")
+        if self.energy_scheme not in ("compatible", "centred"):
+            raise SceneError("energy_scheme", f"must be 'compatible' or 'centred' (got {self.energy_scheme!r})")
+        if self.integration_correction and self.momentum != "compatible":
+            raise SceneError("integration_correction", "needs momentum='compatible'")
         if self.viscosity is not None:
             self.viscosity.validate("viscosity")
         if self.hourglass is not None:

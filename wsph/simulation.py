@@ -103,6 +103,26 @@ class RunResult:
         return (self.n_motion + self.n_stress) * self.steps / max(self.wall_run, 1e-12)
 
 
+class EnergyBudgetArrays:
+    """Cumulative per-particle terms of the energy budget [Mbar cc] (device arrays, summed on
+    the host by :meth:`Simulation.energy_budget`): ``force_work`` (motion: the work of all
+    forces with the time-centred velocity of each kick), ``constraint_work`` (motion: the rest
+    of the kinetic-energy change, done by prescribed velocities), ``stress_heat`` (stress: the
+    stress work put into the internal energy by the compatible energy scheme)."""
+
+    def __init__(self, n_motion: int, n_stress: int, device):
+        self.force_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
+        self.constraint_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
+        self.stress_heat = wp.zeros(n_stress, dtype=wp.float64, device=device)
+
+    def arrays(self) -> list:
+        return [self.force_work, self.constraint_work, self.stress_heat]
+
+    def checkpoint_arrays(self) -> dict:
+        return {"force_work": self.force_work, "constraint_work": self.constraint_work,
+                "stress_heat": self.stress_heat}
+
+
 class Simulation:
     """One run of a scene on one device.
 
@@ -161,6 +181,7 @@ class Simulation:
         self.planes.flags = int(flags)
         self.motion = MotionParticles(scene, d)
         self.stress = StressParticles(scene, d)
+        self.budget = EnergyBudgetArrays(self.motion.count, self.stress.count, d)
         clock = np.zeros(clock_slots.CLOCK_SIZE)
         clock[clock_slots.T_END] = scene.t_end
         self.clock = wp.array(clock, dtype=wp.float64, device=d)
@@ -206,23 +227,38 @@ class Simulation:
         stages = [self.timestep]
         # both momentum forms gather over the transpose of the stress->motion lists
         self.transpose = st.TransposeLists(self, "transpose[stress->motion]", self.stress_lists, self.motion.count)
+        # the stress work equals minus the force's work only with the compatible force
+        self.staggered_energy = scene.energy_scheme == "compatible" and scene.momentum == "compatible"
+        self.correction = None
         if scene.momentum == "compatible":
-            stages += [self.stress_lists, self.transpose, self.fit,
-                       st.CompatibleMomentum(self, self.transpose, self.fit,
-                                             self.contact.normal if self.contact else None)]
+            stages += [self.stress_lists, self.transpose, self.fit]
+            if scene.integration_correction:
+                self.correction = st.IntegrationCorrection(self, self.stress_lists, self.transpose, self.fit,
+                                                           scene.integration_correction)
+                stages.append(self.correction)
+            stages.append(st.CompatibleMomentum(self, self.transpose, self.fit,
+                                                self.contact.normal if self.contact else None, self.correction))
         else:
             stages += [self.stress_lists, self.transpose, self.fit, st.DirectMomentum(self, self.transpose)]
         if scene.hourglass is not None:
             query = st.PairQuery(self.motion, scene.hourglass.support_scale, self.device)
             self.pair_lists = search(self, "neighbors[motion->motion]", query, self.motion, guess, 2)
-            stages += [self.pair_lists, st.Hourglass(self, self.transpose, self.pair_lists, self.stress_lists)]
+            hourglass = st.Hourglass(self, self.transpose, self.pair_lists, self.stress_lists)
+            stages += [self.pair_lists, hourglass]
         self.stress_stress_lists = None
         if scene.density_update == "stress_lattice":
             self.stress_stress_lists = search(self, "neighbors[stress->stress]", self.stress, self.stress, guess, 3)
             stages.append(self.stress_stress_lists)
-        stages += [st.Kick(self), st.Deformation(self, self.stress_lists, self.fit)]
+        if self.staggered_energy:
+            stages.append(st.StressPowerHeating(self, self.stress_lists, self.fit, self.correction, old=True))
+        stages.append(st.Kick(self))
+        if self.staggered_energy and scene.hourglass is not None:
+            stages.append(st.HourglassHeating(self, hourglass))
+        stages.append(st.Deformation(self, self.stress_lists, self.fit, self.correction))
         if self.contact is not None:
             stages.append(self.contact)
+        if self.staggered_energy:
+            stages.append(st.StressPowerHeating(self, self.stress_lists, self.fit, self.correction))
         if isinstance(scene.viscosity, ScalarViscosity):
             stages.append(st.ScalarViscosityStage(self))
         elif isinstance(scene.viscosity, TensorViscosity):
@@ -280,6 +316,8 @@ class Simulation:
         for stage in self.graph.stages:
             if isinstance(stage, (st.FitGeometry, st.Deformation, st.DirectMomentum, st.CompatibleMomentum)):
                 stage.launch()
+            elif isinstance(stage, st.IntegrationCorrection):
+                self.correction_solve = stage.solve()
 
     def _state_arrays(self) -> list:
         m, s = self.motion, self.stress
@@ -288,7 +326,9 @@ class Simulation:
                 + (list(self.surface_stage.checkpoint_arrays().values()) if self.surface_stage is not None else [])
                 + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else [])
                 + (list(self.support_tracker.checkpoint_arrays().values()) if self.support_tracker is not None
-                   else []))
+                   else [])
+                + (self.correction.state_arrays() if self.correction is not None else [])
+                + self.budget.arrays())
 
     # ------------------------------------------------------------------ running
     def _keep_good_state(self):
@@ -432,7 +472,7 @@ class Simulation:
         m, s = self.motion, self.stress
         motion = dict.fromkeys(tuple(m.state_fields) + ("acceleration", "density"))
         stress = dict.fromkeys(tuple(s.state_fields) + ("density_old",))
-        stages = {}
+        stages = {"energy budget": self.budget.checkpoint_arrays()}
         for stage in self.graph.stages:
             kept = getattr(stage, "checkpoint_arrays", None)
             if kept is not None:
@@ -513,10 +553,23 @@ class Simulation:
         return {"motion": motion, "stress": stress}
 
     def energy_budget(self) -> dict:
-        """Kinetic, internal and total energy [Mbar cc] (geometry-weighted, see wsph.lattice).
+        """Kinetic, internal and total energy [Mbar cc] (geometry-weighted, see wsph.lattice),
+        and the named terms of the budget since the start of the run.
 
         With strength, ``plastic_work`` is the plastic work done so far: already part of
         ``internal`` (it heats the material), reported separately, not added again.
+
+        Terms (each cumulative, [Mbar cc]):
+          ``work_prescribed_motion``: work of the prescribed motion-particle velocities (the
+          part of each particle's kinetic-energy change the forces did not do);
+          ``work_prescribed_stress``: stress work minus force work, ``sum_s heat_s + sum_a
+          W_a`` — the work done through prescribed stress-particle velocities (fixed
+          velocities, contact) and by forces that are not the adjoint of the stress work
+          (hourglass); 0 to round-off in a closed system (compatible energy scheme only);
+          ``other_internal``: the rest of the internal-energy change (hourglass heat, surface
+          corrections, energy floor); with ``energy_scheme="centred"``: the internal-energy
+          change plus the force work, which includes that scheme's time-centring error;
+          ``residual``: total change minus the three terms: 0 to round-off.
         """
         v = self.motion.velocity.numpy()
         kinetic = 0.5 * float(np.sum(self.motion.mass.numpy() * np.sum(v * v, axis=1)))
@@ -524,4 +577,17 @@ class Simulation:
         out = {"kinetic": kinetic, "internal": internal, "total": kinetic + internal}
         if self.stress.has_strength:
             out["plastic_work"] = float(np.sum(self.stress.mass.numpy() * self.stress.plastic_work.numpy()))
+        start = getattr(self, "initial_energy", None)
+        if start is not None:
+            force = float(np.sum(self.budget.force_work.numpy()))
+            heat = float(np.sum(self.budget.stress_heat.numpy()))
+            motion = float(np.sum(self.budget.constraint_work.numpy()))
+            if self.staggered_energy:
+                stress, other = heat + force, internal - start["internal"] - heat
+            else:
+                stress, other = 0.0, internal - start["internal"] + force
+            change = out["total"] - start["total"]
+            out.update(work_prescribed_motion=motion, work_prescribed_stress=stress, other_internal=other,
+                       residual=change - motion - stress - other,
+                       relative_residual=(change - motion - stress - other) / max(abs(start["total"]), 1e-300))
         return out
