@@ -256,7 +256,12 @@ def plot_rods(sim, path, title: str, radius: float, reference: dict | None = Non
     r_ref = reference["radius"] if reference is not None else 0.0
     half = 1.15 * max(r_ref, y[:, 0].max())
     axes[1].set_xlim(-half, half)
-    axes[1].set_ylim(z_mid - 0.75, z_mid + 0.75)
+    if len(faces) > 1:  # two rods: the zoom centred on the faces
+        axes[1].set_ylim(z_mid - 0.75, z_mid + 0.75)
+    else:  # one rod on a wall: the wall drawn, the zoom above it
+        for ax in axes:
+            ax.axhline(0.0, color="k", lw=1.4, label="wall" if ax is axes[0] else None)
+        axes[1].set_ylim(zs[0] - 0.15, zs[0] + 1.05)
     axes[0].set_xlim(-2.2 * radius, 2.2 * radius)
     axes[0].set_title("whole rods", fontsize=10)
     axes[1].set_title("the impact face", fontsize=10)
