@@ -35,9 +35,12 @@ axis, so a wrapped axis is never visited twice) and, in each, the range of one g
 
 import warp as wp
 
-# Cell coordinates are clamped to +-2^30 so that far-away or non-finite positions (which the
-# guards report) cannot overflow the integer arithmetic.
-COORD_LIMIT = wp.constant(wp.float64(1073741824.0))
+from .guards import halted
+
+# Cell coordinates are clamped to +-2^29 so that far-away or non-finite positions (which the
+# guards report) cannot overflow the integer arithmetic: the difference of two coordinates
+# (2^30 at most) and a coordinate plus the table size both fit in int32.
+COORD_LIMIT = wp.constant(wp.float64(536870912.0))
 
 
 @wp.struct
@@ -50,6 +53,10 @@ class CellGrid:
     cell_start: wp.array(dtype=wp.int32)
     cell_end: wp.array(dtype=wp.int32)
     sorted_ids: wp.array(dtype=wp.int32)
+    #: the simulation's fault record (:mod:`.guards`): once ``fault[0]`` is set, builds and
+    #: queries of this grid do nothing (the replayed steps after a fault must not index
+    #: anything from a blown-up state)
+    fault: wp.array(dtype=wp.int32)
 
 
 @wp.func
@@ -77,8 +84,9 @@ def row_base(grid: CellGrid, cy: int, cz: int) -> int:
 
 @wp.func
 def row_key(grid: CellGrid, base: int, cx: int, group: int) -> int:
-    """Table entry of cell (cx, cy, cz) and one group, from its row's ``row_base``."""
-    return (base + wrap(cx, grid.dims[0])) * grid.groups + group
+    """Table entry of cell (cx, cy, cz) and one group, from its row's ``row_base``; a group
+    outside ``[0, groups)`` is clamped, so the entry is always inside the table."""
+    return (base + wrap(cx, grid.dims[0])) * grid.groups + wp.clamp(group, 0, grid.groups - 1)
 
 
 @wp.func
@@ -101,8 +109,12 @@ def query_high(grid: CellGrid, p: wp.vec3d, radius: wp.float64, low: wp.vec3i) -
     out = wp.vec3i(0, 0, 0)
     for k in range(3):
         hi = cell_coord(p[k] + radius, grid.inv_width)
+        # (no overflow: both coordinates are within +-2^29) a huge radius (a blown-up spacing)
+        # then costs one pass over the table, never a loop of 2^31 cells
         if hi - low[k] >= grid.dims[k]:
             hi = low[k] + grid.dims[k] - 1
+        if hi < low[k]:  # a non-finite radius
+            hi = low[k]
         out[k] = hi
     return out
 
@@ -115,8 +127,12 @@ def cell_grid_keys(
     keys: wp.array(dtype=wp.int32),
     ids: wp.array(dtype=wp.int32),
 ):
-    """keys[i] = table entry of point i's cell and group; ids[i] = i (sorted along)."""
+    """keys[i] = table entry of point i's cell and group; ids[i] = i (sorted along).
+    After a fault (:func:`.guards.halted`) the previous build's sorted keys and ids stay, so
+    the sort that follows keeps them and the tables stay consistent."""
     i = wp.tid()
+    if halted(grid.fault):
+        return
     p = positions[i]
     keys[i] = cell_key(grid, cell_coord(p[0], grid.inv_width), cell_coord(p[1], grid.inv_width),
                        cell_coord(p[2], grid.inv_width), group[i])
@@ -128,10 +144,13 @@ def cell_grid_clear_keys(
     keys: wp.array(dtype=wp.int32),
     cell_start: wp.array(dtype=wp.int32),
     cell_end: wp.array(dtype=wp.int32),
+    fault: wp.array(dtype=wp.int32),
 ):
     """Empty the table entries of the previous build's (sorted) keys: O(points), not O(cells).
     Threads sharing a key all write the same zero."""
     i = wp.tid()
+    if halted(fault):
+        return
     k = keys[i]
     cell_start[k] = 0
     cell_end[k] = 0
@@ -143,10 +162,13 @@ def cell_grid_ranges(
     count: int,
     cell_start: wp.array(dtype=wp.int32),
     cell_end: wp.array(dtype=wp.int32),
+    fault: wp.array(dtype=wp.int32),
 ):
     """After the sort: the first and one-past-last sorted position of each key present
     (each entry is written by exactly one thread: the one at the range's edge)."""
     i = wp.tid()
+    if halted(fault):
+        return
     k = keys[i]
     if i == 0:
         cell_start[k] = 0

@@ -52,6 +52,7 @@ import warp as wp
 
 from .boundary import free_components, segment_normal
 from .cell_grid import CellGrid, query_high, query_low, row_base, row_key
+from .guards import halted
 from .mls import complete_velocity_gradient
 
 
@@ -157,6 +158,8 @@ def contact_detect(
     of this step before the constraint, ``gap`` [cm] (large when no partner).
     """
     i = wp.tid()
+    if halted(grid.fault):
+        return  # after a fault: nothing is searched in a blown-up state (the host restores)
     reset_contact(i, contact_normal, contact_speed, contact_tangent, partner, partner_t, normal_velocities, gap)
     if contact_surface[i] == 0:
         return

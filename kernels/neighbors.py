@@ -17,12 +17,30 @@ so results are deterministic and identical across devices and grid cell sizes.
 incomplete, ``overflow[overflow_slot]`` is set to the largest count seen (the time-step
 kernel then freezes the clock), and the host grows the
 capacity and redoes the step. Nothing is dropped silently.
+
+Bounds: a row is written only at slots ``0 <= k < capacity``, and the running count saturates
+at ``COUNT_LIMIT`` (a blown-up support radius can make every source a candidate of every
+visited cell; an int32 count that wrapped negative would otherwise pass the capacity test and
+write before the row). After a fault (:func:`.guards.halted`) the builds and refreshes leave
+the previous lists as they are.
 """
 
 import warp as wp
 
 from .cell_grid import CellGrid, query_high, query_low, row_base, row_key
+from .guards import halted
 from .mirror import MirrorPlanes, entry_code, entry_index, is_own_image, make_entry, mirror_option, reflect_point
+
+#: a count never grows past this (well above any capacity; far below the int32 limit)
+COUNT_LIMIT = wp.constant(1 << 30)
+
+
+@wp.func
+def count_one_more(n: int) -> int:
+    """``n + 1``, saturating at ``COUNT_LIMIT``."""
+    if n < COUNT_LIMIT:
+        return n + 1
+    return n
 
 
 @wp.kernel
@@ -48,6 +66,8 @@ def build_neighbor_lists(
     its own image there and is not listed twice.
     """
     i = wp.tid()
+    if halted(grid.fault):
+        return
     capacity = neighbors.shape[1]
     p = query_positions[i]
     radius = query_radius_scale[i] * query_spacing[i]
@@ -78,13 +98,16 @@ def build_neighbor_lists(
                                                                  wp.float64(1.0e-9) * source_spacing[j]):
                                     entry = make_entry(j, code)
                                     if n < capacity:
-                                        # insertion into the sorted row
+                                        # insertion into the sorted row (slot k - 1 is read
+                                        # only while k > 0)
                                         k = n
-                                        while k > 0 and neighbors[i, k - 1] > entry:
+                                        while k > 0:
+                                            if neighbors[i, k - 1] <= entry:
+                                                break
                                             neighbors[i, k] = neighbors[i, k - 1]
                                             k -= 1
                                         neighbors[i, k] = entry
-                                    n += 1
+                                    n = count_one_more(n)
     count[i] = n
     if n > capacity:
         # benign race: every writer stores a value > capacity, and the host only asks
@@ -163,7 +186,7 @@ def insert_unique(neighbors: wp.array2d(dtype=wp.int32), i: int, n: int, entry: 
             neighbors[i, k] = neighbors[i, k - 1]
             k -= 1
         neighbors[i, lo] = entry
-    return n + 1
+    return count_one_more(n)
 
 
 @wp.func
@@ -239,6 +262,7 @@ def refresh_lists_rows(
     count: wp.array(dtype=wp.int32),
     overflow: wp.array(dtype=wp.int32),
     overflow_slot: int,
+    fault: wp.array(dtype=wp.int32),
 ):
     """The seed's candidate refresh, with the middle hop given as fixed-capacity rows.
 
@@ -258,6 +282,8 @@ def refresh_lists_rows(
     three hops in full (the seed's definition).
     """
     i = wp.tid()
+    if halted(fault):
+        return
     capacity = neighbors.shape[1]
     p = query_positions[i]
     radius = query_radius_scale[i] * query_spacing[i]
@@ -302,10 +328,13 @@ def refresh_lists_transposed(
     count: wp.array(dtype=wp.int32),
     overflow: wp.array(dtype=wp.int32),
     overflow_slot: int,
+    fault: wp.array(dtype=wp.int32),
 ):
     """As :func:`refresh_lists_rows`, with the middle hop the exact transpose of ``previous``
     (CSR ``partner_offsets``/``partner_values`` from :func:`transpose_offsets`)."""
     i = wp.tid()
+    if halted(fault):
+        return
     capacity = neighbors.shape[1]
     p = query_positions[i]
     radius = query_radius_scale[i] * query_spacing[i]
@@ -348,6 +377,7 @@ def refresh_add_bridged(
     count: wp.array(dtype=wp.int32),
     overflow: wp.array(dtype=wp.int32),
     overflow_slot: int,
+    fault: wp.array(dtype=wp.int32),
 ):
     """Adds to refreshed motion->motion lists the candidates that share a stress particle with
     the query: ``j in bridge[s]`` (the current stress->motion lists) for every ``s`` listing
@@ -358,6 +388,8 @@ def refresh_add_bridged(
     step, as the corner particle of a converging flow can for a few steps; the stress lists
     still connect it to the particles around it."""
     i = wp.tid()
+    if halted(fault):
+        return
     capacity = neighbors.shape[1]
     p = query_positions[i]
     radius = query_radius_scale[i] * query_spacing[i]

@@ -70,7 +70,7 @@ class CellGridBuilder:
     is the :class:`~wsph.kernels.cell_grid.CellGrid` the query kernels take.
     """
 
-    def __init__(self, dims, cell_width: float, n_points: int, n_groups: int, device):
+    def __init__(self, dims, cell_width: float, n_points: int, n_groups: int, device, fault=None):
         from .kernels import cell_grid as k
 
         self.k = k
@@ -92,19 +92,22 @@ class CellGridBuilder:
         grid.cell_start = wp.zeros(entries, dtype=wp.int32, device=device)
         grid.cell_end = wp.zeros(entries, dtype=wp.int32, device=device)
         grid.sorted_ids = self.ids
+        # the simulation's fault record (builds and queries stop once a guard trips); a grid
+        # of its own (tests) gets a record that never trips
+        grid.fault = fault if fault is not None else wp.zeros(9, dtype=wp.int32, device=device)
         self.grid = grid
 
     #: most cells per used axis, by dimension (the table wraps beyond: bounded memory)
     MAX_CELLS = {1: 1 << 22, 2: 4096, 3: 256}
 
     @classmethod
-    def over_domain(cls, domain, dim: int, cell_width: float, n_points: int, n_groups: int, device):
+    def over_domain(cls, domain, dim: int, cell_width: float, n_points: int, n_groups: int, device, fault=None):
         """A grid whose cells of ``cell_width`` [cm] cover ``domain`` (lo, hi) [cm] along the
         ``dim`` used axes (at most ``MAX_CELLS[dim]`` per axis), one cell along the others."""
         lo, hi = domain
         dims = [int(min(max(np.ceil((hi[k] - lo[k]) / cell_width), 1), cls.MAX_CELLS[dim])) if k < dim else 1
                 for k in range(3)]
-        return cls(dims, cell_width, n_points, n_groups, device)
+        return cls(dims, cell_width, n_points, n_groups, device, fault)
 
     def build(self, positions, groups):
         """Sort ``positions`` (vec3d [cm]) with their ``groups`` (int32) into the grid."""
@@ -113,10 +116,12 @@ class CellGridBuilder:
             return
         # empty the entries the previous build filled (O(n), not O(cells); several threads may
         # clear one entry, all writing the same zero)
-        wp.launch(k.cell_grid_clear_keys, dim=n, device=self.device, inputs=[self.keys, g.cell_start, g.cell_end])
+        wp.launch(k.cell_grid_clear_keys, dim=n, device=self.device,
+                  inputs=[self.keys, g.cell_start, g.cell_end, g.fault])
         wp.launch(k.cell_grid_keys, dim=n, device=self.device, inputs=[positions, groups, g, self.keys, self.ids])
         wp.utils.radix_sort_pairs(self.keys, self.ids, n, 0, self.end_bit)
-        wp.launch(k.cell_grid_ranges, dim=n, device=self.device, inputs=[self.keys, n, g.cell_start, g.cell_end])
+        wp.launch(k.cell_grid_ranges, dim=n, device=self.device,
+                  inputs=[self.keys, n, g.cell_start, g.cell_end, g.fault])
 
 
 class NeighborSearch(Stage):
@@ -136,7 +141,7 @@ class NeighborSearch(Stage):
         scale = max(float(query.radius_scale.numpy().max()), 1.0)
         self.cell = float(scale * max(query.spacing.numpy().max(), source.spacing.numpy().max()))
         self.grid = CellGridBuilder.over_domain(sim.domain, sim.scene.dim, self.cell, source.count,
-                                                len(sim.scene.bodies), sim.device)
+                                                len(sim.scene.bodies), sim.device, sim.fault)
         self.kernels = self.kernels + self.grid.kernels
         self.overflow_slot = overflow_slot
         self.count = wp.zeros(query.count, dtype=wp.int32, device=sim.device)
@@ -205,7 +210,7 @@ class NeighborRefresh(NeighborSearch):
         (distinct arrays of this relation's shapes), through this stage's partner."""
         common = [self.query.positions, self.query.spacing, self.query.radius_scale, self.source.positions,
                   self.source.spacing, self.sim.planes, float(self.hop_reach), neighbors, count,
-                  self.sim.overflow, self.overflow_slot]
+                  self.sim.overflow, self.overflow_slot, self.sim.fault]
         if isinstance(self.partner, TransposeLists):
             wp.launch(self.k.refresh_lists_transposed, dim=self.query.count, device=self.sim.device,
                       inputs=[previous, previous_count, self.partner.offsets, self.partner.values] + common)
@@ -220,7 +225,7 @@ class NeighborRefresh(NeighborSearch):
                       inputs=[transpose.offsets, transpose.values, stress_lists.neighbors, stress_lists.count,
                               self.query.positions, self.query.spacing, self.query.radius_scale,
                               self.source.positions, self.source.spacing, self.sim.planes, neighbors, count,
-                              self.sim.overflow, self.overflow_slot])
+                              self.sim.overflow, self.overflow_slot, self.sim.fault])
 
 
 NEIGHBOR_SEARCHES = {"hash_grid": NeighborSearch, "refresh": NeighborRefresh}
@@ -529,14 +534,17 @@ class Guards(Stage):
         lo, hi = sim.domain
         self.lo = wp.vec3d(*lo)
         self.hi = wp.vec3d(*hi)
+        # a support wider than the domain only comes from a blown-up spacing
+        self.largest_spacing = float(max(h - l for l, h in zip(lo[:sim.scene.dim], hi[:sim.scene.dim])))
 
     def launch(self):
         sim, m, s = self.sim, self.sim.motion, self.sim.stress
         wp.launch(self.k.check_stress_particles, dim=s.count, device=sim.device,
-                  inputs=[sim.clock, sim.steps, s.positions, s.density, s.energy, s.pressure, self.lo, self.hi,
-                          sim.fault, sim.fault_time])
+                  inputs=[sim.clock, sim.steps, s.positions, s.density, s.energy, s.pressure, s.spacing, self.lo,
+                          self.hi, self.largest_spacing, sim.fault, sim.fault_time])
         wp.launch(self.k.check_motion_particles, dim=m.count, device=sim.device,
-                  inputs=[sim.clock, sim.steps, m.positions, m.velocity, self.lo, self.hi, sim.fault, sim.fault_time])
+                  inputs=[sim.clock, sim.steps, m.positions, m.velocity, m.spacing, self.lo, self.hi,
+                          self.largest_spacing, sim.fault, sim.fault_time])
         wp.launch(self.t.advance_clock, dim=1, device=sim.device, inputs=[sim.clock, sim.steps])
 
 
@@ -709,7 +717,8 @@ class ContactStage(Stage):
             self.tolerance = min(float(c.tolerance) for c in pairs)
             self.search_scale = max(float(c.search_scale) for c in pairs)
             self.cell = float(self.search_scale * s.spacing.numpy().max())
-            self.grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.cell, n, len(scene.bodies), d)
+            self.grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.cell, n, len(scene.bodies), d,
+                                                    sim.fault)
             self.kernels = (k.contact_detect,) + self.kernels + self.grid.kernels
         self.surface_stage = None  # set by the simulation: its unprojected stresses feed the search
 
