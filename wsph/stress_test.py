@@ -45,6 +45,11 @@ Cases (units cm, g, us; Mbar):
 * ``impact_1d`` / ``impact_2d``: Johnson-Cook Armco iron, a bar and a block, striking a rigid
   wall at 10x the Taylor speed (0.221 cm/us): stable (1D: the stress behind the shock
   against the Hugoniot ``rho0 Us v``; 2D: energy and layout) or a clear error.
+* ``copper_mirror_12_cadence20``: the copper Taylor bar (rho0 8.93, E 117 GPa, nu 0.35, yield
+  0.4 GPa with a 0.1 GPa tangent modulus, 3.24 x 0.32 cm, 227 m/s) on a mirror wall at 12
+  cells across the radius, sampled every 2 us with the host looking every 20 steps. It used
+  to die with a segmentation fault near 20 us (the steps replayed after the blow-up rebuilt
+  the neighbour lists from positions of 1e25 cm); it must end, stable or with a clear error.
 
 Walls and symmetry planes are :class:`~wsph.scene.ReflectingPlane` mirror images. The solid
 cases leave free surfaces to the weak form (a stress particle on the surface keeps the
@@ -749,6 +754,59 @@ def run_taylor_fast(params: dict, device: str) -> dict:
 TAYLOR_FAST = dict(speed=10 * TAYLOR_SPEED, spacing=0.076, t_end=20.0, energy_tolerance=0.05)
 
 
+def copper_bar_scene(cells: int, t_end: float, wall: str = "mirror") -> Scene:
+    """The copper Taylor bar of the finite-element benchmark, through the public API: rho0
+    8.93 g/cc, E 117 GPa, nu 0.35 (linear EOS: Mie-Grueneisen with s = Gamma0 = 0 and
+    ``c0 = sqrt(K / rho0)``), yield 0.4 GPa with linear hardening of tangent modulus 0.1 GPa
+    (Johnson-Cook A 0.004, B 0.001 Mbar, n 1, C 0, thermal softening off), length 3.24 cm,
+    radius 0.32 cm, 227 m/s, ``cells`` across the radius; ``wall`` "mirror" (ReflectingPlane)
+    or "rigid" (RigidWall)."""
+    from .lattice import grid_lattice
+    from .materials import JohnsonCook, MieGruneisen, Solid
+    from .scene import FreeSurface, HourglassControl, RigidWall, SwitchedTensorViscosity, SymmetryAxis
+
+    rho0, young, poisson = 8.93, 1.17, 0.35
+    shear, bulk = young / (2.0 * (1.0 + poisson)), young / (3.0 * (1.0 - 2.0 * poisson))
+    radius, length, speed = 0.32, 3.24, 0.0227
+    copper = Solid(MieGruneisen(rho0=rho0, c0=math.sqrt(bulk / rho0), s=0.0, gamma0=0.0, name="copper (linear)"),
+                   JohnsonCook(shear_modulus=shear, A=0.004, B=0.001, n=1.0, C=0.0, m=1.0, T_room=294.0,
+                               T_melt=1356.0, specific_heat=383.0e-8, taylor_quinney=0.0),
+                   name="copper, linear hardening")
+    h = radius / cells
+    n_z = int(round(length / h))
+    lat = grid_lattice([0.0, 0.0], [radius, n_z * h], h, "rz")
+    stretch = length / (n_z * h)  # exact length
+    lat.stress_positions[:, 1] *= stretch
+    lat.motion_positions[:, 1] *= stretch
+    lat.stress_volume = lat.stress_volume * stretch
+    lat.motion_volume = lat.motion_volume * stretch
+    plane = ReflectingPlane(axis=1, position=0.0) if wall == "mirror" else RigidWall(axis=1, position=0.0, bodies=(0,))
+    return Scene(name=f"copper_{wall}_{cells}", geometry="rz",
+                 bodies=[Body("copper bar", lat, copper, density=rho0, velocity=(0.0, -speed, 0.0))],
+                 boundary_conditions=[SymmetryAxis(), plane, FreeSurface(0)], t_end=t_end,
+                 viscosity=SwitchedTensorViscosity(0.3, 0.25), hourglass=HourglassControl(0.1), cfl=0.5,
+                 domain=((-0.5 * radius, -0.5 * length, -1.0), (4.0 * radius, 1.5 * length, 1.0)))
+
+
+def run_copper_cadence(params: dict, device: str) -> dict:
+    """The copper bar sampled every ``sample`` us with host checks every ``cadence`` steps:
+    it must reach ``t_end`` stable or stop with a guard's message (SimulationFault)."""
+    scene = copper_bar_scene(params["cells"], params["t_end"], params.get("wall", "mirror"))
+    sim = _run_scene(scene, device, cadence=params["cadence"])
+    t = 0.0
+    while t < params["t_end"] - 1e-12:
+        t = min(t + params["sample"], params["t_end"])
+        sim.run(until=t)
+    y = sim.stress.positions.numpy()
+    ok = _all_finite(sim)
+    return {"quantity": "final length [cm]", "value": float(y[:, 1].max() - y[:, 1].min()), "passed": ok,
+            "steps": sim.step_count(), "particles": sim.motion.count + sim.stress.count,
+            "detail": f"{params['cells']} cells, cadence {params['cadence']}, reached t = {sim.time_now():.3g} us"}
+
+
+COPPER_CADENCE = dict(cells=12, t_end=80.0, sample=2.0, cadence=20)
+
+
 CASES = [
     *[Case(f"stiff_K{f:g}", f"elastic bar between mirror walls, moduli x{f:g}", stiff_case(f), STIFF, STIFF_QUICK,
            ("stiff",)) for f in (1.0, 10.0, 100.0, 1.0e4)],
@@ -784,6 +842,9 @@ CASES = [
          dict(IMPACT_2D, cells=20, samples=10), ("solid", "extreme")),
     Case("taylor_10x", "Taylor impact RZ (rod on rigid wall) at 10x the seed's speed", run_taylor_fast,
          TAYLOR_FAST, dict(TAYLOR_FAST, t_end=4.0), ("solid", "extreme", "error-ok")),
+    Case("copper_mirror_12_cadence20", "copper Taylor bar, 12 cells, mirror wall, host check every 20 steps",
+         run_copper_cadence, COPPER_CADENCE, dict(COPPER_CADENCE, cells=3, t_end=4.0),
+         ("solid", "extreme", "error-ok")),
 ]
 
 
