@@ -121,6 +121,42 @@ def corner_tangent(n: wp.vec3d, n_other: wp.vec3d, other_free: bool, mask: int, 
     return out
 
 
+@wp.func
+def half_segment_area(y_i: wp.vec3d, y_j: wp.vec3d, n_hoop: int) -> wp.float64:
+    """Area [cm^2 per unit depth, planar; cm^2 per radian, RZ] of the half of segment i-j next
+    to ``y_i``: ``l/2`` planar, ``(l/2)(3 r_i + r_j)/4`` in RZ (the integral of r over it)."""
+    half = wp.float64(0.5) * wp.length(y_j - y_i)
+    if n_hoop > 0:
+        return half * (wp.float64(3.0) * y_i[0] + y_j[0]) / wp.float64(4.0)
+    return half
+
+
+@wp.func
+def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, y_other: wp.vec3d,
+                         n_other: wp.vec3d, other_counts: bool, n: wp.vec3d, volume: wp.float64,
+                         n_hoop: int) -> wp.vec3d:
+    """The vector ``e' = -(A / V) n`` [1/cm] that replaces the fit's ``e`` for a particle whose
+    velocity is prescribed along the contact normal ``n``.
+
+    ``A`` is the particle's share of the contact face, projected on ``n`` (half of the facing
+    segment and, unless it is a corner's free side, half of the other one), ``V`` its volume.
+    Why: a prescribed ``v_s`` enters the one-sided fit as ``L = sum w v_a (B d)^T - v_s e^T``, so
+    the force the particle passes to the body is ``-V sigma e``; with the MLS ``e`` that is
+    ``V |e| = 3/4`` of the face area in 1D and about 0.5-0.6 of it on a 2D face, and the face
+    particle's stress rises until that smaller force balances the body (1.3-2 times the
+    interior's normal stress, yield at 60% of the yield speed). The gradient
+    ``L = L_fit - (v_s - v_fit) e'^T`` is just as exact for linear fields (the correction
+    vanishes when the prescribed velocity is the fitted one) and passes ``A sigma n``: the
+    half-cell identity ``V L = A (v_inside - v_face) n^T`` of a finite volume.
+    """
+    area = half_segment_area(y_i, y_facing, n_hoop) * wp.max(wp.dot(n_facing, n), wp.float64(0.0))
+    if other_counts:
+        area += half_segment_area(y_i, y_other, n_hoop) * wp.max(wp.dot(n_other, n), wp.float64(0.0))
+    if volume <= wp.float64(0.0):
+        return wp.vec3d(0.0, 0.0, 0.0)
+    return -(area / volume) * n
+
+
 @wp.kernel
 def contact_detect(
     grid: CellGrid,
@@ -139,9 +175,11 @@ def contact_detect(
     raw_viscous_stress: wp.array(dtype=wp.mat33d),
     density: wp.array(dtype=wp.float64),
     sound_speed: wp.array(dtype=wp.float64),
+    mass: wp.array(dtype=wp.float64),
     search_scale: wp.float64,
     tolerance: wp.float64,
     dim: int,
+    n_hoop: int,
     contact_normal: wp.array(dtype=wp.vec3d),
     contact_speed: wp.array(dtype=wp.float64),
     contact_tangent: wp.array(dtype=wp.vec3d),
@@ -149,6 +187,7 @@ def contact_detect(
     partner_t: wp.array(dtype=wp.float64),
     normal_velocities: wp.array(dtype=wp.vec2d),
     gap: wp.array(dtype=wp.float64),
+    face_e: wp.array(dtype=wp.vec3d),
 ):
     """Partner segment, normal, Riemann state and activity of each contact-surface particle.
 
@@ -161,6 +200,7 @@ def contact_detect(
     if halted(grid.fault):
         return  # after a fault: nothing is searched in a blown-up state (the host restores)
     reset_contact(i, contact_normal, contact_speed, contact_tangent, partner, partner_t, normal_velocities, gap)
+    face_e[i] = wp.vec3d(0.0, 0.0, 0.0)
     if contact_surface[i] == 0:
         return
     yi = positions[i]
@@ -226,10 +266,14 @@ def contact_detect(
     na_next = segment_normal(yi, positions[loop_next[i]])
     n_a = na_prev
     n_other = na_next
+    y_facing = positions[loop_prev[i]]
+    y_other = positions[loop_next[i]]
     other_free = free_next[i] >= 0
     if -wp.dot(na_next, n_b) > -wp.dot(na_prev, n_b):
         n_a = na_next
         n_other = na_prev
+        y_facing = positions[loop_next[i]]
+        y_other = positions[loop_prev[i]]
         other_free = free_prev[i] >= 0
     mask = shear_free_mask[i]
     n = free_components(n_a - n_b, mask, dim)
@@ -270,7 +314,10 @@ def contact_detect(
         correction = wp.float64(0.5) * wp.max(g, wp.float64(0.0)) / dt
     contact_normal[i] = n
     contact_speed[i] = riemann_velocity(z_a, z_b, s_a, s_b, u_a, u_b) + correction
-    contact_tangent[i] = corner_tangent(n, n_other, other_free, mask, dim)
+    tangent = corner_tangent(n, n_other, other_free, mask, dim)
+    contact_tangent[i] = tangent
+    face_e[i] = face_gradient_vector(yi, y_facing, n_a, y_other, n_other, wp.length_sq(tangent) < wp.float64(0.25),
+                                     n, mass[i] / density[i], n_hoop)
 
 
 WALL_PARTNER = wp.constant(-2)
@@ -300,8 +347,10 @@ def rigid_wall_detect(
     raw_viscous_stress: wp.array(dtype=wp.mat33d),
     density: wp.array(dtype=wp.float64),
     sound_speed: wp.array(dtype=wp.float64),
+    mass: wp.array(dtype=wp.float64),
     tolerance: wp.float64,
     dim: int,
+    n_hoop: int,
     after_pairs: int,
     contact_normal: wp.array(dtype=wp.vec3d),
     contact_speed: wp.array(dtype=wp.float64),
@@ -310,6 +359,7 @@ def rigid_wall_detect(
     partner_t: wp.array(dtype=wp.float64),
     normal_velocities: wp.array(dtype=wp.vec2d),
     gap: wp.array(dtype=wp.float64),
+    face_e: wp.array(dtype=wp.vec3d),
 ):
     """Activity, normal and Riemann state of surface particles against one rigid wall
     ``x[axis] = position`` [cm]; ``wall_side[i]`` is +1 or -1 for the side particle ``i``'s body
@@ -323,6 +373,7 @@ def rigid_wall_detect(
     i = wp.tid()
     if after_pairs == 0:
         reset_contact(i, contact_normal, contact_speed, contact_tangent, partner, partner_t, normal_velocities, gap)
+        face_e[i] = wp.vec3d(0.0, 0.0, 0.0)
     side = wall_side[i]
     if side == 0:
         return
@@ -363,12 +414,21 @@ def rigid_wall_detect(
     # free and turned away from the wall, keeps its traction-free direction
     na_prev = segment_normal(positions[loop_prev[i]], yi)
     na_next = segment_normal(yi, positions[loop_next[i]])
+    n_facing = na_prev
     n_other = na_next
+    y_facing = positions[loop_prev[i]]
+    y_other = positions[loop_next[i]]
     other_free = free_next[i] >= 0
     if wp.dot(na_next, n) > wp.dot(na_prev, n):
+        n_facing = na_next
         n_other = na_prev
+        y_facing = positions[loop_next[i]]
+        y_other = positions[loop_prev[i]]
         other_free = free_prev[i] >= 0
-    contact_tangent[i] = corner_tangent(n, n_other, other_free, mask, dim)
+    tangent = corner_tangent(n, n_other, other_free, mask, dim)
+    contact_tangent[i] = tangent
+    face_e[i] = face_gradient_vector(yi, y_facing, n_facing, y_other, n_other, wp.length_sq(tangent) < wp.float64(0.25),
+                                     n, mass[i] / density[i], n_hoop)
 
 
 @wp.kernel
@@ -377,13 +437,15 @@ def contact_velocity(
     spacing: wp.array(dtype=wp.float64),
     contact_normal: wp.array(dtype=wp.vec3d),
     contact_speed: wp.array(dtype=wp.float64),
-    fit_e: wp.array(dtype=wp.vec3d),
+    face_e: wp.array(dtype=wp.vec3d),
     dim: int,
     n_hoop: int,
     velocity: wp.array(dtype=wp.vec3d),
     velocity_gradient: wp.array(dtype=wp.mat33d),
 ):
-    """Impose the contact normal velocity [cm/us] on the stress particle and correct L [1/us]."""
+    """Impose the contact normal velocity [cm/us] on the stress particle and correct L [1/us]:
+    ``L <- L - dv_s e'^T`` with the face vector ``e'`` of :func:`face_gradient_vector` (the
+    fit's own ``e`` passed too small a force to the body)."""
     i = wp.tid()
     n = contact_normal[i]
     if wp.length_sq(n) < wp.float64(0.25):
@@ -391,7 +453,7 @@ def contact_velocity(
     vs = velocity[i]
     dv = (contact_speed[i] - wp.dot(vs, n)) * n
     vs = vs + dv
-    lg = velocity_gradient[i] - wp.outer(dv, fit_e[i])
+    lg = velocity_gradient[i] - wp.outer(dv, face_e[i])
     lg = complete_velocity_gradient(lg, vs, positions[i][0], spacing[i], dim, n_hoop)
     velocity[i] = vs
     velocity_gradient[i] = lg

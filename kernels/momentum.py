@@ -125,6 +125,7 @@ def compatible_acceleration(
     fit_e: wp.array(dtype=wp.vec3d),
     stress_fixed_mask: wp.array(dtype=wp.int32),
     stress_constraint_normal: wp.array(dtype=wp.vec3d),
+    stress_constraint_e: wp.array(dtype=wp.vec3d),
     planes: MirrorPlanes,
     dim: int,
     n_hoop: int,
@@ -145,6 +146,8 @@ def compatible_acceleration(
     ``stress_constraint_normal[s]``, a unit vector ``n`` (zero: none), marks a velocity
     prescribed along ``n`` (contact, :mod:`.contact`): then ``dv_s/dv_a = phi P`` with
     ``P = diag(free components) - n n^T`` and the force is the adjoint of that gradient.
+    There ``stress_constraint_e[s]`` (``e'``, :func:`wsph.kernels.contact.face_gradient_vector`)
+    replaces the fit's ``e``: ``L = sum w v_a (B d)^T + v_fit (e' - e)^T - v_s e'^T``.
     """
     a = wp.tid()
     xa = motion_positions[a]
@@ -178,8 +181,10 @@ def compatible_acceleration(
             for k in range(3):
                 if k < dim and (mask >> k) & 1 == 0:
                     proj[k, k] = proj[k, k] + wp.float64(1.0)
-            pse = proj * (sig * e)
-            sbd = sig * bd
+            ec = stress_constraint_e[s]
+            bde = bd + phi * (ec - e)
+            pse = proj * (sig * ec)
+            sbd = sig * bde
             for alpha in range(3):
                 if alpha < dim:
                     dp = sbd[alpha] - phi * pse[alpha]
@@ -187,8 +192,8 @@ def compatible_acceleration(
                         if on_axis:
                             lead = wp.float64(0.0)
                             if alpha == 0:
-                                lead = bd[0]
-                            dp += hoop * (lead - phi * proj[0, alpha] * e[0])
+                                lead = bde[0]
+                            dp += hoop * (lead - phi * proj[0, alpha] * ec[0])
                         else:
                             dp += hoop * phi * proj[0, alpha] / r
                     image_force[alpha] = -volume * dp

@@ -151,7 +151,7 @@ def test_compatible_force_is_adjoint_of_gradient(device, dim, n_hoop):
         xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs,
         wp.array(sig, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
         wp.full(ns, 1.0, dtype=wp.float64, device=device), wp.array(vol, dtype=wp.float64, device=device)]
-        + out["geo"] + [wp.array(mask, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device), no_planes(), dim, n_hoop, acc])
+        + out["geo"] + [wp.array(mask, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device), no_planes(), dim, n_hoop, acc])
     force = acc.numpy()
     power = np.sum(vol * np.einsum("sij,sij->s", sig, out["L"]))
     assert np.sum(force * velocity) == pytest.approx(-power, rel=1e-11, abs=1e-11)
@@ -163,5 +163,5 @@ def test_compatible_force_is_adjoint_of_gradient(device, dim, n_hoop):
             xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs,
             wp.array(sig, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
             wp.full(ns, 1.0, dtype=wp.float64, device=device), wp.array(vol, dtype=wp.float64, device=device)]
-            + free["geo"] + [wp.zeros(ns, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device), no_planes(), dim, 0, acc])
+            + free["geo"] + [wp.zeros(ns, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device), no_planes(), dim, 0, acc])
         np.testing.assert_allclose(acc.numpy().sum(axis=0), 0.0, atol=1e-10 * np.abs(acc.numpy()).max())

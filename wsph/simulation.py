@@ -177,7 +177,8 @@ class Simulation:
         if scene.momentum == "compatible":
             stages += [self.stress_lists, self.transpose, self.fit,
                        st.CompatibleMomentum(self, self.transpose, self.fit,
-                                             self.contact.normal if self.contact else None)]
+                                             self.contact.normal if self.contact else None,
+                                             self.contact.face_e if self.contact else None)]
         else:
             self.motion_lists = search(self, "neighbors[motion->stress]", self.motion, self.stress,
                                                   guess, 0)

@@ -334,7 +334,7 @@ class CompatibleMomentum(Stage):
 
     name = "momentum (compatible)"
 
-    def __init__(self, sim, transpose: TransposeLists, fit: FitGeometry, constraint_normal=None):
+    def __init__(self, sim, transpose: TransposeLists, fit: FitGeometry, constraint_normal=None, constraint_e=None):
         from .kernels import momentum as k
 
         self.k = k
@@ -345,14 +345,17 @@ class CompatibleMomentum(Stage):
         # velocities prescribed along a normal (contact); zero when the scene has no contact
         self.constraint_normal = constraint_normal if constraint_normal is not None else \
             wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
+        # and the face vector that replaces the fit's e there (kernels.contact.face_gradient_vector)
+        self.constraint_e = constraint_e if constraint_e is not None else \
+            wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
 
     def launch(self):
         sim, m, s = self.sim, self.sim.motion, self.sim.stress
         wp.launch(self.k.compatible_acceleration, dim=m.count, device=sim.device,
                   inputs=[m.positions, m.mass, self.transpose.offsets, self.transpose.values, s.positions,
                           s.spacing, s.stress, s.viscous_stress, s.density, s.mass] + self.fit.arrays()
-                  + [s.fixed_mask, self.constraint_normal, sim.planes, sim.scene.dim, sim.scene.n_hoop,
-                     m.acceleration])
+                  + [s.fixed_mask, self.constraint_normal, self.constraint_e, sim.planes, sim.scene.dim,
+                     sim.scene.n_hoop, m.acceleration])
 
 
 class DirectMomentum(Stage):
@@ -712,6 +715,9 @@ class ContactStage(Stage):
         self.normal_velocities = wp.zeros(n, dtype=wp.vec2d, device=d)
         self.gap = wp.zeros(n, dtype=wp.float64, device=d)
         self.traction = wp.zeros(n, dtype=wp.float64, device=d)
+        #: e' = -(A/V) n of a particle in contact (zero elsewhere): replaces the fit's e in its
+        #: velocity gradient and in the next step's compatible force (kernels.contact)
+        self.face_e = wp.zeros(n, dtype=wp.vec3d, device=d)
         self.grid = None
         if pairs:
             self.tolerance = min(float(c.tolerance) for c in pairs)
@@ -723,7 +729,7 @@ class ContactStage(Stage):
         self.surface_stage = None  # set by the simulation: its unprojected stresses feed the search
 
     def checkpoint_arrays(self):
-        return {"normal": self.normal}
+        return {"normal": self.normal, "face_e": self.face_e}
 
     def launch(self):
         sim, s = self.sim, self.sim.stress
@@ -736,17 +742,18 @@ class ContactStage(Stage):
                       inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
                               self.loop_prev, self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask,
                               s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed,
-                              float(self.search_scale), float(self.tolerance), sim.scene.dim] + outputs)
+                              s.mass, float(self.search_scale), float(self.tolerance), sim.scene.dim,
+                              sim.scene.n_hoop] + outputs + [self.face_e])
         for w, (side, axis, position, tolerance) in enumerate(self.walls):
             # the first launch of the step resets the outputs; later ones leave contacts found
             after = 1 if (self.grid is not None or w > 0) else 0
             wp.launch(self.k.rigid_wall_detect, dim=s.count, device=sim.device,
                       inputs=[sim.clock, s.positions, s.spacing, side, axis, position, self.loop_prev,
                               self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask, s.velocity,
-                              surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, tolerance,
-                              sim.scene.dim, after] + outputs)
+                              surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, s.mass,
+                              tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs + [self.face_e])
         wp.launch(self.k.contact_velocity, dim=s.count, device=sim.device,
-                  inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, sim.scene.dim,
+                  inputs=[s.positions, s.spacing, self.normal, self.speed, self.face_e, sim.scene.dim,
                           sim.scene.n_hoop, s.velocity, s.velocity_gradient])
 
     def launch_stress(self, raw_stress, raw_viscous_stress):
