@@ -24,7 +24,8 @@ counter-clockwise, body on the left):
    ``min(s*, 0)``: compressive only, so contact never pulls, and bodies that move apart
    with ``s* >= 0`` separate again;
 5. **velocity**: the normal component of the stress particle's velocity becomes
-   ``u* + g / (2 dt)`` (the gap correction: both sides move by half of it, so a gap left at
+   ``(z_A u_A + z_B u_B) / (z_A + z_B) + g / (2 dt)`` (``u*`` without its stress term, see
+   :func:`face_gradient_vector`) (the gap correction: both sides move by half of it, so a gap left at
    first contact just closes at the end of the step), a prescribed velocity along ``n``:
    ``v_s <- v_s + (u_imposed - v_s . n) n`` and, since ``L = sum w v_a (B d)^T - v_s e^T``
    is linear in ``v_s``, ``L <- L - dv_s e^T`` (hoop rate ``v_r / r`` recomputed). The
@@ -148,6 +149,15 @@ def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, 
     ``L = L_fit - (v_s - v_fit) e'^T`` is just as exact for linear fields (the correction
     vanishes when the prescribed velocity is the fitted one) and passes ``A sigma n``: the
     half-cell identity ``V L = A (v_inside - v_face) n^T`` of a finite volume.
+
+    Between two bodies both faces use it, and the imposed normal velocity is then the
+    impedance-weighted mean ``(z_A u_A + z_B u_B) / (z_A + z_B)`` without the acoustic term
+    ``(s_B - s_A) / (z_A + z_B)``: that term closes a loop from the face particle's own stress
+    back to its prescribed velocity whose gain per step, ``c dt |e'| / 2``, reaches about 1 with
+    ``e'`` (with the acoustic term the seed's two Taylor rods lost their time step at 15 us,
+    the face rates alternating from step to step). On a face in equilibrium ``s_A = s_B``, and
+    for a body meeting its mirror image the term is zero, so a rigid wall and two mirrored
+    bodies still move alike.
     """
     area = half_segment_area(y_i, y_facing, n_hoop) * wp.max(wp.dot(n_facing, n), wp.float64(0.0))
     if other_counts:
@@ -313,7 +323,8 @@ def contact_detect(
         # close a gap in this step (half from each side); undo at most tolerance h of overlap
         correction = wp.float64(0.5) * wp.max(g, wp.float64(0.0)) / dt
     contact_normal[i] = n
-    contact_speed[i] = riemann_velocity(z_a, z_b, s_a, s_b, u_a, u_b) + correction
+    # the impedance-weighted mean velocity (no acoustic stress term: face_gradient_vector)
+    contact_speed[i] = (z_a * u_a + z_b * u_b) / (z_a + z_b) + correction
     tangent = corner_tangent(n, n_other, other_free, mask, dim)
     contact_tangent[i] = tangent
     face_e[i] = face_gradient_vector(yi, y_facing, n_a, y_other, n_other, wp.length_sq(tangent) < wp.float64(0.25),
@@ -437,6 +448,7 @@ def contact_velocity(
     spacing: wp.array(dtype=wp.float64),
     contact_normal: wp.array(dtype=wp.vec3d),
     contact_speed: wp.array(dtype=wp.float64),
+    fit_e: wp.array(dtype=wp.vec3d),
     face_e: wp.array(dtype=wp.vec3d),
     dim: int,
     n_hoop: int,
@@ -445,7 +457,8 @@ def contact_velocity(
 ):
     """Impose the contact normal velocity [cm/us] on the stress particle and correct L [1/us]:
     ``L <- L - dv_s e'^T`` with the face vector ``e'`` of :func:`face_gradient_vector` (the
-    fit's own ``e`` passed too small a force to the body)."""
+    fit's own ``e`` passed too small a force to the body) where it is set (rigid walls), the
+    fit's ``e`` where ``face_e`` is zero (contact between bodies)."""
     i = wp.tid()
     n = contact_normal[i]
     if wp.length_sq(n) < wp.float64(0.25):
@@ -453,7 +466,10 @@ def contact_velocity(
     vs = velocity[i]
     dv = (contact_speed[i] - wp.dot(vs, n)) * n
     vs = vs + dv
-    lg = velocity_gradient[i] - wp.outer(dv, face_e[i])
+    e_used = face_e[i]
+    if wp.length_sq(e_used) == wp.float64(0.0):
+        e_used = fit_e[i]
+    lg = velocity_gradient[i] - wp.outer(dv, e_used)
     lg = complete_velocity_gradient(lg, vs, positions[i][0], spacing[i], dim, n_hoop)
     velocity[i] = vs
     velocity_gradient[i] = lg

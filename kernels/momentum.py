@@ -146,8 +146,9 @@ def compatible_acceleration(
     ``stress_constraint_normal[s]``, a unit vector ``n`` (zero: none), marks a velocity
     prescribed along ``n`` (contact, :mod:`.contact`): then ``dv_s/dv_a = phi P`` with
     ``P = diag(free components) - n n^T`` and the force is the adjoint of that gradient.
-    There ``stress_constraint_e[s]`` (``e'``, :func:`wsph.kernels.contact.face_gradient_vector`)
-    replaces the fit's ``e``: ``L = sum w v_a (B d)^T + v_fit (e' - e)^T - v_s e'^T``.
+    There ``stress_constraint_e[s]`` (``e'``, :func:`wsph.kernels.contact.face_gradient_vector`),
+    where it is not zero, replaces the fit's ``e``: ``L = sum w v_a (B d)^T + v_fit (e' - e)^T
+    - v_s e'^T``.
     """
     a = wp.tid()
     xa = motion_positions[a]
@@ -182,6 +183,8 @@ def compatible_acceleration(
                 if k < dim and (mask >> k) & 1 == 0:
                     proj[k, k] = proj[k, k] + wp.float64(1.0)
             ec = stress_constraint_e[s]
+            if wp.length_sq(ec) == wp.float64(0.0):  # not given: the fit's own e
+                ec = e
             bde = bd + phi * (ec - e)
             pse = proj * (sig * ec)
             sbd = sig * bde

@@ -753,7 +753,7 @@ class ContactStage(Stage):
                               surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, s.mass,
                               tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs + [self.face_e])
         wp.launch(self.k.contact_velocity, dim=s.count, device=sim.device,
-                  inputs=[s.positions, s.spacing, self.normal, self.speed, self.face_e, sim.scene.dim,
+                  inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, self.face_e, sim.scene.dim,
                           sim.scene.n_hoop, s.velocity, s.velocity_gradient])
 
     def launch_stress(self, raw_stress, raw_viscous_stress):
