@@ -135,7 +135,7 @@ def half_segment_area(y_i: wp.vec3d, y_j: wp.vec3d, n_hoop: int) -> wp.float64:
 @wp.func
 def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, y_other: wp.vec3d,
                          n_other: wp.vec3d, other_counts: bool, n: wp.vec3d, volume: wp.float64,
-                         n_hoop: int) -> wp.vec3d:
+                         spacing: wp.float64, n_hoop: int) -> wp.vec3d:
     """The vector ``e' = -(A / V) n`` [1/cm] that replaces the fit's ``e`` for a particle whose
     velocity is prescribed along the contact normal ``n``.
 
@@ -164,7 +164,9 @@ def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, 
         area += half_segment_area(y_i, y_other, n_hoop) * wp.max(wp.dot(n_other, n), wp.float64(0.0))
     if volume <= wp.float64(0.0):
         return wp.vec3d(0.0, 0.0, 0.0)
-    return -(area / volume) * n
+    # at most the undeformed half cell's 2/h: a face stretched far beyond its volume (the
+    # mushroom's rim) would otherwise make the face arbitrarily stiff
+    return -wp.min(area / volume, wp.float64(2.0) / spacing) * n
 
 
 @wp.kernel
@@ -328,7 +330,7 @@ def contact_detect(
     tangent = corner_tangent(n, n_other, other_free, mask, dim)
     contact_tangent[i] = tangent
     face_e[i] = face_gradient_vector(yi, y_facing, n_a, y_other, n_other, wp.length_sq(tangent) < wp.float64(0.25),
-                                     n, mass[i] / density[i], n_hoop)
+                                     n, mass[i] / density[i], hi, n_hoop)
 
 
 WALL_PARTNER = wp.constant(-2)
@@ -439,7 +441,7 @@ def rigid_wall_detect(
     tangent = corner_tangent(n, n_other, other_free, mask, dim)
     contact_tangent[i] = tangent
     face_e[i] = face_gradient_vector(yi, y_facing, n_facing, y_other, n_other, wp.length_sq(tangent) < wp.float64(0.25),
-                                     n, mass[i] / density[i], n_hoop)
+                                     n, mass[i] / density[i], hi, n_hoop)
 
 
 @wp.kernel
@@ -518,3 +520,41 @@ def contact_stress(
     stress[i] = proj * raw_stress[i] * proj + s_star * wp.outer(n, n)
     viscous_stress[i] = proj * raw_viscous_stress[i] * proj
     contact_traction[i] = s_star
+
+
+@wp.kernel
+def wall_keep_out(
+    side: wp.array(dtype=wp.int32),
+    axis: int,
+    position: wp.float64,
+    mass: wp.array(dtype=wp.float64),
+    with_velocity: int,
+    positions: wp.array(dtype=wp.vec3d),
+    velocity: wp.array(dtype=wp.vec3d),
+    absorbed: wp.array(dtype=wp.float64),
+):
+    """No particle of a wall's bodies behind the wall ``x[axis] = position`` [cm] at the end of
+    a step: ``side[i]`` (+1/-1, 0 ignored) is the side its body lies on. A particle found behind
+    is put back on the wall; a motion particle (``with_velocity`` 1) on it that still moves
+    into the wall loses that velocity component (an inelastic hit on the rigid wall), and the
+    kinetic energy it loses, ``m u_n^2 / 2`` [Mbar cm^3], is added to ``absorbed[i]`` (the
+    energy budget's ``wall_absorbed``). Only particles that reach the wall are touched, so a
+    surface held by the contact condition is left as it is. The wall takes the momentum."""
+    i = wp.tid()
+    sd = side[i]
+    if sd == 0:
+        return
+    p = positions[i]
+    g = wp.float64(sd) * (p[axis] - position)
+    if g > wp.float64(0.0):
+        return
+    if g < wp.float64(0.0):
+        p[axis] = position
+        positions[i] = p
+    if with_velocity == 1:
+        v = velocity[i]
+        u = wp.float64(sd) * v[axis]
+        if u < wp.float64(0.0):
+            absorbed[i] = absorbed[i] + wp.float64(0.5) * mass[i] * u * u
+            v[axis] = wp.float64(0.0)
+            velocity[i] = v

@@ -219,7 +219,12 @@ class Simulation:
                 self.contact.surface_stage = self.surface_stage
         else:
             self.surface_stage = None
-        stages += [st.Drift(self), st.Guards(self)]
+        stages.append(st.Drift(self))
+        walls = [bc for bc in scene.boundary_conditions if isinstance(bc, RigidWall)]
+        self.wall_keep_out = st.WallKeepOut(self, walls) if walls else None
+        if self.wall_keep_out is not None:
+            stages.append(self.wall_keep_out)
+        stages.append(st.Guards(self))
         st.link_refresh_partners(self)
         self.graph = StepGraph(stages, self.device)
 
@@ -257,7 +262,8 @@ class Simulation:
         return ([getattr(m, f) for f in m.state_fields] + [getattr(s, f) for f in s.state_fields]
                 + [self.fit.min_spacing, self.clock, self.steps]
                 + (list(self.surface_stage.checkpoint_arrays().values()) if self.surface_stage is not None else [])
-                + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else []))
+                + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else [])
+                + ([self.wall_keep_out.absorbed] if self.wall_keep_out is not None else []))
 
     # ------------------------------------------------------------------ running
     def _keep_good_state(self):
@@ -488,4 +494,8 @@ class Simulation:
         out = {"kinetic": kinetic, "internal": internal, "total": kinetic + internal}
         if self.stress.has_strength:
             out["plastic_work"] = float(np.sum(self.stress.mass.numpy() * self.stress.plastic_work.numpy()))
+        if getattr(self, "wall_keep_out", None) is not None:
+            # kinetic energy given to rigid walls by particles that hit them (not in "total":
+            # total + wall_absorbed is what the run conserves)
+            out["wall_absorbed"] = float(np.sum(self.wall_keep_out.absorbed.numpy()))
         return out

@@ -764,6 +764,45 @@ class ContactStage(Stage):
                           self.traction])
 
 
+class WallKeepOut(Stage):
+    """After the drift: no particle (motion or stress) of a :class:`wsph.scene.RigidWall`'s
+    bodies ends a step behind the wall (:func:`wsph.kernels.contact.wall_keep_out`); the kinetic
+    energy taken from motion particles that hit it is kept in ``absorbed`` [Mbar cm^3]."""
+
+    name = "wall keep-out"
+
+    def __init__(self, sim, walls):
+        from .kernels import contact as k
+
+        self.k = k
+        self.kernels = (k.wall_keep_out,)
+        self.sim = sim
+        scene, m, s, d = sim.scene, sim.motion, sim.stress, sim.device
+        self.walls = []
+        for wall in walls:
+            sides = []
+            for particles in (m, s):
+                side = np.zeros(particles.count, dtype=np.int32)
+                for b in [int(i) for i in wall.bodies]:
+                    start, end = particles.ranges[b]
+                    side[start:end] = wall.side(scene.bodies[b])
+                sides.append(wp.array(side, dtype=wp.int32, device=d))
+            self.walls.append((sides[0], sides[1], int(wall.axis), float(wall.position)))
+        self.absorbed = wp.zeros(m.count, dtype=wp.float64, device=d)
+        self.unused = wp.zeros(s.count, dtype=wp.float64, device=d)
+
+    def checkpoint_arrays(self):
+        return {"absorbed": self.absorbed}
+
+    def launch(self):
+        sim, m, s = self.sim, self.sim.motion, self.sim.stress
+        for motion_side, stress_side, axis, position in self.walls:
+            wp.launch(self.k.wall_keep_out, dim=m.count, device=sim.device,
+                      inputs=[motion_side, axis, position, m.mass, 1, m.positions, m.velocity, self.absorbed])
+            wp.launch(self.k.wall_keep_out, dim=s.count, device=sim.device,
+                      inputs=[stress_side, axis, position, s.mass, 0, s.positions, s.velocity, self.unused])
+
+
 class PairQuery:
     """The motion particles seen as queries of the hourglass pair search (own radius scale)."""
 
