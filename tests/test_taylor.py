@@ -133,7 +133,9 @@ def test_taylor_rod_on_rod_matches_the_rigid_wall(rod_on_rod_run, rigid_wall_run
     assert abs(rigid["energy_total_rel_change"]) < 0.02
     assert abs(rods["final_length"] / rigid["final_length"] - 1.0) < 0.002
     assert abs(rods["contact_radius"] / rigid["contact_radius"] - 1.0) < 0.002
-    assert abs(rods["final_length"] / mirror["final_length"] - 1.0) > 0.005
+    # since the contact faces pass the face-area force (docs/contact.md) the rods are within
+    # 0.5% of the mirror wall too (measured 0.21%; 1.44% before)
+    assert abs(rods["final_length"] / mirror["final_length"] - 1.0) < 0.005
     v = sim.motion.velocity.numpy()
     m = sim.motion.mass.numpy()
     assert np.sum(m * v[:, 1]) > 0.0  # moving away from the wall
