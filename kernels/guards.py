@@ -3,12 +3,11 @@
 Fault record (``fault``, int32): 0 any fault, 1 first faulty stress particle, 2 first faulty
 motion particle, 3 step at which a fault was first seen, 4 non-finite value,
 5 non-positive density, 6 time-step collapse (set by the time-step kernel),
-7 particle outside the neighbour-search domain, 8 a spacing (support) that is non-finite or
-larger than the domain. ``fault_time[0]`` is the time of step 3.
+7 particle outside the neighbour-search domain. ``fault_time[0]`` is the time of step 3.
 
 Once ``fault[0]`` is set, the steps a captured graph still replays before the host looks
 must do nothing that could index out of bounds: every kernel that turns positions into cell
-keys or list slots (cell grid, neighbour lists, their transpose, contact search) returns at
+keys or list slots (cell grid, neighbour list builds and refreshes, contact search) returns at
 once when :func:`halted` (the clock is frozen to dt = 0 as well, so nothing else moves).
 Only faulty particles touch the record, so the atomics are off the hot path; a minimum is
 order-independent, so the record is deterministic.
@@ -54,19 +53,14 @@ def check_stress_particles(
     density: wp.array(dtype=wp.float64),
     energy: wp.array(dtype=wp.float64),
     pressure: wp.array(dtype=wp.float64),
-    spacing: wp.array(dtype=wp.float64),
     domain_lo: wp.vec3d,
     domain_hi: wp.vec3d,
-    largest_spacing: wp.float64,
     fault: wp.array(dtype=wp.int32),
     fault_time: wp.array(dtype=wp.float64),
 ):
-    """``largest_spacing`` [cm]: a spacing above it (the domain's largest extent) means the
-    particle's support covers more than the domain, which only a blown-up state produces."""
     s = wp.tid()
     p = positions[s]
     rho = density[s]
-    h = spacing[s]
     step = steps[0]
     t = clock[0]
     if not (finite3(p) and wp.isfinite(rho) and wp.isfinite(energy[s]) and wp.isfinite(pressure[s])):
@@ -75,8 +69,7 @@ def check_stress_particles(
         record(fault, fault_time, 1, s, 5, step, t)
     elif not inside(p, domain_lo, domain_hi):
         record(fault, fault_time, 1, s, 7, step, t)
-    elif not (wp.isfinite(h) and h <= largest_spacing):
-        record(fault, fault_time, 1, s, 8, step, t)
+
 
 
 @wp.kernel
@@ -85,21 +78,17 @@ def check_motion_particles(
     steps: wp.array(dtype=wp.int32),
     positions: wp.array(dtype=wp.vec3d),
     velocity: wp.array(dtype=wp.vec3d),
-    spacing: wp.array(dtype=wp.float64),
     domain_lo: wp.vec3d,
     domain_hi: wp.vec3d,
-    largest_spacing: wp.float64,
     fault: wp.array(dtype=wp.int32),
     fault_time: wp.array(dtype=wp.float64),
 ):
     a = wp.tid()
     p = positions[a]
-    h = spacing[a]
     step = steps[0]
     t = clock[0]
     if not (finite3(p) and finite3(velocity[a])):
         record(fault, fault_time, 2, a, 4, step, t)
     elif not inside(p, domain_lo, domain_hi):
         record(fault, fault_time, 2, a, 7, step, t)
-    elif not (wp.isfinite(h) and h <= largest_spacing):
-        record(fault, fault_time, 2, a, 8, step, t)
+

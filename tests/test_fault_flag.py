@@ -75,7 +75,7 @@ def test_far_away_and_non_finite_queries_stay_in_bounds():
 
 def test_fault_flag_stops_the_builds():
     """With fault[0] set, the grid build and the list build leave every array as it was."""
-    fault = wp.array(np.array([1, 0, 0, 0, 0, 0, 0, 0, 0], dtype=np.int32), dtype=wp.int32, device="cpu")
+    fault = wp.array(np.array([1, 0, 0, 0, 0, 0, 0, 0], dtype=np.int32), dtype=wp.int32, device="cpu")
     nbr, count, overflow = lists_of("cpu", np.array([[1.0, 1.0, 0.0]]), np.array([1.0e12]), cloud(), 5, fault)
     assert (nbr == -7).all() and (count == -3).all() and overflow[1] == 0
 

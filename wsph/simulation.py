@@ -28,8 +28,7 @@ from .scene import Contact, IdealGas, RigidWall, ScalarViscosity, Scene, Switche
 from .state import MotionParticles, StressParticles
 
 FAULT_REASONS = {4: "non-finite value", 5: "non-positive density", 6: "time-step collapse",
-                 7: "particle left the neighbour-search domain",
-                 8: "spacing blew up (non-finite or wider than the domain)"}
+                 7: "particle left the neighbour-search domain"}
 
 
 class DeviceError(RuntimeError):
@@ -145,7 +144,7 @@ class Simulation:
         clock[clock_slots.T_END] = scene.t_end
         self.clock = wp.array(clock, dtype=wp.float64, device=d)
         self.steps = wp.zeros(1, dtype=wp.int32, device=d)
-        self.fault = wp.array(np.array([0, 2**31 - 1, 2**31 - 1, 2**31 - 1, 0, 0, 0, 0, 0], dtype=np.int32),
+        self.fault = wp.array(np.array([0, 2**31 - 1, 2**31 - 1, 2**31 - 1, 0, 0, 0, 0], dtype=np.int32),
                               dtype=wp.int32, device=d)
         self.fault_time = wp.zeros(1, dtype=wp.float64, device=d)
         self.overflow = wp.zeros(4, dtype=wp.int32, device=d)
@@ -447,7 +446,7 @@ class Simulation:
                 arr.assign(data["stages"][stage_name][name])
         self.clock.assign(data["clock"])
         self.steps.assign(data["steps"])
-        self.fault.assign(np.array([0, 2**31 - 1, 2**31 - 1, 2**31 - 1, 0, 0, 0, 0, 0], dtype=np.int32))
+        self.fault.assign(np.array([0, 2**31 - 1, 2**31 - 1, 2**31 - 1, 0, 0, 0, 0], dtype=np.int32))
         self.fault_time.zero_()
         self.overflow.zero_()
         attrs = data["attrs"]

@@ -94,7 +94,7 @@ class CellGridBuilder:
         grid.sorted_ids = self.ids
         # the simulation's fault record (builds and queries stop once a guard trips); a grid
         # of its own (tests) gets a record that never trips
-        grid.fault = fault if fault is not None else wp.zeros(9, dtype=wp.int32, device=device)
+        grid.fault = fault if fault is not None else wp.zeros(8, dtype=wp.int32, device=device)
         self.grid = grid
 
     #: most cells per used axis, by dimension (the table wraps beyond: bounded memory)
@@ -537,17 +537,14 @@ class Guards(Stage):
         lo, hi = sim.domain
         self.lo = wp.vec3d(*lo)
         self.hi = wp.vec3d(*hi)
-        # a support wider than the domain only comes from a blown-up spacing
-        self.largest_spacing = float(max(h - l for l, h in zip(lo[:sim.scene.dim], hi[:sim.scene.dim])))
 
     def launch(self):
         sim, m, s = self.sim, self.sim.motion, self.sim.stress
         wp.launch(self.k.check_stress_particles, dim=s.count, device=sim.device,
-                  inputs=[sim.clock, sim.steps, s.positions, s.density, s.energy, s.pressure, s.spacing, self.lo,
-                          self.hi, self.largest_spacing, sim.fault, sim.fault_time])
+                  inputs=[sim.clock, sim.steps, s.positions, s.density, s.energy, s.pressure, self.lo, self.hi,
+                          sim.fault, sim.fault_time])
         wp.launch(self.k.check_motion_particles, dim=m.count, device=sim.device,
-                  inputs=[sim.clock, sim.steps, m.positions, m.velocity, m.spacing, self.lo, self.hi,
-                          self.largest_spacing, sim.fault, sim.fault_time])
+                  inputs=[sim.clock, sim.steps, m.positions, m.velocity, self.lo, self.hi, sim.fault, sim.fault_time])
         wp.launch(self.t.advance_clock, dim=1, device=sim.device, inputs=[sim.clock, sim.steps])
 
 
