@@ -71,7 +71,6 @@ def check_stress_particles(
         record(fault, fault_time, 1, s, 7, step, t)
 
 
-
 @wp.kernel
 def check_motion_particles(
     clock: wp.array(dtype=wp.float64),
@@ -91,4 +90,3 @@ def check_motion_particles(
         record(fault, fault_time, 2, a, 4, step, t)
     elif not inside(p, domain_lo, domain_hi):
         record(fault, fault_time, 2, a, 7, step, t)
-
