@@ -59,9 +59,11 @@ def check_stress_particles(
     fault_time: wp.array(dtype=wp.float64),
 ):
     s = wp.tid()
+    step = steps[0]
+    if fault[3] < step:
+        return  # the record names the first faulty step's particles (later steps only spread it)
     p = positions[s]
     rho = density[s]
-    step = steps[0]
     t = clock[0]
     if not (finite3(p) and wp.isfinite(rho) and wp.isfinite(energy[s]) and wp.isfinite(pressure[s])):
         record(fault, fault_time, 1, s, 4, step, t)
@@ -83,8 +85,10 @@ def check_motion_particles(
     fault_time: wp.array(dtype=wp.float64),
 ):
     a = wp.tid()
-    p = positions[a]
     step = steps[0]
+    if fault[3] < step:
+        return
+    p = positions[a]
     t = clock[0]
     if not (finite3(p) and finite3(velocity[a])):
         record(fault, fault_time, 2, a, 4, step, t)
