@@ -4,6 +4,11 @@ Fault record (``fault``, int32): 0 any fault, 1 first faulty stress particle, 2 
 motion particle, 3 step at which a fault was first seen, 4 non-finite value,
 5 non-positive density, 6 time-step collapse (set by the time-step kernel),
 7 particle outside the neighbour-search domain. ``fault_time[0]`` is the time of step 3.
+
+Once ``fault[0]`` is set, the steps a captured graph still replays before the host looks
+must do nothing that could index out of bounds: every kernel that turns positions into cell
+keys or list slots (cell grid, neighbour list builds and refreshes, contact search) returns at
+once when :func:`halted` (the clock is frozen to dt = 0 as well, so nothing else moves).
 Only faulty particles touch the record, so the atomics are off the hot path; a minimum is
 order-independent, so the record is deterministic.
 """
@@ -11,6 +16,12 @@ order-independent, so the record is deterministic.
 import warp as wp
 
 NO_INDEX = 2147483647
+
+
+@wp.func
+def halted(fault: wp.array(dtype=wp.int32)) -> bool:
+    """True once any guard has tripped (``fault[0]``): later kernels of the replayed steps skip."""
+    return fault[0] != 0
 
 
 @wp.func
@@ -48,9 +59,11 @@ def check_stress_particles(
     fault_time: wp.array(dtype=wp.float64),
 ):
     s = wp.tid()
+    step = steps[0]
+    if fault[3] < step:
+        return  # the record names the first faulty step's particles (later steps only spread it)
     p = positions[s]
     rho = density[s]
-    step = steps[0]
     t = clock[0]
     if not (finite3(p) and wp.isfinite(rho) and wp.isfinite(energy[s]) and wp.isfinite(pressure[s])):
         record(fault, fault_time, 1, s, 4, step, t)
@@ -72,8 +85,10 @@ def check_motion_particles(
     fault_time: wp.array(dtype=wp.float64),
 ):
     a = wp.tid()
-    p = positions[a]
     step = steps[0]
+    if fault[3] < step:
+        return
+    p = positions[a]
     t = clock[0]
     if not (finite3(p) and finite3(velocity[a])):
         record(fault, fault_time, 2, a, 4, step, t)

@@ -237,7 +237,9 @@ class Simulation:
                                                            scene.integration_correction)
                 stages.append(self.correction)
             stages.append(st.CompatibleMomentum(self, self.transpose, self.fit,
-                                                self.contact.normal if self.contact else None, self.correction))
+                                                self.contact.normal if self.contact else None,
+                                                self.contact.face_e if self.contact else None,
+                                                self.correction))
         else:
             stages += [self.stress_lists, self.transpose, self.fit, st.DirectMomentum(self, self.transpose)]
         if scene.hourglass is not None:
@@ -284,7 +286,12 @@ class Simulation:
                 self.contact.surface_stage = self.surface_stage
         else:
             self.surface_stage = None
-        stages += [st.Drift(self), st.Guards(self)]
+        stages.append(st.Drift(self))
+        walls = [bc for bc in scene.boundary_conditions if isinstance(bc, RigidWall)]
+        self.wall_keep_out = st.WallKeepOut(self, walls) if walls else None
+        if self.wall_keep_out is not None:
+            stages.append(self.wall_keep_out)
+        stages.append(st.Guards(self))
         st.link_refresh_partners(self)
         self.graph = StepGraph(stages, self.device)
 
@@ -328,7 +335,8 @@ class Simulation:
                 + (list(self.support_tracker.checkpoint_arrays().values()) if self.support_tracker is not None
                    else [])
                 + (self.correction.state_arrays() if self.correction is not None else [])
-                + self.budget.arrays())
+                + self.budget.arrays()
+                + ([self.wall_keep_out.absorbed] if self.wall_keep_out is not None else []))
 
     # ------------------------------------------------------------------ running
     def _keep_good_state(self):
@@ -590,4 +598,8 @@ class Simulation:
             out.update(work_prescribed_motion=motion, work_prescribed_stress=stress, other_internal=other,
                        residual=change - motion - stress - other,
                        relative_residual=(change - motion - stress - other) / max(abs(start["total"]), 1e-300))
+        if getattr(self, "wall_keep_out", None) is not None:
+            # kinetic energy given to rigid walls by particles that hit them (not in "total":
+            # total + wall_absorbed is what the run conserves)
+            out["wall_absorbed"] = float(np.sum(self.wall_keep_out.absorbed.numpy()))
         return out

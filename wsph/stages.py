@@ -82,7 +82,7 @@ class CellGridBuilder:
     is the :class:`~wsph.kernels.cell_grid.CellGrid` the query kernels take.
     """
 
-    def __init__(self, dims, cell_width: float, n_points: int, n_groups: int, device):
+    def __init__(self, dims, cell_width: float, n_points: int, n_groups: int, device, fault=None):
         from .kernels import cell_grid as k
 
         self.k = k
@@ -104,19 +104,22 @@ class CellGridBuilder:
         grid.cell_start = wp.zeros(entries, dtype=wp.int32, device=device)
         grid.cell_end = wp.zeros(entries, dtype=wp.int32, device=device)
         grid.sorted_ids = self.ids
+        # the simulation's fault record (builds and queries stop once a guard trips); a grid
+        # of its own (tests) gets a record that never trips
+        grid.fault = fault if fault is not None else wp.zeros(8, dtype=wp.int32, device=device)
         self.grid = grid
 
     #: most cells per used axis, by dimension (the table wraps beyond: bounded memory)
     MAX_CELLS = {1: 1 << 22, 2: 4096, 3: 256}
 
     @classmethod
-    def over_domain(cls, domain, dim: int, cell_width: float, n_points: int, n_groups: int, device):
+    def over_domain(cls, domain, dim: int, cell_width: float, n_points: int, n_groups: int, device, fault=None):
         """A grid whose cells of ``cell_width`` [cm] cover ``domain`` (lo, hi) [cm] along the
         ``dim`` used axes (at most ``MAX_CELLS[dim]`` per axis), one cell along the others."""
         lo, hi = domain
         dims = [int(min(max(np.ceil((hi[k] - lo[k]) / cell_width), 1), cls.MAX_CELLS[dim])) if k < dim else 1
                 for k in range(3)]
-        return cls(dims, cell_width, n_points, n_groups, device)
+        return cls(dims, cell_width, n_points, n_groups, device, fault)
 
     def build(self, positions, groups):
         """Sort ``positions`` (vec3d [cm]) with their ``groups`` (int32) into the grid."""
@@ -125,10 +128,12 @@ class CellGridBuilder:
             return
         # empty the entries the previous build filled (O(n), not O(cells); several threads may
         # clear one entry, all writing the same zero)
-        wp.launch(k.cell_grid_clear_keys, dim=n, device=self.device, inputs=[self.keys, g.cell_start, g.cell_end])
+        wp.launch(k.cell_grid_clear_keys, dim=n, device=self.device,
+                  inputs=[self.keys, g.cell_start, g.cell_end, g.fault])
         wp.launch(k.cell_grid_keys, dim=n, device=self.device, inputs=[positions, groups, g, self.keys, self.ids])
         wp.utils.radix_sort_pairs(self.keys, self.ids, n, 0, self.end_bit)
-        wp.launch(k.cell_grid_ranges, dim=n, device=self.device, inputs=[self.keys, n, g.cell_start, g.cell_end])
+        wp.launch(k.cell_grid_ranges, dim=n, device=self.device,
+                  inputs=[self.keys, n, g.cell_start, g.cell_end, g.fault])
 
 
 class NeighborSearch(Stage):
@@ -148,7 +153,7 @@ class NeighborSearch(Stage):
         scale = max(float(query.radius_scale.numpy().max()), 1.0)
         self.cell = float(scale * max(query.spacing.numpy().max(), source.spacing.numpy().max()))
         self.grid = CellGridBuilder.over_domain(sim.domain, sim.scene.dim, self.cell, source.count,
-                                                len(sim.scene.bodies), sim.device)
+                                                len(sim.scene.bodies), sim.device, sim.fault)
         self.kernels = self.kernels + self.grid.kernels
         self.overflow_slot = overflow_slot
         self.count = wp.zeros(query.count, dtype=wp.int32, device=sim.device)
@@ -222,7 +227,7 @@ class NeighborRefresh(NeighborSearch):
         (distinct arrays of this relation's shapes), through this stage's partner."""
         common = [self.query.positions, self.query.spacing, self.query.radius_scale, self.source.positions,
                   self.source.spacing, self.sim.planes, float(self.hop_reach), neighbors, count,
-                  self.sim.overflow, self.overflow_slot]
+                  self.sim.overflow, self.overflow_slot, self.sim.fault]
         if isinstance(self.partner, TransposeLists):
             wp.launch(self.k.refresh_lists_transposed, dim=self.query.count, device=self.sim.device,
                       inputs=[previous, previous_count, self.partner.offsets, self.partner.values] + common)
@@ -237,7 +242,7 @@ class NeighborRefresh(NeighborSearch):
                       inputs=[transpose.offsets, transpose.values, stress_lists.neighbors, stress_lists.count,
                               self.query.positions, self.query.spacing, self.query.radius_scale,
                               self.source.positions, self.source.spacing, self.sim.planes, neighbors, count,
-                              self.sim.overflow, self.overflow_slot])
+                              self.sim.overflow, self.overflow_slot, self.sim.fault])
 
 
 NEIGHBOR_SEARCHES = {"hash_grid": NeighborSearch, "refresh": NeighborRefresh}
@@ -505,7 +510,8 @@ class CompatibleMomentum(Stage):
 
     name = "momentum (compatible)"
 
-    def __init__(self, sim, transpose: TransposeLists, fit: FitGeometry, constraint_normal=None, correction=None):
+    def __init__(self, sim, transpose: TransposeLists, fit: FitGeometry, constraint_normal=None, constraint_e=None,
+                 correction=None):
         from .kernels import momentum as k
 
         self.k = k
@@ -517,13 +523,16 @@ class CompatibleMomentum(Stage):
         self.constraint_normal = constraint_normal if constraint_normal is not None else \
             wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
         self.correction = correction_arrays(sim, correction)
+        # and the face vector that replaces the fit's e there (kernels.contact.face_gradient_vector)
+        self.constraint_e = constraint_e if constraint_e is not None else \
+            wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
 
     def launch(self):
         sim, m, s = self.sim, self.sim.motion, self.sim.stress
         wp.launch(self.k.compatible_acceleration, dim=m.count, device=sim.device,
                   inputs=[m.positions, m.mass, self.transpose.offsets, self.transpose.values, s.positions,
                           s.spacing, s.stress, s.viscous_stress, s.density, s.mass] + self.fit.arrays()
-                  + [s.fixed_mask, self.constraint_normal] + self.correction + [1.0, sim.planes, sim.scene.dim,
+                  + [s.fixed_mask, self.constraint_normal, self.constraint_e] + self.correction + [1.0, sim.planes, sim.scene.dim,
                                                                                 sim.scene.n_hoop, m.acceleration])
 
 
@@ -957,17 +966,21 @@ class ContactStage(Stage):
         self.normal_velocities = wp.zeros(n, dtype=wp.vec2d, device=d)
         self.gap = wp.zeros(n, dtype=wp.float64, device=d)
         self.traction = wp.zeros(n, dtype=wp.float64, device=d)
+        #: e' = -(A/V) n of a particle in contact (zero elsewhere): replaces the fit's e in its
+        #: velocity gradient and in the next step's compatible force (kernels.contact)
+        self.face_e = wp.zeros(n, dtype=wp.vec3d, device=d)
         self.grid = None
         if pairs:
             self.tolerance = min(float(c.tolerance) for c in pairs)
             self.search_scale = max(float(c.search_scale) for c in pairs)
             self.cell = float(self.search_scale * s.spacing.numpy().max())
-            self.grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.cell, n, len(scene.bodies), d)
+            self.grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.cell, n, len(scene.bodies), d,
+                                                    sim.fault)
             self.kernels = (k.contact_detect,) + self.kernels + self.grid.kernels
         self.surface_stage = None  # set by the simulation: its unprojected stresses feed the search
 
     def checkpoint_arrays(self):
-        return {"normal": self.normal}
+        return {"normal": self.normal, "face_e": self.face_e}
 
     def launch(self):
         sim, s = self.sim, self.sim.stress
@@ -980,17 +993,18 @@ class ContactStage(Stage):
                       inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
                               self.loop_prev, self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask,
                               s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed,
-                              float(self.search_scale), float(self.tolerance), sim.scene.dim] + outputs)
+                              s.mass, float(self.search_scale), float(self.tolerance), sim.scene.dim,
+                              sim.scene.n_hoop] + outputs + [self.face_e])
         for w, (side, axis, position, tolerance) in enumerate(self.walls):
             # the first launch of the step resets the outputs; later ones leave contacts found
             after = 1 if (self.grid is not None or w > 0) else 0
             wp.launch(self.k.rigid_wall_detect, dim=s.count, device=sim.device,
                       inputs=[sim.clock, s.positions, s.spacing, side, axis, position, self.loop_prev,
                               self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask, s.velocity,
-                              surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, tolerance,
-                              sim.scene.dim, after] + outputs)
+                              surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, s.mass,
+                              tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs + [self.face_e])
         wp.launch(self.k.contact_velocity, dim=s.count, device=sim.device,
-                  inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, sim.scene.dim,
+                  inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, self.face_e, sim.scene.dim,
                           sim.scene.n_hoop, s.velocity, s.velocity_gradient])
 
     def launch_stress(self, raw_stress, raw_viscous_stress):
@@ -999,6 +1013,45 @@ class ContactStage(Stage):
                   inputs=[self.normal, self.tangent, self.partner, self.partner_t, self.normal_velocities, raw_stress,
                           raw_viscous_stress, s.density, s.sound_speed, s.stress, s.viscous_stress,
                           self.traction])
+
+
+class WallKeepOut(Stage):
+    """After the drift: no particle (motion or stress) of a :class:`wsph.scene.RigidWall`'s
+    bodies ends a step behind the wall (:func:`wsph.kernels.contact.wall_keep_out`); the kinetic
+    energy taken from motion particles that hit it is kept in ``absorbed`` [Mbar cm^3]."""
+
+    name = "wall keep-out"
+
+    def __init__(self, sim, walls):
+        from .kernels import contact as k
+
+        self.k = k
+        self.kernels = (k.wall_keep_out,)
+        self.sim = sim
+        scene, m, s, d = sim.scene, sim.motion, sim.stress, sim.device
+        self.walls = []
+        for wall in walls:
+            sides = []
+            for particles in (m, s):
+                side = np.zeros(particles.count, dtype=np.int32)
+                for b in [int(i) for i in wall.bodies]:
+                    start, end = particles.ranges[b]
+                    side[start:end] = wall.side(scene.bodies[b])
+                sides.append(wp.array(side, dtype=wp.int32, device=d))
+            self.walls.append((sides[0], sides[1], int(wall.axis), float(wall.position)))
+        self.absorbed = wp.zeros(m.count, dtype=wp.float64, device=d)
+        self.unused = wp.zeros(s.count, dtype=wp.float64, device=d)
+
+    def checkpoint_arrays(self):
+        return {"absorbed": self.absorbed}
+
+    def launch(self):
+        sim, m, s = self.sim, self.sim.motion, self.sim.stress
+        for motion_side, stress_side, axis, position in self.walls:
+            wp.launch(self.k.wall_keep_out, dim=m.count, device=sim.device,
+                      inputs=[motion_side, axis, position, m.mass, 1, m.positions, m.velocity, self.absorbed])
+            wp.launch(self.k.wall_keep_out, dim=s.count, device=sim.device,
+                      inputs=[stress_side, axis, position, s.mass, 0, s.positions, s.velocity, self.unused])
 
 
 class PairQuery:
