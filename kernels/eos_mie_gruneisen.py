@@ -1,6 +1,6 @@
 """Mie-Grueneisen energy update, pressure and sound speed at stress particles.
 
-Equation of state (METHOD.md section 6), ``eta = 1 - rho0/rho``, ``K = rho0 c0^2``::
+Equation of state (docs/method.md section 4), ``eta = 1 - rho0/rho``, ``K = rho0 c0^2``::
 
     p_H(eta) = K eta / (1 - s eta)^2   (compression, eta > 0),   K eta   (tension)
     p(rho, e) = A(rho) + Gamma0 rho0 e,      A = p_H (1 - Gamma0 eta / 2)

@@ -2,7 +2,7 @@
 
 For motion particle ``a`` with stress neighbours ``j`` (offsets ``d_j = y_j - x_a``,
 weights ``w_j = |d_j|^-3``), the fit carries an intercept because the motion particle has
-no stress of its own (METHOD.md section 2):
+no stress of its own (docs/method.md section 2):
 
     W = sum w_j,  dbar = sum w_j d_j / W,  M = sum w_j (d_j - dbar)(d_j - dbar)^T
     g_j = M^-1 (d_j - dbar)

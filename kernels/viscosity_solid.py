@@ -20,7 +20,7 @@ is switched and 1 otherwise (the same for ``f_2`` and the quadratic term), where
 ``f_s = floor + (1 - floor) f`` keeps the fraction ``floor`` of the tensor viscosity in
 isochoric flow. With no switch (or ``floor = 1``) this is exactly the tensor viscosity.
 
-Measured (Taylor impact, README): with free surfaces in plane stress
+Measured (Taylor impact, docs/taylor.md): with free surfaces in plane stress
 (:attr:`wsph.scene.FreeSurface.plane_stress`) the switched form with ``floor = 0`` runs at
 every spacing tried and converges (face radius 0.667-0.675 cm, length to 1.921 cm); it is the
 Taylor scene's default. With the projection-only surface it had become unstable at h 0.038

@@ -45,7 +45,7 @@ def add_density_update(parser, default: str = DENSITY_UPDATE):
     parser.add_argument("--density-update", default=default, choices=("stress_lattice", "gradient"),
                         help=f"stress_lattice (density from the divergence of the stress particles' own "
                              f"velocity over their stress neighbours) | gradient (from the MLS velocity gradient "
-                             f"of the motion particles, METHOD.md's continuity); the motion is the same; "
+                             f"of the motion particles, docs/method.md's continuity); the motion is the same; "
                              f"default {default}")
 
 

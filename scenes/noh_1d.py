@@ -1,6 +1,6 @@
 """Noh implosion in 1D (spherical by default): cold gas converging on the centre at unit speed.
 
-Seed set-up (METHOD.md section 9): gamma 5/3, rho0 = 1 g/cc, inflow -1 cm/us, r in [0, 1] cm,
+Seed set-up (docs/method.md section 9): gamma 5/3, rho0 = 1 g/cc, inflow -1 cm/us, r in [0, 1] cm,
 400 stress particles on the nodes and 399 motion particles at the cell centres (the seed
 quotes 398 motion particles; its exact count of boundary motion particles is not given),
 scalar von Neumann-Richtmyer viscosity C1 = C2 = 1 (with a small hoop tension in the viscous

@@ -1,6 +1,6 @@
 """Sedov-Taylor blast wave in 1D (spherical by default).
 
-Seed set-up (METHOD.md section 9): ideal gas gamma 1.4, rho0 = 1 g/cc, uniform spacing
+Seed set-up (docs/method.md section 9): ideal gas gamma 1.4, rho0 = 1 g/cc, uniform spacing
 0.2 cm out to 150 cm (751 stress particles on the nodes, 750 motion particles at the cell
 centres; the seed quotes 752/750), specific energy 1e4 Mbar cc/g for r < 5 cm and 0.01
 outside, scalar viscosity C1 = 1, C2 = 2, centre and outer surface held at rest, run to

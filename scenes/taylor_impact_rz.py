@@ -1,6 +1,6 @@
 """Taylor impact in axisymmetric RZ: Armco iron cylinders, symmetric rod-on-rod or rod on a wall.
 
-Set-up (the seed's, METHOD.md section 9): cylinders of radius R = 0.38 cm and length
+Set-up (the seed's, docs/method.md section 9): cylinders of radius R = 0.38 cm and length
 L = 2.54 cm of Armco iron (``wsph.materials.MATERIALS["armco_iron"]``: Mie-Grueneisen EOS,
 Johnson-Cook strength with the published constants), 221 m/s = 0.0221 cm/us each, lattice
 spacing h = 0.076 cm (5 cells across the radius, 33 along the length: 165 motion and 204
@@ -12,7 +12,7 @@ hourglass control, to 60 us. Symmetry axis r = 0, free surfaces elsewhere.
 * ``--wall``: one cylinder against a rigid frictionless wall at z = 0, a reflecting plane
   (mirror images): by symmetry the same problem while the face stays in compression. The
   mirror is a symmetry condition: it holds the face on the plane in tension too, where the
-  contact lets the faces open (README, "rod on rod against the wall");
+  contact lets the faces open (docs/taylor.md, "rod on rod against the wall");
 * ``--rigid-wall``: the same cylinder against a rigid frictionless wall that only pushes
   (:class:`wsph.scene.RigidWall`, the Hugoniot contact against a body at rest with infinite
   impedance), an anvil: the like-for-like reference for the two rods.
@@ -24,14 +24,14 @@ cells is ``round(L / h)`` and the z coordinates and volumes are scaled by
 Strength (``--strength``): ``johnson-cook`` (default; A 175 MPa, B 380 MPa, n 0.32, C 0.060,
 m 0.55, T_melt 1811 K: Johnson & Cook 1983, Table 1) or ``perfect``: von Mises perfect
 plasticity with ``--yield-stress`` (default 0.0075 Mbar = 750 MPa, within the 0.007-0.01 Mbar
-range METHOD.md quotes; it is about the Johnson-Cook flow stress at the strains of 0.3-0.5 and
+range quoted in docs/method.md section 9; it is about the Johnson-Cook flow stress at the strains of 0.3-0.5 and
 the strain rates of 1e4-1e5 /s that the impact face sees).
 
 Viscosity (``--viscosity``): ``switched`` (default): the seed's tensor viscosity (C1, C2 as
 above) scaled by the fraction of the compression that changes the volume
 (:class:`wsph.scene.SwitchedTensorViscosity`): the full viscosity in a shock, none on the
 nearly isochoric plastic flow of the mushroom, where the seed's form adds ``rho h C1 c_L |eps|``
-to the flow stress (an O(h) error that held the face radius at 0.57 cm; README, "Contact and
+to the flow stress (an O(h) error that held the face radius at 0.57 cm; docs/taylor.md, "Contact and
 the Taylor impact"); ``--switch-floor``, ``--surface-floor`` keep a fraction of it inside and
 on free-surface particles. ``tensor``: the seed's form.
 

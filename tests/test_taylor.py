@@ -23,7 +23,7 @@ def wall_run():
 def test_taylor_wall_comes_to_rest_with_energy_accounted(wall_run):
     """The plastic flow has stopped (plastic work grows by < 0.2% over the last 10 us); what
     moves at 60 us is the elastic ringing of the rod held by the mirror wall (its fixed-free
-    mode, about 3% of the impact speed in amplitude: README)."""
+    mode, about 3% of the impact speed in amplitude: docs/taylor.md)."""
     sim, args, m = wall_run
     assert m["finite"]
     assert m["energy_plastic_work"] / args.plastic_work_50us - 1.0 < 2e-3
@@ -37,7 +37,7 @@ def test_taylor_wall_comes_to_rest_with_energy_accounted(wall_run):
 def test_taylor_wall_shape(wall_run):
     """Shortened and mushroomed near the face, undeformed at the far end; the face stays on
     the wall. The seed-resolution length is within 5% of the experiment's 1.98 cm (the
-    radius converges slowly with resolution, see the README)."""
+    radius converges slowly with resolution, see docs/taylor.md)."""
     sim, args, m = wall_run
     assert abs(m["final_length"] / 1.98 - 1.0) < 0.05
     assert 0.5 < m["contact_radius"] < 0.75
@@ -103,7 +103,7 @@ def test_taylor_rod_on_rod_reaches_the_end_and_matches_the_wall(rod_on_rod_run, 
     assert abs(m["final_length_lower"] / m["final_length"] - 1.0) < 1e-3
     # the mirror wall holds the face on the plane (in tension too): 1.4% at h 0.076 and 0.038
     # with the switched viscosity (0.1% with the seed's); the rigid wall that lets go is the
-    # like-for-like reference (test below), README
+    # like-for-like reference (test below), docs/taylor.md
     assert abs(m["final_length"] / wall_run[2]["final_length"] - 1.0) < 0.02
     # contact never pulled: the faces are apart or touching, never overlapping
     assert m["face_gap"] > -0.05 * args.spacing
@@ -141,13 +141,13 @@ def test_taylor_rod_on_rod_matches_the_rigid_wall(rod_on_rod_run, rigid_wall_run
     assert np.sum(m * v[:, 1]) > 0.0  # moving away from the wall
     assert rigid["max_relative_speed_over_impact"] < 0.02
     # the surface, which the wall acts on, is never behind it, sampled every 2.5 us (the
-    # particles behind the surface are, by up to half a spacing: README, "rod on rod against
+    # particles behind the surface are, by up to half a spacing: docs/taylor.md, "rod on rod against
     # the wall")
     assert sim.lowest_surface > -0.05 * args.spacing
 
 
 def test_taylor_mirror_wall_holds_the_face_in_tension_where_the_contact_lets_go():
-    """Why the rod on the wall and the two rods differ (README, "rod on rod against the
+    """Why the rod on the wall and the two rods differ (docs/taylor.md, "rod on rod against the
     wall"): about 1.3 us after impact the release from the free sides reaches the middle of
     the face. The mirror wall is a symmetry condition, so it holds the face particle on the
     axis in the plane under axial tension; compressive-only contact lets the two faces open
@@ -172,7 +172,7 @@ def test_taylor_mirror_wall_holds_the_face_in_tension_where_the_contact_lets_go(
 def test_taylor_seed_tensor_viscosity_resists_the_plastic_flow(wall_run):
     """The seed's tensor viscosity (on every compressed principal direction, also the isochoric
     plastic flow) reaches 60 us with energy kept, but the rod ends longer and its face
-    narrower than with the default compression-switched viscosity (README: 2.037 / 0.571 cm
+    narrower than with the default compression-switched viscosity (docs/taylor.md: 2.037 / 0.571 cm
     against 1.936 / 0.675 at h 0.076): the viscosity's shear part acts as extra flow stress."""
     args = scene_args(taylor_impact_rz, "--wall", "--viscosity", "tensor")
     sim = Simulation(taylor_impact_rz.build(args), device="cpu")

@@ -2,7 +2,7 @@
 
 The surface of a body is made of stress particles (boundary nodes are marked), so boundary
 conditions act where the stress lives. Volumes are the measure the geometry integrates with
-(METHOD.md section 4), used for masses and energy budgets:
+(docs/method.md section 8), used for masses and energy budgets:
 
 ==============  ===================================  =====================
 geometry        volume of a radial interval [a, b]   unit

@@ -15,7 +15,7 @@ reference formulas the Warp kernels implement; tests compare the two.
 * :class:`MieGruneisen`: linear ``Us = c0 + s up`` Hugoniot as the reference curve,
   ``eta = 1 - rho0/rho``, ``p_H = rho0 c0^2 eta / (1 - s eta)^2`` in compression and
   ``rho0 c0^2 eta`` in tension, ``p = p_H (1 - Gamma0 eta / 2) + Gamma0 rho0 e``
-  (so ``Gamma rho = Gamma0 rho0``), METHOD.md section 6.
+  (so ``Gamma rho = Gamma0 rho0``), docs/method.md section 4.
 * :class:`ElasticPerfectlyPlastic`: constant shear modulus, von Mises yield stress ``Y``.
 * :class:`JohnsonCook`: ``Y = (A + B eps_p^n)(1 + C ln(max(rate/rate0, 1)))(1 - T*^m)``
   with ``T* = (T - T_room)/(T_melt - T_room)`` clamped to [0, 1]; the temperature rises
@@ -510,10 +510,10 @@ MATERIAL_SOURCES = {
                         "The Hague, Table 1 (Armco iron): A 175 MPa, B 380 MPa, n 0.32, C 0.060, m 0.55, "
                         "T_melt 1811 K, c_p 452 J/(kg K); reference rate 1/s.",
         "mie_gruneisen": "rho0 7.85 g/cc, c0 4.569 km/s, s 1.49, Gamma0 2.17: the alpha-iron values commonly used "
-                         "for Armco iron in Taylor-impact studies (METHOD.md: c0 about 0.46 cm/us, s about 1.49, "
+                         "for Armco iron in Taylor-impact studies (docs/method.md section 9: c0 about 0.46 cm/us, s about 1.49, "
                          "Gamma0 1.7-2.2); not checked here against a primary table (Steinberg 1996 or "
                          "Marsh 1980 LASL Shock Hugoniot Data, whose Armco fits are phase-dependent).",
-        "shear_modulus": "0.80 Mbar (METHOD.md; Steinberg 1996 lists about 0.82 Mbar for iron).",
+        "shear_modulus": "0.80 Mbar (docs/method.md section 9; Steinberg 1996 lists about 0.82 Mbar for iron).",
     },
     "ofhc_copper": {
         "johnson_cook": "Johnson & Cook (1983), Table 1 (OFHC copper): A 90 MPa, B 292 MPa, n 0.31, C 0.025, "

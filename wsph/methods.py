@@ -35,7 +35,7 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass, field
 
-#: the seed paper's viscosity coefficients (C1, C2) per problem (METHOD.md section 9); keys are
+#: the seed paper's viscosity coefficients (C1, C2) per problem (docs/method.md section 9); keys are
 #: scene names (a scene whose name starts with a key takes its coefficients)
 SEED_VISCOSITY = {
     "noh_1d": (1.0, 1.0),
@@ -45,7 +45,7 @@ SEED_VISCOSITY = {
 }
 
 #: von Mises yield stress [Mbar] of the seed preset's perfect plasticity (the paper gives no
-#: value): 0.0075 Mbar = 750 MPa, within the 0.007-0.01 Mbar METHOD.md quotes for Armco iron,
+#: value): 0.0075 Mbar = 750 MPa, within the 0.007-0.01 Mbar commonly quoted (docs/method.md section 9) for Armco iron,
 #: about the Johnson-Cook flow stress at the strains (0.3-0.5) and rates (1e4-1e5 /s) of the
 #: Taylor impact face; the ``taylor_impact_rz --strength perfect`` default
 SEED_YIELD_STRESS = 0.0075

@@ -255,7 +255,7 @@ class FreeSurface:
             the normal stress and the pressure comes from the continuity density; at the free
             edge of a Taylor impact face that density runs 2% low at every resolution (a
             one-sided divergence), and the projected stress then sits at three times the flow
-            stress in hoop and axial tension (README, "Free surfaces of solids").
+            stress in hoop and axial tension (docs/taylor.md, "Free surfaces of solids").
     """
 
     body: int = 0
