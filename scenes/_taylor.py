@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from wsph.lattice import grid_lattice
-from wsph.params import Real
+from wsph.params import Real, UsageError
 from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene,
                         SwitchedTensorViscosity, SymmetryAxis, TensorViscosity)
 
@@ -38,6 +38,20 @@ def add_method_arguments(parser):
     parser.add_argument("--no-plane-stress", action="store_true",
                         help="surface particles take their pressure from the continuity density (the projection "
                              "alone removes the normal stress) instead of being in plane stress")
+
+
+def check_cells(radius: float, length: float, h: float) -> tuple[int, int]:
+    """Cells (across the radius, along the length) of a rod of ``radius`` x ``length`` [cm] at
+    spacing ``h`` [cm]; a :class:`UsageError` naming ``--spacing`` unless there are at least 2
+    each way and the radius is a whole number of spacings."""
+    n_r, n_z = int(round(radius / h)), int(round(length / h))
+    if n_r < 2 or n_z < 2:
+        raise UsageError("--spacing", f"{h:g} cm leaves fewer than 2 cells across the radius {radius:g} cm "
+                                      f"or the length {length:g} cm")
+    if abs(n_r * h - radius) > 1e-6 * radius:
+        raise UsageError("--spacing", f"the radius {radius:g} cm is not a whole number of spacings {h:g} cm "
+                                      f"(use --resolution N for h = radius / N)")
+    return n_r, n_z
 
 
 def cylinder_lattice(radius: float, length: float, spacing: float, z0: float, direction: int):

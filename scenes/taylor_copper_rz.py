@@ -36,10 +36,10 @@ from __future__ import annotations
 import numpy as np
 
 from wsph.materials import MATERIALS, Solid
-from wsph.params import Int, Real, UsageError
+from wsph.params import Int, Real
 from wsph.scene import Scene
-from wsph.scenes._taylor import (add_method_arguments, impact_faces, plot_rods, rest_checks, rod_metrics,
-                                 rod_scene)
+from wsph.scenes._taylor import (add_method_arguments, check_cells, impact_faces, plot_rods, rest_checks,
+                                 rod_metrics, rod_scene)
 
 DESCRIPTION = ("copper-bar Taylor benchmark in RZ (227 m/s on a rigid wall; --wall mirror, --rods two bars): "
                "final length, foot radius, plastic strain")
@@ -78,29 +78,21 @@ def add_arguments(parser):
     parser.set_defaults(scene_t_end=T_END)
 
 
-def _cells(args) -> tuple[int, int, float]:
-    """(cells across the radius, cells along the length, spacing [cm]) of ``args``."""
+def _spacing(args) -> float:
+    """The spacing [cm] of ``args``: ``--spacing``, else radius / ``--resolution``."""
     if args.spacing is not None:
-        h = float(args.spacing)
-    else:
-        h = args.radius / (DEFAULT_RESOLUTION if args.resolution is None else int(args.resolution))
-    return int(round(args.radius / h)), int(round(args.length / h)), h
+        return float(args.spacing)
+    return args.radius / (DEFAULT_RESOLUTION if args.resolution is None else int(args.resolution))
 
 
 def check(args):
-    """At least 2 cells each way and the radius a whole number of spacings."""
-    n_r, n_z, h = _cells(args)
-    if n_r < 2 or n_z < 2:
-        raise UsageError("--spacing", f"{h:g} cm leaves fewer than 2 cells across the radius {args.radius:g} cm "
-                                      f"or the length {args.length:g} cm")
-    if abs(n_r * h - args.radius) > 1e-6 * args.radius:
-        raise UsageError("--spacing", f"the radius {args.radius:g} cm is not a whole number of spacings {h:g} cm "
-                                      f"(use --resolution N for h = radius / N)")
+    """The lattice: at least 2 cells each way, the radius a whole number of spacings."""
+    check_cells(args.radius, args.length, _spacing(args))
 
 
 def particle_counts(args) -> tuple[int, int]:
     """(motion, stress): n_r n_z cells and (n_r + 1)(n_z + 1) nodes per bar."""
-    n_r, n_z, _ = _cells(args)
+    n_r, n_z = check_cells(args.radius, args.length, _spacing(args))
     bars = 2 if args.rods else 1
     return bars * n_r * n_z, bars * (n_r + 1) * (n_z + 1)
 

@@ -55,8 +55,8 @@ import copy
 from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
 from wsph.params import Int, Real, UsageError
 from wsph.scene import Scene
-from wsph.scenes._taylor import (add_method_arguments, cylinder_lattice, impact_faces, plot_rods, rest_checks,
-                                 rod_metrics, rod_scene, viscosity)
+from wsph.scenes._taylor import (add_method_arguments, check_cells, cylinder_lattice, impact_faces, plot_rods,
+                                 rest_checks, rod_metrics, rod_scene, viscosity)
 
 __all__ = ["cylinder_lattice", "viscosity"]  # shared with scenes/taylor_copper_rz.py (wsph.scenes._taylor)
 
@@ -107,29 +107,21 @@ def add_arguments(parser):
     parser.set_defaults(scene_t_end=60.0)
 
 
-def _cells(args) -> tuple[int, int, float]:
-    """(cells across the radius, cells along the length, spacing [cm]) of ``args``."""
-    h = args.radius / args.resolution if getattr(args, "resolution", None) is not None else float(args.spacing)
-    return int(round(args.radius / h)), int(round(args.length / h)), h
+def _spacing(args) -> float:
+    """The spacing [cm] of ``args`` (``--resolution N`` sets it to radius / N)."""
+    return args.radius / args.resolution if getattr(args, "resolution", None) is not None else float(args.spacing)
 
 
 def check(args):
-    """Conditions between flags: at least 2 cells each way, the radius a whole number of
-    spacings, a gap only between two rods."""
-    n_r, n_z, h = _cells(args)
-    if n_r < 2 or n_z < 2:
-        raise UsageError("--spacing", f"{h:g} cm leaves fewer than 2 cells across the radius {args.radius:g} cm "
-                                      f"or the length {args.length:g} cm")
-    if abs(n_r * h - args.radius) > 1e-6 * args.radius:
-        raise UsageError("--spacing", f"the radius {args.radius:g} cm is not a whole number of spacings {h:g} cm "
-                                      f"(use --resolution N for h = radius / N)")
+    """Conditions between flags: the lattice (check_cells), a gap only between two rods."""
+    check_cells(args.radius, args.length, _spacing(args))
     if args.gap > 0 and (args.wall or args.rigid_wall):
         raise UsageError("--gap", "a gap needs two rods (not with --wall or --rigid-wall)")
 
 
 def particle_counts(args) -> tuple[int, int]:
     """(motion, stress): n_r n_z cells and (n_r + 1)(n_z + 1) nodes per rod."""
-    n_r, n_z, _ = _cells(args)
+    n_r, n_z = check_cells(args.radius, args.length, _spacing(args))
     rods = 1 if (args.wall or args.rigid_wall) else 2
     return rods * n_r * n_z, rods * (n_r + 1) * (n_z + 1)
 
