@@ -20,93 +20,6 @@ from .mls import moment_inverse, mls_weight
 
 
 @wp.kernel
-def motion_acceleration(
-    motion_positions: wp.array(dtype=wp.vec3d),
-    motion_spacing: wp.array(dtype=wp.float64),
-    neighbors: wp.array2d(dtype=wp.int32),
-    neighbor_count: wp.array(dtype=wp.int32),
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
-    stress_density: wp.array(dtype=wp.float64),
-    stress_spacing: wp.array(dtype=wp.float64),
-    planes: MirrorPlanes,
-    dim: int,
-    n_hoop: int,
-    acceleration: wp.array(dtype=wp.vec3d),
-    motion_density: wp.array(dtype=wp.float64),
-    motion_spacing_out: wp.array(dtype=wp.float64),
-):
-    """acceleration [cm/us^2] = (div(sigma + Q) + hoop terms) / rho at each motion particle.
-
-    Also returns the interpolated density [g/cc] and the motion particle's spacing [cm]
-    (weighted mean of its stress neighbours' spacing, used for the next neighbour search).
-    ``n_hoop`` is the number of hoop directions (0 planar, 1 cylindrical/RZ, 2 spherical);
-    the radial coordinate is component 0 and the hoop components follow the ``dim`` used ones.
-    """
-    a = wp.tid()
-    n = wp.min(neighbor_count[a], neighbors.shape[1])
-    xa = motion_positions[a]
-    ha = motion_spacing[a]
-
-    wsum = wp.float64(0.0)
-    dsum = wp.vec3d(0.0, 0.0, 0.0)
-    for k in range(n):
-        d = image_position(neighbors[a, k], stress_positions, planes) - xa
-        w = mls_weight(d, ha)
-        wsum += w
-        dsum += w * d
-    dbar = dsum / wsum
-
-    m = wp.mat33d(0.0)
-    for k in range(n):
-        d = image_position(neighbors[a, k], stress_positions, planes) - xa
-        w = mls_weight(d, ha)
-        dd = d - dbar
-        m += w * wp.outer(dd, dd)
-    minv = moment_inverse(m, dim)
-
-    div = wp.vec3d(0.0, 0.0, 0.0)
-    s_here = wp.mat33d(0.0)
-    volume_here = wp.float64(0.0)
-    volume_mean = wp.float64(0.0)
-    h_mean = wp.float64(0.0)
-    for k in range(n):
-        entry = neighbors[a, k]
-        j = entry_index(entry)
-        d = image_position(entry, stress_positions, planes) - xa
-        w = mls_weight(d, ha)
-        g = minv * (d - dbar)
-        s_total = reflect_tensor(stress[j] + viscous_stress[j], entry_code(entry))
-        div += w * (s_total * g)
-        phi = w * (wp.float64(1.0) / wsum - wp.dot(dbar, g))
-        s_here += phi * s_total
-        volume_here += phi / stress_density[j]
-        volume_mean += w / stress_density[j]
-        h_mean += w * stress_spacing[j]
-    # the intercept can undershoot at a steep one-sided boundary: fall back to the mean
-    if volume_here <= wp.float64(0.0):
-        volume_here = volume_mean / wsum
-    rho = wp.float64(1.0) / volume_here
-
-    force = div
-    r = xa[0]
-    if n_hoop > 0 and r > wp.float64(1.0e-12) * ha:
-        hoop_sum = wp.float64(0.0)
-        for k in range(3):
-            if k >= dim and k < dim + n_hoop:
-                hoop_sum += s_here[k, k]
-        force[0] = force[0] + (wp.float64(n_hoop) * s_here[0, 0] - hoop_sum) / r
-        for k in range(1, 3):
-            if k < dim:
-                force[k] = force[k] + wp.float64(n_hoop) * s_here[0, k] / r
-
-    acceleration[a] = force / rho
-    motion_density[a] = rho
-    motion_spacing_out[a] = h_mean / wsum
-
-
-@wp.kernel
 def direct_acceleration(
     motion_positions: wp.array(dtype=wp.vec3d),
     motion_spacing: wp.array(dtype=wp.float64),
@@ -124,7 +37,7 @@ def direct_acceleration(
     motion_density: wp.array(dtype=wp.float64),
     motion_spacing_out: wp.array(dtype=wp.float64),
 ):
-    """The seed's eq. (1) as :func:`motion_acceleration`, over a symmetric neighbour relation.
+    """The seed's eq. (1): an MLS stress divergence at each motion particle, over a symmetric neighbour relation.
 
     The stress neighbours of motion particle ``a`` are the stress particles whose lists
     contain ``a`` (the exact transpose ``owners[owner_offsets[a]:owner_offsets[a+1]]`` of the
@@ -137,7 +50,7 @@ def direct_acceleration(
     needs no spacing of its own (its output spacing, the weighted mean of its neighbours',
     sizes only the hourglass pairs).
 
-    Outputs as :func:`motion_acceleration`: acceleration [cm/us^2], the WLS-interpolated
+    Outputs: acceleration [cm/us^2] = (div(sigma + Q) + hoop terms) / rho, the WLS-interpolated
     density [g/cc] (from the specific volume ``1/rho``, seed section 2.3) and spacing [cm].
     """
     a = wp.tid()

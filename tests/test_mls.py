@@ -90,15 +90,17 @@ def test_direct_divergence_exact_for_linear_stress(device, dim):
         grads[k] = g + g.T
     sigma = np.array([S0 + S0.T + sum(y[k] * grads[k] for k in range(3)) for y in stress])
     exact_div = np.array([sum(grads[b][:, b] for b in range(3))] * len(motion))
-    lists = brute_force_lists(motion, stress, np.full(len(motion), 2.2))
+    # eq. (1) gathers over the transpose of the stress->motion lists (one neighbour relation)
+    lists = brute_force_lists(stress, motion, np.full(len(stress), 2.2))
     nbr, count = ell(lists)
     nm, ns = len(motion), len(stress)
+    offsets, values = transpose(device, nbr, count, nm)
     acc = wp.zeros(nm, dtype=wp.vec3d, device=device)
     rho = wp.zeros(nm, dtype=wp.float64, device=device)
     h = wp.full(nm, 1.0, dtype=wp.float64, device=device)
-    wp.launch(momentum.motion_acceleration, dim=nm, device=device, inputs=[
-        wp.array(motion, dtype=wp.vec3d, device=device), h, wp.array(nbr, dtype=wp.int32, device=device),
-        wp.array(count, dtype=wp.int32, device=device), wp.array(stress, dtype=wp.vec3d, device=device),
+    wp.launch(momentum.direct_acceleration, dim=nm, device=device, inputs=[
+        wp.array(motion, dtype=wp.vec3d, device=device), h, offsets, values,
+        wp.array(stress, dtype=wp.vec3d, device=device),
         wp.array(sigma, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
         wp.full(ns, 2.0, dtype=wp.float64, device=device), wp.full(ns, 1.0, dtype=wp.float64, device=device),
         no_planes(), dim, 0, acc, rho, h])
