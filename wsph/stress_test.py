@@ -664,18 +664,13 @@ def run_noh(params: dict, device: str) -> dict:
 def symmetric_rarefaction_density(x: np.ndarray, t: float, rho: float, p: float, u: float,
                                   gamma: float) -> np.ndarray:
     """Exact density [g/cc] of two rarefactions: gas at ``rho``, ``p`` with velocity
-    ``-u`` for x < 0 and ``+u`` for x > 0 (Riemann problem, centre at x = 0, time t [us]).
+    ``-u`` for x < 0 and ``+u`` for x > 0 [cm/us] (centre at x = 0, time t [us]): the Riemann
+    problem solved by :func:`wsph.analytic.riemann_solution` (a vacuum opens between the fans
+    when ``u >= 2c/(gamma-1)``)."""
+    from .analytic.riemann import riemann_solution
 
-    Across each rarefaction ``u - 2c/(gamma-1)`` is constant, so the star state at rest has
-    ``c* = c - (gamma-1) u / 2``; when that is <= 0 a vacuum opens between the fans
-    (Toro, Riemann Solvers and Numerical Methods for Fluid Dynamics, ch. 4).
-    """
-    c = math.sqrt(gamma * p / rho)
-    c_star = c - 0.5 * (gamma - 1.0) * u
-    xi = np.abs(np.asarray(x, dtype=np.float64)) / max(t, 1e-300)
-    c_fan = 2.0 / (gamma + 1.0) * (c - 0.5 * (gamma - 1.0) * (u - xi))
-    c_local = np.clip(c_fan, max(c_star, 0.0), c)
-    return rho * (c_local / c) ** (2.0 / (gamma - 1.0))
+    return riemann_solution(np.abs(np.asarray(x, dtype=np.float64)), max(t, 1e-300), (rho, -u, p), (rho, u, p),
+                            gamma)["rho"]
 
 
 def receding_halves(n_stress: int, u: float, t_end: float, rho: float = 1.0, p: float = 0.4,
