@@ -65,6 +65,30 @@ def stress_lattice_gradient(
 
 
 @wp.func
+def spacing_and_drift(
+    s: int,
+    dt: wp.float64,
+    f: wp.mat33d,
+    dim: int,
+    velocity: wp.array(dtype=wp.vec3d),
+    spacing: wp.array(dtype=wp.float64),
+    positions: wp.array(dtype=wp.vec3d),
+):
+    """Spacing from the in-plane block of ``f`` = I + dt L, drift by dt v."""
+    # the in-plane block: unused directions become identity rows and columns
+    f_in_plane = wp.identity(n=3, dtype=wp.float64)
+    for k in range(3):
+        if k < dim:
+            for l in range(3):
+                if l < dim:
+                    f_in_plane[k, l] = f[k, l]
+    jac_in_plane = wp.determinant(f_in_plane)
+    if jac_in_plane > wp.float64(0.0):
+        spacing[s] = spacing[s] * wp.pow(jac_in_plane, wp.float64(1.0) / wp.float64(dim))
+    positions[s] = positions[s] + dt * velocity[s]
+
+
+@wp.func
 def advance_stress_particle(
     s: int,
     dt: wp.float64,
@@ -79,23 +103,13 @@ def advance_stress_particle(
 ):
     """rho^{n+1} = rho^n / ``jac`` (a non-positive ``jac`` leaves -rho^n, a fault for the
     guards), spacing from the in-plane block of ``f`` = I + dt L, drift by dt v."""
-    # the in-plane block: unused directions become identity rows and columns
-    f_in_plane = wp.identity(n=3, dtype=wp.float64)
-    for k in range(3):
-        if k < dim:
-            for l in range(3):
-                if l < dim:
-                    f_in_plane[k, l] = f[k, l]
-    jac_in_plane = wp.determinant(f_in_plane)
     rho = density[s]
     density_old[s] = rho
     if jac > wp.float64(0.0):
         density[s] = rho / jac
     else:
         density[s] = -rho
-    if jac_in_plane > wp.float64(0.0):
-        spacing[s] = spacing[s] * wp.pow(jac_in_plane, wp.float64(1.0) / wp.float64(dim))
-    positions[s] = positions[s] + dt * velocity[s]
+    spacing_and_drift(s, dt, f, dim, velocity, spacing, positions)
 
 
 @wp.kernel
@@ -140,3 +154,53 @@ def continuity_lattice_and_drift(
     f = wp.identity(n=3, dtype=wp.float64) + dt * velocity_gradient[s]
     jac = wp.determinant(wp.identity(n=3, dtype=wp.float64) + dt * lattice_gradient[s])
     advance_stress_particle(s, dt, f, jac, dim, velocity, density, density_old, spacing, positions)
+
+
+@wp.kernel
+def carried_volume_increment(
+    clock: wp.array(dtype=wp.float64),
+    velocity_gradient: wp.array(dtype=wp.mat33d),
+    density: wp.array(dtype=wp.float64),
+    carried_volume: wp.array(dtype=wp.float64),
+):
+    """Half of the step's change of the carried specific volume [cc/g] (compatible energy
+    scheme), the companion of :func:`wsph.kernels.deformation.stress_power_heating` with the same
+    gradient: ``nu += (dt_kick / 2) tr(L) / rho^n``, once with ``L(v^{n-1/2})`` and once with
+    ``L(v^{n+1/2})``, both at ``x^n``, ``dt_kick = (dt + dt_prev)/2``. For an isotropic stress
+    ``-p I`` the heating is ``-(dt_kick / 2) p tr(L) / rho^n``, so ``de = -p d(nu)`` holds exactly
+    along the carried path (``nu`` and ``e`` both at half steps)."""
+    s = wp.tid()
+    dt_kick = wp.float64(0.5) * (clock[1] + clock[2])
+    carried_volume[s] = carried_volume[s] + wp.float64(0.5) * dt_kick * wp.trace(velocity_gradient[s]) / density[s]
+
+
+@wp.kernel
+def continuity_carried_and_drift(
+    clock: wp.array(dtype=wp.float64),
+    velocity: wp.array(dtype=wp.vec3d),
+    velocity_gradient: wp.array(dtype=wp.mat33d),
+    carried_volume: wp.array(dtype=wp.float64),
+    dim: int,
+    density: wp.array(dtype=wp.float64),
+    density_old: wp.array(dtype=wp.float64),
+    spacing: wp.array(dtype=wp.float64),
+    positions: wp.array(dtype=wp.vec3d),
+):
+    """Compatible energy scheme: the whole-step density the next force and EOS use, predicted
+    from the carried half-step volume ``nu^{n+1/2}`` with half of this step's map,
+    ``rho^{n+1} = 1 / (nu^{n+1/2} det(I + dt L / 2))`` (``L = L(v^{n+1/2})`` at ``x^n``); the
+    carried volume itself is left unchanged, as the EOS leaves the carried energy. Keeps rho^n
+    in ``density_old``; spacing and position as :func:`continuity_and_drift`. A non-positive
+    predicted volume leaves ``-rho^n`` behind, a fault for the guards."""
+    s = wp.tid()
+    dt = clock[1]
+    lg = velocity_gradient[s]
+    half_map = wp.determinant(wp.identity(n=3, dtype=wp.float64) + wp.float64(0.5) * dt * lg)
+    nu = carried_volume[s] * half_map
+    rho = density[s]
+    density_old[s] = rho
+    if nu > wp.float64(0.0) and half_map > wp.float64(0.0):
+        density[s] = wp.float64(1.0) / nu
+    else:
+        density[s] = -rho
+    spacing_and_drift(s, dt, wp.identity(n=3, dtype=wp.float64) + dt * lg, dim, velocity, spacing, positions)

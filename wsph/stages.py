@@ -652,6 +652,13 @@ class StressPowerHeating(Stage):
         self.name = "stress work (v^{n-1/2})" if old else "stress work (v^{n+1/2})"
         self.kernels = (k.stress_power_heating,) + ((k.stress_velocity_gradient,) if old else ())
         self.sim, self.lists, self.fit = sim, lists, fit
+        from .kernels import continuity
+        from .state import carries_volume
+
+        #: the carried half-step volume takes the same two halves as the energy (gradient density)
+        self.continuity = continuity if carries_volume(sim.scene) else None
+        if self.continuity is not None:
+            self.kernels += (continuity.carried_volume_increment,)
         self.correction = correction_arrays(sim, correction)
         if old:
             self.velocity = wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
@@ -670,6 +677,9 @@ class StressPowerHeating(Stage):
         wp.launch(self.k.stress_power_heating, dim=s.count, device=sim.device,
                   inputs=[sim.clock, lg, s.stress, s.viscous_stress, s.density, s.mass, s.energy,
                           sim.budget.stress_heat])
+        if self.continuity is not None:
+            wp.launch(self.continuity.carried_volume_increment, dim=s.count, device=sim.device,
+                      inputs=[sim.clock, lg, s.density, s.carried_volume])
 
 
 class ScalarViscosityStage(Stage):
@@ -707,6 +717,12 @@ class Continuity(Stage):
         if self.lattice is not None:
             self.kernels = (k.stress_lattice_gradient, k.continuity_lattice_and_drift)
             self.lattice_gradient = wp.zeros(sim.stress.count, dtype=wp.mat33d, device=sim.device)
+        from .state import carries_volume
+
+        #: compatible energy scheme: the density is predicted from the carried half-step volume
+        self.carried = carries_volume(sim.scene)
+        if self.carried:
+            self.kernels = (k.continuity_carried_and_drift,)
 
     def launch(self):
         sim, s = self.sim, self.sim.stress
@@ -717,6 +733,11 @@ class Continuity(Stage):
             wp.launch(self.k.continuity_lattice_and_drift, dim=s.count, device=sim.device,
                       inputs=[sim.clock, s.velocity, s.velocity_gradient, self.lattice_gradient, sim.scene.dim,
                               s.density, s.density_old, s.spacing, s.positions])
+            return
+        if self.carried:
+            wp.launch(self.k.continuity_carried_and_drift, dim=s.count, device=sim.device,
+                      inputs=[sim.clock, s.velocity, s.velocity_gradient, s.carried_volume, sim.scene.dim, s.density,
+                              s.density_old, s.spacing, s.positions])
             return
         wp.launch(self.k.continuity_and_drift, dim=s.count, device=sim.device,
                   inputs=[sim.clock, s.velocity, s.velocity_gradient, sim.scene.dim, s.density, s.density_old,

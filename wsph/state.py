@@ -92,7 +92,17 @@ class StressParticles:
         plastic_strain: (N,) float64 [-], equivalent plastic strain.
         plastic_work: (N,) float64 [Mbar cc/g], plastic work per unit mass (part of ``energy``).
         deviatoric_work: (N,) float64 [Mbar cc/g], scratch: deviatoric work of the current step.
+
+    Only with the compatible energy scheme and the gradient density (:func:`carries_volume`;
+    ``carried_fields`` is then in ``state_fields``):
+        carried_volume: (N,) float64 [cc/g], specific volume at half steps, ``nu^{n+1/2}``,
+            updated with the same velocity gradients as the carried energy
+            (:func:`wsph.kernels.continuity.carried_volume_increment`); ``density`` is the
+            whole-step density predicted from it.
     """
+
+    #: the fields of the compatible energy scheme
+    carried_fields = ("carried_volume",)
 
     #: the strength fields (allocated only for scenes with strength)
     solid_fields = ("deviatoric_stress", "plastic_strain", "plastic_work")
@@ -118,6 +128,9 @@ class StressParticles:
         self.density = wp.array(rho, dtype=wp.float64, device=device)
         self.density_old = wp.array(rho, dtype=wp.float64, device=device)
         self.energy = wp.array(e, dtype=wp.float64, device=device)
+        if carries_volume(scene):
+            self.carried_volume = wp.array(1.0 / rho, dtype=wp.float64, device=device)
+            self.state_fields = self.state_fields + StressParticles.carried_fields
         self.pressure = wp.zeros(n, dtype=wp.float64, device=device)
         self.sound_speed = wp.zeros(n, dtype=wp.float64, device=device)
         self.stress = wp.zeros(n, dtype=wp.mat33d, device=device)
@@ -145,9 +158,16 @@ class StressParticles:
             self.plastic_strain = wp.zeros(n, dtype=wp.float64, device=device)
             self.plastic_work = wp.zeros(n, dtype=wp.float64, device=device)
             self.deviatoric_work = wp.zeros(n, dtype=wp.float64, device=device)
-            self.state_fields = StressParticles.state_fields + StressParticles.solid_fields
+            self.state_fields = self.state_fields + StressParticles.solid_fields
         else:
             self.solid_fields = ()
+
+
+def carries_volume(scene: Scene) -> bool:
+    """Whether the density is predicted from a carried half-step volume: the compatible energy
+    scheme (which needs the compatible force) with the gradient density update."""
+    return scene.energy_scheme == "compatible" and scene.momentum == "compatible" \
+        and scene.density_update == "gradient"
 
 
 def motion_masses(body, where: str) -> np.ndarray:
