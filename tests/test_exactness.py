@@ -6,7 +6,9 @@
   the correction the same arrangements start moving (the tests check that too, so they can fail).
 * The correction keeps the velocity gradient exact for linear fields and the force its adjoint.
 * The compatible energy scheme conserves kinetic plus internal energy to round-off at any CFL
-  (planar Noh, short), and the budget names the work of prescribed velocities.
+  (planar Noh, short), and the budget names the work of prescribed velocities; its density,
+  predicted from a volume carried with the energy's gradients, gives the post-shock density
+  of the Hugoniot at any CFL.
 """
 
 from __future__ import annotations
@@ -123,6 +125,33 @@ def test_noh_conserves_total_energy_to_round_off(cfl):
     assert abs(old.energy_budget()["total"] - start) > 1.0e-5 * start
 
 
+def noh_plateau_density(cfl: float, scheme: str) -> float:
+    """Planar Noh, 100 nodes to t = 0.6 (shock at 0.2): mean density on [0.06, 0.17] (exact 4)."""
+    lattice = line_lattice_from_nodes(np.linspace(0.0, 1.0, 100), "planar")
+    gas = Body("gas", lattice, IdealGas(5.0 / 3.0), density=1.0, energy=0.0, velocity=(-1.0, 0.0, 0.0))
+    scene = Scene(name="noh", geometry="planar", bodies=[gas], t_end=0.6, cfl=cfl, energy_scheme=scheme,
+                  boundary_conditions=[FixedVelocity(0, "stress", [0], (0.0, 0.0, 0.0), "x"),
+                                       FixedVelocity(0, "stress", [-1], (-1.0, 0.0, 0.0), "x")],
+                  viscosity=ScalarViscosity(1.0, 1.0))
+    sim = Simulation(scene, device="cpu")
+    sim.run()
+    s = sim.fields()["stress"]
+    x = s["positions"][:, 0]
+    window = (x > 0.06) & (x < 0.17)
+    return float(s["density"][window].mean())
+
+
+def test_noh_post_shock_density_does_not_depend_on_the_time_step():
+    """With the compatible scheme the density is predicted from a volume carried at half steps with
+    the energy's own gradients, so the post-shock state lies on the Hugoniot at any CFL: 4.0005 at
+    CFL 0.5 and 3.9988 at 0.125 (a density integrated with the half-step velocity alone was low by
+    1.06% at CFL 0.5, in proportion to dt, docs/exactness.md). The centred scheme, whose energy
+    follows its density, still loses in proportion to dt (3.979 at CFL 0.5)."""
+    for cfl in (0.5, 0.125):
+        assert noh_plateau_density(cfl, "compatible") == pytest.approx(4.0, rel=1.0e-3)
+    assert noh_plateau_density(0.5, "centred") < 4.0 * (1.0 - 3.0e-3)
+
+
 def test_captured_step_equals_eager_with_correction_and_compatible_energy():
     """Moving gas on a 2:1 jump with both options: graph replay equals eager launches bit for
     bit, and the energy budget closes."""
@@ -142,7 +171,8 @@ def test_captured_step_equals_eager_with_correction_and_compatible_energy():
     eager.advance(50)
     for field in ("velocity", "positions"):
         assert np.array_equal(getattr(captured.motion, field).numpy(), getattr(eager.motion, field).numpy())
-    assert np.array_equal(captured.stress.energy.numpy(), eager.stress.energy.numpy())
+    for field in ("energy", "density", "carried_volume"):
+        assert np.array_equal(getattr(captured.stress, field).numpy(), getattr(eager.stress, field).numpy())
     budget = captured.energy_budget()
     assert abs(budget["total"] - captured.initial_energy["total"]) < 1.0e-12 * captured.initial_energy["total"]
 
@@ -180,3 +210,26 @@ def contact_blip(sim) -> float:
 def test_sod_contact_has_no_pressure_blip_with_the_correction():
     assert contact_blip(sod(4)) < 0.05
     assert contact_blip(sod(0)) > 0.2
+
+
+def test_compatible_energy_restart_is_bit_for_bit(tmp_path):
+    """The carried half-step volume and energy are part of the state: a run restarted from a
+    checkpoint of the compatible scheme equals the uninterrupted run in every array."""
+    from wsph.io.hdf5 import CheckpointWriter
+
+    def scene():
+        sc = noh_planar(0.5, "compatible")
+        sc.t_end = 0.2
+        return sc
+
+    a = Simulation(scene(), device="cpu", cadence=20)
+    a.checkpoints = CheckpointWriter(str(tmp_path), "noh", every_time=0.1, keep=3)
+    a.run()
+    first = a.checkpoints.existing()[0]
+    b = Simulation.from_checkpoint(first, scene(), device="cpu", cadence=20)
+    assert 0.0 < b.time_now() < 0.2
+    b.run()
+    assert "carried_volume" in a.checkpoint_arrays()["stress"]
+    for group in ("motion", "stress"):
+        for name, arr in a.checkpoint_arrays()[group].items():
+            assert np.array_equal(arr.numpy(), b.checkpoint_arrays()[group][name].numpy()), f"{group}/{name}"
