@@ -14,6 +14,13 @@ quotient. The time-centred form ``(1 - dt tr/2)/(1 + dt tr/2)`` used before woul
 only for ``L`` evaluated at mid-step positions; with start-of-step positions it
 under-compresses a shock by about 3% at CFL 0.5 (planar Noh, 400 particles).
 
+With the compatible energy scheme (``Scene.energy_scheme = "compatible"``) the specific volume
+is carried at half steps instead, with the two gradients the energy's stress work takes
+(:func:`carried_volume_increment`), and the whole-step density is predicted from it
+(:func:`continuity_carried_and_drift`): the density at ``x^n`` alone pairs ``v^{n+1/2}`` with the
+start-of-step geometry, while the energy's work is time-centred, so the two drifted apart by
+O(dt) at shocks (planar Noh: post-shock density 1.06% low at CFL 0.5; docs/exactness.md).
+
 The particle spacing ``h`` follows the in-plane part of the deformation,
 ``h^{n+1} = h^n J_dim^(1/dim)`` with ``J_dim`` the determinant of the ``dim x dim`` block
 (hoop rates excluded: they do not change the distance to neighbours); it sizes the

@@ -580,8 +580,9 @@ class Scene:
             ``"compatible"`` (compatible momentum only): the internal energy takes the stress work
             of each kick with the time-centred velocity ``(v^{n-1/2} + v^{n+1/2})/2``, exactly minus
             the work of the compatible force, so kinetic plus internal energy is conserved to
-            round-off at any CFL (the energy is then carried at half steps; the pressure uses a
-            predicted whole-step energy). Measurements of both: docs/exactness.md.
+            round-off at any CFL (the energy is then carried at half steps, and with the
+            gradient density so is the specific volume, with the same gradients; pressure and
+            density use predicted whole-step values). Measurements of both: docs/exactness.md.
     """
 
     name: str

@@ -17,7 +17,8 @@ Layout (``format = "wsph-state-2"``)::
     /stress      positions, velocity, velocity_gradient (N,3,3) 1/us, density, density_old g/cc,
                  energy Mbar*cc/g, pressure Mbar, sound_speed, stress (N,3,3) Mbar,
                  viscous_stress, spacing, mass, boundary, (any further state field: with strength
-                 deviatoric_stress (N,3,3) Mbar, plastic_strain, plastic_work Mbar*cm^3/g)
+                 deviatoric_stress (N,3,3) Mbar, plastic_strain, plastic_work Mbar*cm^3/g; with
+                 the compatible energy scheme carried_volume cm^3/g)
     /neighbors   attrs: capacity of each neighbour list, by list name
     /stages/NAME arrays a stage keeps from one step to the next (none in the gas stages)
 
@@ -45,6 +46,7 @@ UNITS = {
     "velocity_gradient": "1/us", "boundary": "1 = surface particle",
     "deviatoric_stress": "Mbar (tension positive, stress = -p I + S)", "plastic_strain": "1 (equivalent plastic strain)",
     "plastic_work": "Mbar*cm^3/g (plastic work per unit mass, part of energy)",
+    "carried_volume": "cm^3/g (specific volume at half steps, compatible energy scheme)",
 }
 
 
