@@ -160,3 +160,49 @@ def test_ablation_table_tiny(tmp_path):
     assert all(r["status"] == "ok" for r in table["rows"] if "two-shell" not in r["variant"])
     text = markdown(table, "wsph ablate noh_1d --resolution 60 --t-end 0.3")
     assert text.count("\n| ") == len(labels) + 1 and "plateau (64)" in text
+
+
+def test_seed_tensor_viscosity_heats_the_noh_inflow_as_derived():
+    """The seed's per-direction tensor viscosity, eq. (4), acts on the two compressive
+    transverse rates (-1/R, in-plane tangential and hoop) of the cold RZ Noh inflow: the
+    inflow's internal energy follows methods.seed_inflow_heating (docs/seed_method.md), which
+    grows like h0^2, at two spacings (0.1 and 0.15 cm, the same particle count). The measured
+    energies sit 3-10% below the prediction (the MLS rates of the jittered lattice, and the
+    first steps of the time integration)."""
+    from wsph.methods import seed_inflow_heating
+
+    medians = []
+    for size in (1.2, 1.8):
+        args = scene_args(noh_rz, "--resolution", "12", "--size", str(size), "--t-end", "0.3")
+        scene = apply_method(noh_rz.build(args), "seed")
+        sim = Simulation(scene, neighbor_search="hash_grid", capture=False)
+        sim.run()
+        s = sim.fields()["stress"]
+        radius = np.linalg.norm(s["positions"][:, :2], axis=1)
+        h0, t = size / 12, sim.time_now()
+        # interior particles ahead of the shock (t / 3) that started inside the held outer faces
+        ahead = (s["boundary"] == 0) & (radius > t / 3 + 3 * h0) & (radius + t < size - 1.5 * h0)
+        assert ahead.sum() >= 10
+        predicted = np.array([seed_inflow_heating(r, r + t, h0, *SEED_VISCOSITY["noh_rz"]) for r in radius[ahead]])
+        ratio = s["energy"][ahead] / predicted
+        assert 0.85 < ratio.min() and ratio.max() < 1.05, (size, ratio.min(), ratio.max())
+        medians.append(np.median(ratio))
+    assert abs(medians[0] - medians[1]) < 0.05  # the same fraction of the prediction: e ~ h0^2
+    # the closure's limits: no heating gives Noh's 64; the heating lowers the plateau
+    from wsph.methods import seed_noh_plateau
+
+    assert abs(seed_noh_plateau(0.5, 0.0, 1.0, 0.75) - 64.0) < 1e-9
+    assert seed_noh_plateau(0.5, 0.1, 1.0, 0.75) < seed_noh_plateau(0.5, 0.05, 1.0, 0.75) < 64.0
+
+
+def test_seed_scalar_viscosity_leaves_the_1d_inflow_cold():
+    """The 1D standard scalar form is switched on by the radial rate alone, which the uniform
+    Noh inflow does not have: its inflow stays at zero internal energy (its plateau deficit
+    comes from the shock, docs/seed_method.md), unlike the multi-dimensional tensor form."""
+    _, scene = seed_scene("noh_1d")
+    sim = Simulation(scene, capture=False)
+    sim.advance(200)
+    s = sim.fields()["stress"]
+    r = s["positions"][:, 0]
+    ahead = r > sim.time_now() / 3 + 5 * (1.0 / 99)
+    assert ahead.sum() > 20 and np.abs(s["energy"][ahead]).max() < 1e-12

@@ -183,3 +183,82 @@ def apply_method(scene, method):
     m.configure(out)
     out.validate()
     return out
+
+
+# --- the seed viscosity's heating of the Noh inflow (docs/seed_method.md, "Why the seed's
+# viscosity misses the Noh targets") -------------------------------------------------------
+
+def seed_inflow_heating(radius: float, start_radius: float, spacing: float, c_linear: float, c_quadratic: float,
+                        gamma: float = 5.0 / 3.0, directions: float = 2.0, steps: int = 4000) -> float:
+    """Specific internal energy [Mbar cc/g] that the seed's per-direction tensor viscosity,
+    eq. (4), gives a particle of the cold spherical Noh inflow (unit speed, rho0 = 1) when it
+    has moved from ``start_radius`` to ``radius`` [cm] (R0 > R).
+
+    The exact inflow ``v = -x / |x|`` has no radial strain rate but ``directions`` transverse
+    principal rates ``eps = -1 / R`` (in RZ the in-plane tangential one and the hoop one: 2),
+    each compressive, so eq. (4) puts ``q = rho h |eps| (C1 c + C2 h |eps|)`` on each. With
+    ``h = h0 (R / R0)^(1/2)`` (the in-plane spacing: the radial spacing of the inflow is fixed,
+    the tangential one shrinks like R) and the adiabatic compression ``-p/rho div v = 2 (gamma - 1) e / R``
+    along the path ``dR/dt = -1``::
+
+        de/dR = -[2 (gamma - 1) e / R + directions h / R^2 (C1 c + C2 h / R)],  c = sqrt(gamma (gamma - 1) e)
+
+    integrated from ``e(R0) = 0`` (classical RK4 in ``R``). ``e`` is proportional to ``h0^2``.
+    """
+    if not 0.0 < radius < start_radius:
+        raise ValueError(f"radius: expected 0 < radius < start_radius (got {radius}, {start_radius})")
+    g1 = gamma * (gamma - 1.0)
+
+    def rate(r, e):
+        h = spacing * (r / start_radius) ** 0.5
+        c = (g1 * max(e, 0.0)) ** 0.5
+        return -(2.0 * (gamma - 1.0) * e / r + directions * h / (r * r) * (c_linear * c + c_quadratic * h / r))
+
+    r, e = float(start_radius), 0.0
+    dr = (radius - start_radius) / steps
+    for _ in range(steps):
+        k1 = rate(r, e)
+        k2 = rate(r + 0.5 * dr, e + 0.5 * dr * k1)
+        k3 = rate(r + 0.5 * dr, e + 0.5 * dr * k2)
+        k4 = rate(r + dr, e + dr * k3)
+        e += dr * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+        r += dr
+    return e
+
+
+def seed_noh_plateau(radius: float, spacing: float, c_linear: float, c_quadratic: float, gamma: float = 5.0 / 3.0,
+                     directions: float = 2.0) -> float:
+    """Post-shock density [g/cc] of the spherical Noh problem at ``radius`` [cm] when the inflow
+    arrives heated by :func:`seed_inflow_heating` (the similarity closure of
+    docs/seed_method.md).
+
+    The shock moves at a constant speed ``D`` (``R_s = D t``) with the gas behind it at rest, so
+    the inflow meets it with ``rho1 = (1 + 1/D)^2``, having started at ``R0 = R (1 + 1/D)``;
+    mass gives ``rho2 = rho1 (1 + D) / D = (1 + 1/D)^3``, momentum ``p2 = p1 + rho1 (1 + D)``,
+    energy ``rho1 (1 + D) (e2 - e1 - 1/2) = p1`` (the upstream pressure's work), with
+    ``p = (gamma - 1) rho e``. With ``e1 = 0`` this is Noh's solution (``D = (gamma - 1) / 2``,
+    ``rho2 = ((gamma + 1) / (gamma - 1))^3 = 64``); ``D`` is found by bisection."""
+    g1 = gamma - 1.0
+
+    def residual(d):
+        rho1 = (1.0 + 1.0 / d) ** 2
+        e1 = seed_inflow_heating(radius, radius * (1.0 + 1.0 / d), spacing, c_linear, c_quadratic, gamma,
+                                 directions, steps=400) if spacing > 0 else 0.0
+        p1 = g1 * rho1 * e1
+        flux = rho1 * (1.0 + d)
+        e2 = (p1 + flux) / (g1 * (1.0 + 1.0 / d) ** 3)
+        return flux * (e2 - e1 - 0.5) - p1
+
+    lo, hi = 0.05, 50.0
+    f_lo = residual(lo)
+    if f_lo * residual(hi) > 0:
+        raise ValueError(f"spacing: no shock speed in [{lo}, {hi}] for spacing {spacing} at radius {radius}")
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        f_mid = residual(mid)
+        if f_mid * f_lo > 0:
+            lo, f_lo = mid, f_mid
+        else:
+            hi = mid
+    d = 0.5 * (lo + hi)
+    return (1.0 + 1.0 / d) ** 3
