@@ -206,3 +206,25 @@ def test_seed_scalar_viscosity_leaves_the_1d_inflow_cold():
     r = s["positions"][:, 0]
     ahead = r > sim.time_now() / 3 + 5 * (1.0 / 99)
     assert ahead.sum() > 20 and np.abs(s["energy"][ahead]).max() < 1e-12
+
+
+def test_ablation_runs_on_the_requested_device(tmp_path, capsys):
+    """``wsph ablate SCENE --device D`` hands D to every row: with CUDA present a tiny table is
+    written for cuda:0 and says so; without it the command stops with an error naming the
+    device (exit status 2), not a traceback."""
+    import json
+
+    import warp as wp
+
+    from wsph.cli import main
+
+    argv = ["ablate", "noh_1d", "--resolution", "20", "--t-end", "0.02", "--device", "cuda:0", "--output",
+            str(tmp_path), "--skip", "two-shell", "eq. (1)", "hoop", "cell-grid"]
+    status = main(argv)
+    if wp.get_cuda_device_count() > 0:
+        assert status == 0
+        table = json.load(open(tmp_path / "ablation_noh_1d.json"))
+        assert table["device"] == "cuda:0" and all(r["status"] in ("ok", "not run (--skip)") for r in table["rows"])
+        assert "device cuda:0" in (tmp_path / "ablation_noh_1d.md").read_text()
+    else:
+        assert status == 2 and "device" in capsys.readouterr().err
