@@ -10,9 +10,11 @@ every scene script takes ``--method seed`` (:mod:`wsph.runner`). The same object
 * ``"seed"``: the seed paper's method (docs/seed_method.md says what each choice is, where the
   paper states it, and the one place where the preset goes beyond the paper's text):
 
-  - momentum by the paper's eq. (1), an MLS stress divergence at motion particles
-    (``Scene.momentum = "direct"``) with the WLS interpolation of specific volume and stress
-    to motion particles (section 2.3);
+  - momentum by the exact adjoint of the paper's deformation rate, eq. (2)
+    (``Scene.momentum = "compatible"``): eq. (1)'s stencil on a uniform lattice, and the one
+    departure from the paper, because eq. (1) itself (an MLS stress divergence at motion
+    particles with the WLS interpolation of specific volume and stress, section 2.3) does not
+    conserve energy; ``"seed_eq1"`` is the preset with eq. (1) (``Scene.momentum = "direct"``);
   - one symmetric neighbour relation for both MLS fits; in 1D the closest shell (support 1.2
     spacings; one more layer, 2.2, on boundary particles, section 2.1), as the paper's Fig. 3
     shows ("the current neighbor list (closest unfilled stars)"); in 2D and 3D two shells
@@ -28,6 +30,10 @@ every scene script takes ``--method seed`` (:mod:`wsph.runner`). The same object
   - von Mises perfect plasticity: a Johnson-Cook solid becomes elastic-perfectly plastic with
     the same shear modulus and yield stress :data:`SEED_YIELD_STRESS`;
   - the stress-free projection alone on free surfaces (``FreeSurface.plane_stress = False``).
+
+:func:`seed_inflow_heating` and :func:`seed_noh_plateau` give the heating of the cold Noh
+inflow by the seed's tensor viscosity and the plateau density it leads to, the derivation of
+why the preset misses the RZ Noh target at the seed's resolution (docs/seed_method.md).
 """
 
 from __future__ import annotations
@@ -149,7 +155,8 @@ class Method:
 METHODS = {
     "default": Method("default", "this project's method: each scene's own choices"),
     "seed": Method(
-        "seed", "the seed paper's method: eq. (1) momentum, closest-shell neighbours by refresh, "
+        "seed", "the seed paper's method: energy-conserving adjoint of eq. (2) for momentum, closest-shell (1D) "
+                "neighbours by refresh, "
                 "scalar / tensor vNR viscosity, hourglass force, gradient density, perfect plasticity, "
                 "stress-free projection",
         momentum="compatible", support_by_dim={1: (1.2, 2.2), 2: (2.0, 3.0), 3: (2.0, 3.0)}, neighbor_search="refresh",
