@@ -244,6 +244,11 @@ process then ended without a message, a blown-up run before the neighbour search
 cell ranges; it now stops on the guard and says where.) The `eq. (1)` rows stop in the
 multi-dimensional problems: the paper's momentum form is not the adjoint of its deformation
 rate (docs/seed_method.md).
+
+The Noh rows: docs/seed_method.md derives why the seed rows miss (RZ: eq. (4) heats the
+converging inflow through its tangential and hoop rates, by `h0^2 F(R, R0)`, and the hot inflow
+pushes the shock out; 1D: the isotropic `q` heats the hoop directions inside the shock, first
+order in the spacing) and predicts the transverse-factor row from the same formula.
 """
 
 
