@@ -228,3 +228,18 @@ def test_ablation_runs_on_the_requested_device(tmp_path, capsys):
         assert "device cuda:0" in (tmp_path / "ablation_noh_1d.md").read_text()
     else:
         assert status == 2 and "device" in capsys.readouterr().err
+
+
+def test_seed_1d_noh_plateau_deficit_is_first_order_in_the_spacing():
+    """The isotropic 1D q heats the hoop directions inside the shock, by a share (shock width) /
+    r_s: the plateau deficit of the seed preset is first order in the spacing (docs/seed_method.md:
+    26.3% at 100 stress particles, 14.4% at 200, 7.4% at the seed's 400). Doubling the resolution
+    must halve it to within 20%; a second-order error would quarter it."""
+    deficits = []
+    for n in (100, 200):
+        args = scene_args(noh_1d, "--resolution", str(n))
+        sim = Simulation(apply_method(noh_1d.build(args), "seed"), capture=False)
+        sim.run()
+        deficits.append(1.0 - noh_1d.analyse(sim, args)["post_shock_density_mean"] / 64.0)
+    assert deficits[0] > 0.1
+    assert 0.8 * 2 < deficits[0] / deficits[1] < 1.2 * 2, deficits
