@@ -13,8 +13,9 @@ import pytest
 
 from wsph.lattice import grid_lattice
 from wsph.materials import ElasticPerfectlyPlastic, MieGruneisen, Solid
-from wsph.scene import Body, FreeSurface, HourglassControl, RigidWall, Scene, TensorViscosity
+from wsph.scene import Body, Contact, FreeSurface, HourglassControl, RigidWall, Scene, TensorViscosity
 from wsph.simulation import Simulation
+from wsph.stages import body_overlap
 
 H = 0.1  # cm
 
@@ -47,3 +48,63 @@ def test_block_driven_into_a_rigid_wall_at_1_km_s_never_leaks():
     e = sim.energy_budget()
     assert "wall_absorbed" in e and e["wall_absorbed"] >= 0.0
     assert abs(e["total"] + e["wall_absorbed"] - e0) < 0.02 * e0
+
+
+def blocks_head_on(speed, t_end, shift=0.0):
+    """Two such blocks (0.6 x 0.6 cm and 0.4 x 0.4 cm, 6 x 6 and 4 x 4 cells, the smaller one
+    shifted by ``shift`` cm along x) meeting head-on along y = 0, each at ``speed`` [cm/us]."""
+    iron = lambda: Solid(MieGruneisen(rho0=7.85, c0=0.4569, s=1.49, gamma0=2.17), ElasticPerfectlyPlastic(0.80, 0.01))
+    top = grid_lattice([0.0, 0.0], [0.6, 0.6], H)
+    bottom = grid_lattice([0.1 + shift, -0.4], [0.5 + shift, 0.0], H)
+    return Scene(name="blocks_head_on", geometry="planar",
+                 bodies=[Body("top", top, iron(), density=7.85, velocity=(0.0, -speed, 0.0)),
+                         Body("bottom", bottom, iron(), density=7.85, velocity=(0.0, speed, 0.0))],
+                 boundary_conditions=[FreeSurface(0), FreeSurface(1), Contact(bodies=(0, 1))],
+                 t_end=t_end, viscosity=TensorViscosity(0.3, 0.25), hourglass=HourglassControl(0.1), cfl=0.5,
+                 domain=((-2.0, -2.0, -1.0), (3.0, 3.0, 1.0)))
+
+
+def momentum(sim):
+    v = sim.motion.velocity.numpy()
+    return np.sum(sim.motion.mass.numpy()[:, None] * v, axis=0)
+
+
+@pytest.mark.parametrize("shift", [0.0, 0.03])
+def test_two_blocks_driven_into_each_other_at_1_km_s_each_never_leak(shift):
+    """1 km/s each (0.1 cm/us), the smaller block centred under the larger one or shifted by
+    0.3 spacings: sampled every step, no motion or stress particle of either block lies inside
+    the other block's surface polygon by more than 1e-3 spacings
+    (:func:`wsph.stages.body_overlap`); the keep-out's own momentum change (measured around
+    its launch, every step) is round-off, it acts, and the kinetic energy its impulses take is
+    the budget term ``contact_absorbed``. Without the keep-out the smaller block's corners dig
+    into the larger one (0.016 spacings centred)."""
+    sim = Simulation(blocks_head_on(0.1, 1.5, shift), device="cpu", cadence=1, capture=False)
+    stage = sim.body_keep_out
+    scale = float(np.sum(sim.motion.mass.numpy())) * 0.1
+    record = {"change": 0.0, "moved": 0.0}
+    launch = stage.launch
+
+    def measured_launch():
+        p, ym, ys = momentum(sim), sim.motion.positions.numpy().copy(), sim.stress.positions.numpy().copy()
+        launch()
+        record["change"] = max(record["change"], float(np.abs(momentum(sim) - p).max()))
+        record["moved"] = max(record["moved"], float(np.abs(sim.motion.positions.numpy() - ym).max()),
+                              float(np.abs(sim.stress.positions.numpy() - ys).max()))
+
+    stage.launch = measured_launch
+    deepest = 0.0
+    while sim.time_now() < 1.5 - 1e-12:
+        sim.advance(1)
+        assert sim.fault.numpy()[0] == 0, "the run stopped on a guard"
+        deepest = max(deepest, body_overlap(sim))
+    e = sim.energy_budget()
+    print(f"shift {shift}: steps {sim.step_count()}, deepest {deepest / H:.2e} spacings, keep-out moved a particle "
+          f"by up to {record['moved'] / H:.2e} spacings, its momentum change {record['change'] / scale:.1e} "
+          f"of sum(m) v, contact_absorbed {e['contact_absorbed']:.4e} (total {e['total']:.4e})")
+    assert sim.step_count() > 50
+    assert deepest <= 1e-3 * H
+    assert record["moved"] > 1e-3 * H, "the keep-out never acted: the test shows nothing"
+    assert record["change"] < 1e-14 * scale
+    assert e["contact_absorbed"] >= 0.0
+    # with the keep-out's term the budget closes: the named terms account for the whole change
+    assert abs(e["residual"]) < 1e-12 * e["kinetic"]

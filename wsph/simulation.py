@@ -287,6 +287,10 @@ class Simulation:
         else:
             self.surface_stage = None
         stages.append(st.Drift(self))
+        self.body_keep_out = None
+        if self.contact is not None and any(isinstance(bc, Contact) for bc in scene.boundary_conditions):
+            self.body_keep_out = st.BodyKeepOut(self, self.contact)
+            stages.append(self.body_keep_out)
         walls = [bc for bc in scene.boundary_conditions if isinstance(bc, RigidWall)]
         self.wall_keep_out = st.WallKeepOut(self, walls) if walls else None
         if self.wall_keep_out is not None:
@@ -336,7 +340,8 @@ class Simulation:
                    else [])
                 + (self.correction.state_arrays() if self.correction is not None else [])
                 + self.budget.arrays()
-                + ([self.wall_keep_out.absorbed] if self.wall_keep_out is not None else []))
+                + ([self.wall_keep_out.absorbed] if self.wall_keep_out is not None else [])
+                + ([self.body_keep_out.absorbed] if self.body_keep_out is not None else []))
 
     # ------------------------------------------------------------------ running
     def _keep_good_state(self):
@@ -577,7 +582,10 @@ class Simulation:
           ``other_internal``: the rest of the internal-energy change (hourglass heat, surface
           corrections, energy floor); with ``energy_scheme="centred"``: the internal-energy
           change plus the force work, which includes that scheme's time-centring error;
-          ``residual``: total change minus the three terms: 0 to round-off.
+          ``residual``: total change minus the three terms: 0 to round-off;
+          ``contact_absorbed`` (scenes with :class:`Contact`): kinetic energy taken by the
+          keep-out impulses between bodies; ``total + contact_absorbed`` is what such a run
+          conserves, and the residual counts it.
         """
         v = self.motion.velocity.numpy()
         kinetic = 0.5 * float(np.sum(self.motion.mass.numpy() * np.sum(v * v, axis=1)))
@@ -595,6 +603,9 @@ class Simulation:
             else:
                 stress, other = 0.0, internal - start["internal"] + force
             change = out["total"] - start["total"]
+            if getattr(self, "body_keep_out", None) is not None:
+                # the kinetic energy the keep-out impulses between bodies took (contact_absorbed)
+                change += float(np.sum(self.body_keep_out.absorbed.numpy()))
             out.update(work_prescribed_motion=motion, work_prescribed_stress=stress, other_internal=other,
                        residual=change - motion - stress - other,
                        relative_residual=(change - motion - stress - other) / max(abs(start["total"]), 1e-300))
@@ -602,4 +613,8 @@ class Simulation:
             # kinetic energy given to rigid walls by particles that hit them (not in "total":
             # total + wall_absorbed is what the run conserves)
             out["wall_absorbed"] = float(np.sum(self.wall_keep_out.absorbed.numpy()))
+        if getattr(self, "body_keep_out", None) is not None:
+            # kinetic energy taken by the inelastic keep-out impulses between bodies (not in
+            # "total": total + contact_absorbed is what the run conserves)
+            out["contact_absorbed"] = float(np.sum(self.body_keep_out.absorbed.numpy()))
         return out

@@ -1054,6 +1054,147 @@ class WallKeepOut(Stage):
                       inputs=[stress_side, axis, position, s.mass, 0, s.positions, s.velocity, self.unused])
 
 
+class BodyKeepOut(Stage):
+    """After the drift: no particle (motion or stress) of a :class:`wsph.scene.Contact`'s bodies
+    ends a step inside another of them (:mod:`wsph.kernels.contact`, keep-out between bodies):
+    a symmetric closure of the overlap of the surfaces, a projection of every particle still
+    inside onto the other surface, and an inelastic normal impulse between a pushed motion
+    particle and its nearest motion particle of the other body (momentum conserved to
+    round-off). ``absorbed`` [Mbar cm^3] per motion particle: the kinetic energy that exchange
+    took, the energy budget's ``contact_absorbed``."""
+
+    name = "body keep-out"
+
+    #: search radius [largest spacing] for surface segments and partner motion particles
+    RADIUS_SCALE = 3.0
+    #: deepest penetration [own spacing] taken for one: deeper, the nearest segment's side is
+    #: not trusted (a folded surface), see :func:`wsph.kernels.contact.push_out`
+    MAX_DEPTH = 0.5
+    #: projection sweeps of the stress particles per step
+    SWEEPS = 3
+
+    def __init__(self, sim, contact: "ContactStage"):
+        from .kernels import contact as k
+        from .scene import Contact
+
+        self.k = k
+        self.sim = sim
+        self.contact = contact
+        scene, m, s, d = sim.scene, sim.motion, sim.stress, sim.device
+        paired = sorted({int(i) for c in scene.boundary_conditions if isinstance(c, Contact) for i in c.bodies})
+        flags = []
+        for particles in (m, s):
+            flag = np.zeros(particles.count, dtype=np.int32)
+            for b in paired:
+                start, end = particles.ranges[b]
+                flag[start:end] = 1
+            flags.append(wp.array(flag, dtype=wp.int32, device=d))
+        self.motion_flag, self.stress_flag = flags
+        h_max = max(float(m.spacing.numpy().max()), float(s.spacing.numpy().max()))
+        self.radius = self.RADIUS_SCALE * h_max
+        groups = len(scene.bodies)
+        self.stress_grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.radius, s.count, groups, d, sim.fault)
+        self.motion_grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.radius, m.count, groups, d, sim.fault)
+        self.closed = wp.zeros(s.count, dtype=wp.vec3d, device=d)
+        self.push = wp.zeros(m.count, dtype=wp.vec3d, device=d)
+        self.impulse = wp.zeros(m.count, dtype=wp.vec3d, device=d)
+        self.partner = wp.zeros(m.count, dtype=wp.int32, device=d)
+        self.absorbed = wp.zeros(m.count, dtype=wp.float64, device=d)
+        self.kernels = ((k.keep_out_surface_closure, k.keep_out_stress, k.keep_out_motion_push,
+                         k.keep_out_motion_apply) + self.stress_grid.kernels)
+
+    def checkpoint_arrays(self):
+        return {"absorbed": self.absorbed}
+
+    def launch(self):
+        sim, m, s, k = self.sim, self.sim.motion, self.sim.stress, self.k
+        dim, c = sim.scene.dim, self.contact
+        self.stress_grid.build(s.positions, s.body)
+        self.motion_grid.build(m.positions, m.body)
+        sg, mg = self.stress_grid.grid, self.motion_grid.grid
+        wp.launch(k.keep_out_surface_closure, dim=s.count, device=sim.device,
+                  inputs=[sg, s.positions, s.body, c.contact_surface, s.surface_prev, s.surface_next,
+                          s.shear_free_mask, s.spacing, self.radius, self.MAX_DEPTH, dim, self.closed])
+        for sweep in range(self.SWEEPS):
+            # a particle put onto the other surface can find itself inside again where that
+            # surface moved in the same sweep (two corners caught in each other): the later
+            # sweeps move the bodies of one parity at a time against surfaces that hold still
+            if sweep > 0:
+                wp.copy(self.closed, s.positions)
+            movers = -1 if sweep == 0 else (sweep - 1) % 2
+            wp.launch(k.keep_out_stress, dim=s.count, device=sim.device,
+                      inputs=[sg, self.closed, s.body, self.stress_flag, c.contact_surface, s.surface_prev,
+                              s.surface_next, s.shear_free_mask, s.spacing, self.radius, self.MAX_DEPTH, dim,
+                              movers, s.positions])
+        wp.launch(k.keep_out_motion_push, dim=m.count, device=sim.device,
+                  inputs=[sg, mg, s.positions, s.body, c.contact_surface, s.surface_prev, s.surface_next,
+                          m.positions, m.velocity, m.mass, m.body, self.motion_flag, m.fixed_mask, m.spacing, self.radius,
+                          self.MAX_DEPTH, dim,
+                          self.push, self.impulse, self.partner])
+        wp.launch(k.keep_out_motion_apply, dim=m.count, device=sim.device,
+                  inputs=[mg, self.push, self.impulse, self.partner, m.mass, m.body, self.radius, m.positions,
+                          m.velocity, self.absorbed])
+
+    def overlap(self) -> float:
+        """Host diagnostic [cm]: the deepest any motion or stress particle of a contact body lies
+        inside another contact body's surface polygon (its boundary loops; 0 when none is)."""
+        return body_overlap(self.sim)
+
+
+def _inside_polygon(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Even-odd test of 2D ``points`` (N, 2) against the closed polygon ``poly`` (K, 2)."""
+    x, y = points[:, 0][:, None], points[:, 1][:, None]
+    xa, ya = poly[:, 0][None, :], poly[:, 1][None, :]
+    xb, yb = np.roll(poly[:, 0], -1)[None, :], np.roll(poly[:, 1], -1)[None, :]
+    crosses = (ya > y) != (yb > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_cross = xa + (y - ya) * (xb - xa) / (yb - ya)
+    return (np.sum(crosses & (x < x_cross), axis=1) % 2) == 1
+
+
+def _distance_to_polygon(points: np.ndarray, poly: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """Distance of ``points`` (N, 2) to the edges ``poly[k] -> poly[k+1]`` with ``edges[k]`` True."""
+    a, b = poly[edges], np.roll(poly, -1, axis=0)[edges]
+    if len(a) == 0:
+        return np.full(len(points), np.inf)
+    t = b - a
+    tt = np.maximum(np.sum(t * t, axis=1), 1e-300)
+    u = np.clip(np.einsum("nkd,kd->nk", points[:, None, :] - a[None], t) / tt[None], 0.0, 1.0)
+    q = a[None] + u[..., None] * t[None]
+    return np.sqrt(np.min(np.sum((points[:, None, :] - q) ** 2, axis=2), axis=1))
+
+
+def body_overlap(sim, bodies=None) -> float:
+    """Deepest penetration [cm] of any particle (motion or stress) of one of ``bodies`` (default:
+    the bodies of the scene's :class:`wsph.scene.Contact` conditions) into another of them:
+    inside that body's surface polygon (boundary loops of its stress particles, even-odd),
+    measured as the distance to its free surface segments (segments on reflecting planes, such as
+    the RZ axis, are not surface). 2D only; 0 when no particle is inside."""
+    from .scene import Contact
+
+    scene = sim.scene
+    if bodies is None:
+        bodies = sorted({int(i) for c in scene.boundary_conditions if isinstance(c, Contact) for i in c.bodies})
+    ys = sim.stress.positions.numpy()[:, :2]
+    ym = sim.motion.positions.numpy()[:, :2]
+    nxt = sim.stress.surface_next.numpy()
+    deepest = 0.0
+    for b in bodies:
+        start, _ = sim.stress.ranges[b]
+        for loop in scene.bodies[b].lattice.boundary_loops:
+            ring = start + np.asarray(loop, dtype=np.int64)
+            poly = ys[ring]
+            edges = nxt[ring] == np.roll(ring, -1)
+            for o in bodies:
+                if o == b:
+                    continue
+                pts = np.concatenate([ym[slice(*sim.motion.ranges[o])], ys[slice(*sim.stress.ranges[o])]])
+                inside = _inside_polygon(pts, poly)
+                if inside.any():
+                    deepest = max(deepest, float(_distance_to_polygon(pts[inside], poly, edges).max()))
+    return deepest
+
+
 class PairQuery:
     """The motion particles seen as queries of the hourglass pair search (own radius scale)."""
 
