@@ -169,6 +169,11 @@ def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, 
     return -wp.min(area / volume, wp.float64(2.0) / spacing) * n
 
 
+#: fraction of the difference of the two face particles' normal stresses that the acoustic
+#: term of the imposed velocity removes per step (see contact_detect)
+STRESS_RELAXATION = wp.constant(wp.float64(0.5))
+
+
 @wp.kernel
 def contact_detect(
     grid: CellGrid,
@@ -325,12 +330,23 @@ def contact_detect(
         # close a gap in this step (half from each side); undo at most tolerance h of overlap
         correction = wp.float64(0.5) * wp.max(g, wp.float64(0.0)) / dt
     contact_normal[i] = n
-    # the impedance-weighted mean velocity (no acoustic stress term: face_gradient_vector)
-    contact_speed[i] = (z_a * u_a + z_b * u_b) / (z_a + z_b) + correction
     tangent = corner_tangent(n, n_other, other_free, mask, dim)
     contact_tangent[i] = tangent
-    face_e[i] = face_gradient_vector(yi, y_facing, n_a, y_other, n_other, wp.length_sq(tangent) < wp.float64(0.25),
-                                     n, mass[i] / density[i], hi, n_hoop)
+    e_face = face_gradient_vector(yi, y_facing, n_a, y_other, n_other, wp.length_sq(tangent) < wp.float64(0.25),
+                                  n, mass[i] / density[i], hi, n_hoop)
+    face_e[i] = e_face
+    # the acoustic velocity u* = mean + (s_B - s_A) / (z_A + z_B), its stress term relaxed: it is
+    # what makes the two face particles' own normal stresses agree (without it nothing does: the
+    # imposed traction is their mean, and each face stress drifts, one up, one down, 2.9 times
+    # the interior's von Mises stress on an elastic base); in full it closes a loop whose gain
+    # per step is c dt |e'| / 2 on each side, about 1 (the seed's Taylor rods lost their time
+    # step). Scaled to a gain of STRESS_RELAXATION / 2 per side, the difference s_B - s_A falls by
+    # that fraction each step.
+    gain = sound_speed[i] * dt * wp.length(e_face)
+    relax = wp.float64(1.0)
+    if gain > STRESS_RELAXATION:
+        relax = STRESS_RELAXATION / gain
+    contact_speed[i] = (z_a * u_a + z_b * u_b + relax * (s_b - s_a)) / (z_a + z_b) + correction
 
 
 # ---------------------------------------------------------------------------------------------

@@ -51,11 +51,10 @@ def squeezed_block(on, yield_stress=0.005, t_end=20.0):
         conditions.append(RigidWall(axis=1, position=0.0, bodies=(0,)))
     else:
         below = grid_lattice([0.0, -HEIGHT], [WIDTH, 0.0], H)
-        # the lower block's own homogeneous flow: at rest at its base (a mirror plane), the
-        # contact face moving with the upper block's base (at rest too)
-        bodies.append(Body("base", below, solid(yield_stress), density=RHO0,
-                           velocity=lambda x: np.stack([RATE * (x[:, 0] - 0.5 * WIDTH), 0.0 * x[:, 0],
-                                                        0.0 * x[:, 0]], axis=1)))
+        # the base: the same solid, ten times the yield stress (it stays elastic and at rest, so
+        # the plastic flow is the upper block's alone, as on the wall; two blocks at yield in
+        # series would split the flow between them in any proportion)
+        bodies.append(Body("base", below, solid(10.0 * yield_stress), density=RHO0, velocity=(0.0, 0.0, 0.0)))
         conditions += [FreeSurface(1), Contact(bodies=(0, 1)), ReflectingPlane(axis=1, position=-HEIGHT)]
     return Scene(name="squeezed_block", geometry="planar", bodies=bodies, boundary_conditions=conditions,
                  t_end=t_end, viscosity=TensorViscosity(0.3, 0.25), hourglass=HourglassControl(0.1), cfl=0.5,
@@ -74,7 +73,7 @@ def face_and_interior(sim):
     return face, inside
 
 
-@pytest.mark.parametrize("on,vm_tolerance", [("wall", 0.05), ("block", 0.2)])
+@pytest.mark.parametrize("on,vm_tolerance", [("wall", 0.05), ("block", 0.05)])
 def test_contact_face_carries_the_interior_stress_in_uniform_plastic_flow(on, vm_tolerance):
     """Normal stress of the face particles within 5% of the interior's, von Mises stress within
     ``vm_tolerance``. Measured on the wall: vM 0.996, sigma_yy 1.009 (before: 1.008, 1.97); on
