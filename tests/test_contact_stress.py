@@ -76,9 +76,10 @@ def face_and_interior(sim):
 @pytest.mark.parametrize("on,vm_tolerance", [("wall", 0.05), ("block", 0.05)])
 def test_contact_face_carries_the_interior_stress_in_uniform_plastic_flow(on, vm_tolerance):
     """Normal stress of the face particles within 5% of the interior's, von Mises stress within
-    ``vm_tolerance``. Measured on the wall: vM 0.996, sigma_yy 1.009 (before: 1.008, 1.97); on
-    the other block: vM 1.156, sigma_yy 1.021 (before: 1.022, 1.028; the face deviator of two
-    bodies is not yet right, docs/contact.md)."""
+    ``vm_tolerance``. Measured on the wall: vM 0.996, sigma_yy 1.009 (before the face vector:
+    1.008, 1.97); on the elastic base: vM 1.043, sigma_yy 0.990 (without the relaxed acoustic
+    term of the imposed velocity: vM 2.88, the face particles' own normal stresses drifting
+    apart, one into tension, the other's to three times the interior's)."""
     sim = Simulation(squeezed_block(on), device="cpu")
     sim.run()
     sig = sim.stress.stress.numpy()

@@ -108,3 +108,18 @@ def test_two_blocks_driven_into_each_other_at_1_km_s_each_never_leak(shift):
     assert e["contact_absorbed"] >= 0.0
     # with the keep-out's term the budget closes: the named terms account for the whole change
     assert abs(e["residual"]) < 1e-12 * e["kinetic"]
+
+
+def test_keep_out_step_captured_equals_eager():
+    """The keep-out is gather-only: a captured step replays it bit for bit (50 steps of the
+    shifted blocks, by which the keep-out's pushes and impulses have acted)."""
+    runs = []
+    for capture in (True, False):
+        sim = Simulation(blocks_head_on(0.1, 1.5, 0.03), device="cpu", cadence=10, capture=capture)
+        sim.advance(50)
+        runs.append((sim.motion.positions.numpy().copy(), sim.motion.velocity.numpy().copy(),
+                     sim.stress.positions.numpy().copy(), sim.energy_budget()["contact_absorbed"]))
+    assert runs[0][3] > 0.0
+    for a, b in zip(runs[0][:3], runs[1][:3]):
+        assert np.array_equal(a, b)
+    assert runs[0][3] == runs[1][3]
