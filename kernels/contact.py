@@ -24,8 +24,9 @@ counter-clockwise, body on the left):
    ``min(s*, 0)``: compressive only, so contact never pulls, and bodies that move apart
    with ``s* >= 0`` separate again;
 5. **velocity**: the normal component of the stress particle's velocity becomes
-   ``(z_A u_A + z_B u_B) / (z_A + z_B) + g / (2 dt)`` (``u*`` without its stress term, see
-   :func:`face_gradient_vector`) (the gap correction: both sides move by half of it, so a gap left at
+   ``(z_A u_A + z_B u_B + beta (s_B - s_A)) / (z_A + z_B) + g / (2 dt)`` (``u*`` with its stress
+   term relaxed by ``beta <= 1``, see :func:`contact_detect` and :func:`face_gradient_vector`)
+   (the gap correction: both sides move by half of it, so a gap left at
    first contact just closes at the end of the step), a prescribed velocity along ``n``:
    ``v_s <- v_s + (u_imposed - v_s . n) n`` and, since ``L = sum w v_a (B d)^T - v_s e^T``
    is linear in ``v_s``, ``L <- L - dv_s e^T`` (hoop rate ``v_r / r`` recomputed). The
@@ -150,14 +151,13 @@ def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, 
     vanishes when the prescribed velocity is the fitted one) and passes ``A sigma n``: the
     half-cell identity ``V L = A (v_inside - v_face) n^T`` of a finite volume.
 
-    Between two bodies both faces use it, and the imposed normal velocity is then the
-    impedance-weighted mean ``(z_A u_A + z_B u_B) / (z_A + z_B)`` without the acoustic term
-    ``(s_B - s_A) / (z_A + z_B)``: that term closes a loop from the face particle's own stress
+    Between two bodies both faces use it, and the acoustic term ``(s_B - s_A) / (z_A + z_B)`` of
+    the imposed normal velocity is relaxed: it closes a loop from the face particle's own stress
     back to its prescribed velocity whose gain per step, ``c dt |e'| / 2``, reaches about 1 with
-    ``e'`` (with the acoustic term the seed's two Taylor rods lost their time step at 15 us,
-    the face rates alternating from step to step). On a face in equilibrium ``s_A = s_B``, and
-    for a body meeting its mirror image the term is zero, so a rigid wall and two mirrored
-    bodies still move alike.
+    ``e'`` (in full, the seed's two Taylor rods lost their time step at 15 us, the face rates
+    alternating from step to step); left out, nothing makes the two face stresses agree
+    (:func:`contact_detect`). For a body meeting its mirror image the term is zero, so a rigid
+    wall and two mirrored bodies still move alike.
     """
     area = half_segment_area(y_i, y_facing, n_hoop) * wp.max(wp.dot(n_facing, n), wp.float64(0.0))
     if other_counts:

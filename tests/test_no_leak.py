@@ -77,7 +77,7 @@ def test_two_blocks_driven_into_each_other_at_1_km_s_each_never_leak(shift):
     (:func:`wsph.stages.body_overlap`); the keep-out's own momentum change (measured around
     its launch, every step) is round-off, it acts, and the kinetic energy its impulses take is
     the budget term ``contact_absorbed``. Without the keep-out the smaller block's corners dig
-    into the larger one (0.016 spacings centred)."""
+    into the larger one: 0.021 spacings centred, 0.16 shifted (measured)."""
     sim = Simulation(blocks_head_on(0.1, 1.5, shift), device="cpu", cadence=1, capture=False)
     stage = sim.body_keep_out
     scale = float(np.sum(sim.motion.mass.numpy())) * 0.1

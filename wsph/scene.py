@@ -303,10 +303,14 @@ class Contact:
     closed (or closes within the step) and the acoustic Riemann normal stress
     ``s* = (z_B s_A + z_A s_B + z_A z_B (u_B - u_A)) / (z_A + z_B)`` (``z = rho c``) is
     compressive, the particle's normal velocity is set to
-    ``u* = (z_A u_A + z_B u_B + s_B - s_A) / (z_A + z_B)`` (plus the gap correction that closes
-    a remaining gap at the end of the step) and its normal traction to ``s*``, with zero
-    shear traction. Elsewhere, and as soon as ``s*`` would be tensile, the free surface holds.
-    Every listed body needs a :class:`FreeSurface`.
+    ``u* = (z_A u_A + z_B u_B + beta (s_B - s_A)) / (z_A + z_B)`` (the stress term relaxed,
+    ``beta <= 1``; plus the gap correction that closes a remaining gap at the end of the step)
+    and its normal traction to ``s*``, with zero shear traction. Elsewhere, and as soon as
+    ``s*`` would be tensile, the free surface holds. After each step's drift a keep-out puts
+    every particle (motion or stress) found inside another listed body back onto its surface,
+    with an inelastic, momentum-conserving normal impulse between a pushed motion particle and
+    the other body's nearest one; the kinetic energy it takes is the energy budget's
+    ``contact_absorbed``. Every listed body needs a :class:`FreeSurface`.
 
     Attributes:
         bodies: indices of the bodies that may touch (at least two).
