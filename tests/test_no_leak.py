@@ -1,11 +1,13 @@
-"""No particle passes a rigid wall.
+"""No particle passes a rigid wall or enters another body.
 
 The contact condition acts on surface stress particles only, so in the copper Taylor bar on a
 ``RigidWall`` (8 cells across the radius) motion particles behind the face ended up to 0.12 cm
 behind the wall (3 spacings). Now every particle of a wall's bodies that reaches the wall at
 the end of a step is put back on it and loses its velocity into the wall
 (:func:`wsph.kernels.contact.wall_keep_out`); the kinetic energy it loses is the energy
-budget's ``wall_absorbed``.
+budget's ``wall_absorbed``. Between bodies joined by ``Contact`` the keep-out of
+:class:`wsph.stages.BodyKeepOut` does the same against the other body's surface, with a
+momentum-conserving impulse between pairs of motion particles (budget term ``contact_absorbed``).
 """
 
 import numpy as np
@@ -77,7 +79,7 @@ def test_two_blocks_driven_into_each_other_at_1_km_s_each_never_leak(shift):
     (:func:`wsph.stages.body_overlap`); the keep-out's own momentum change (measured around
     its launch, every step) is round-off, it acts, and the kinetic energy its impulses take is
     the budget term ``contact_absorbed``. Without the keep-out the smaller block's corners dig
-    into the larger one: 0.021 spacings centred, 0.16 shifted (measured)."""
+    into the larger one: 0.028 spacings centred, 0.16 shifted (measured)."""
     sim = Simulation(blocks_head_on(0.1, 1.5, shift), device="cpu", cadence=1, capture=False)
     stage = sim.body_keep_out
     scale = float(np.sum(sim.motion.mass.numpy())) * 0.1
