@@ -468,3 +468,105 @@ def _boundary_loops(keep: np.ndarray, node_ids: np.ndarray) -> list:
             node = successor.pop(node)
         loops.append(np.asarray(loop, dtype=np.int64))
     return loops
+
+
+def _quarter_disc_map(a: np.ndarray, b: np.ndarray, cells: int, radius: float) -> np.ndarray:
+    """Map the index square ``[0, cells]^2`` (node indices ``a``, ``b``, any shape) onto the
+    quarter disc of ``radius`` [cm]: (K, 2) positions.
+
+    The square ring ``max(a, b) = m`` goes to a curve between the square of side ``m h``
+    (``h = radius / cells``) and the circle of radius ``m h``, blended linearly in
+    ``s = m / cells``: ``x = q + s (c - q)`` with ``q = (a, b) h`` and ``c`` the point of the
+    circle at the angle ``(pi/4) min(a, b) / max(a, b)`` from the nearer axis (the ring's
+    nodes equally spaced in angle). The outer ring (s = 1) lies on the circle, the axes
+    ``a = 0`` and ``b = 0`` stay on the planes x = 0 and y = 0, the centre is the square
+    lattice."""
+    a = np.asarray(a, dtype=np.float64).ravel()
+    b = np.asarray(b, dtype=np.float64).ravel()
+    h = radius / cells
+    m = np.maximum(a, b)
+    ratio = np.where(m > 0, np.minimum(a, b) / np.where(m > 0, m, 1.0), 0.0)
+    phi = np.where(a >= b, 0.25 * np.pi * ratio, 0.5 * np.pi - 0.25 * np.pi * ratio)
+    q = np.stack([a, b], axis=1) * h
+    c = (m * h)[:, None] * np.stack([np.cos(phi), np.sin(phi)], axis=1)
+    return q + (m / cells)[:, None] * (c - q)
+
+
+def quarter_cylinder_lattice(radius: float, length: float, cells: int, z0: float = 0.0,
+                             direction: int = +1) -> Lattice:
+    """3D staggered lattice of the quarter cylinder ``x, y >= 0, x^2 + y^2 <= radius^2``,
+    ``z`` from ``z0`` to ``z0 + direction * length`` [cm], conforming to the curved surface.
+
+    ``cells`` cells across the radius (spacing ``h = radius / cells``), ``round(length / h)``
+    cells along z (stretched so the length is exact). The cross-section is the index square
+    ``[0, cells]^2`` mapped onto the quarter disc (:func:`_quarter_disc_map`): the outer nodes
+    lie on the circle (``2 cells`` arcs of ``pi h / 4`` over the quarter), the
+    nodes with ``a = 0`` / ``b = 0`` on the symmetry planes x = 0 / y = 0, so the body meets
+    reflecting planes there. Each mapped cell is the bilinear quadrilateral through its four
+    nodes, extruded along z: a motion particle sits at its centroid (the mean of the corner
+    nodes), and each corner's share of it (the sub-cell between the corner, the edge
+    midpoints and the centre, in the cell's parameters; 2x2 Gauss points, exact for a
+    bilinear map) goes to that corner's stress particle, so both sets add up to the volume of
+    the inscribed polygonal prism (``1 - O(cells^-2)`` of the cylinder's). Surface nodes are
+    those shared by fewer than 8 cells, as in :func:`grid_lattice` (with ``stress_cell_share``,
+    so that nodes inside a symmetry plane are not taken for free surface); the particle
+    spacing is ``h``. Motion corners are in ``np.ndindex(2, 2, 2)`` order, as there.
+    """
+    if int(cells) != cells or cells < 2:
+        raise ValueError(f"cells: need a whole number >= 2 across the radius (got {cells})")
+    if not (radius > 0 and length > 0):
+        raise ValueError(f"radius, length: must be > 0 cm (got {radius}, {length})")
+    if direction not in (1, -1):
+        raise ValueError(f"direction: must be +1 or -1 (got {direction})")
+    n = int(cells)
+    h = radius / n
+    n_z = max(int(round(length / h)), 1)
+    dz = length / n_z
+    ia, ib = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+    xy = _quarter_disc_map(ia, ib, n, radius).reshape(n + 1, n + 1, 2)
+    # per cell: the bilinear map x(u, v) = sum_k N_k(u, v) X_k of its corners (u, v in [0, 1])
+    corners2 = [(0, 0), (0, 1), (1, 0), (1, 1)]
+    xc = np.stack([xy[ca:ca + n, cb:cb + n] for ca, cb in corners2], axis=2)  # (n, n, 4, 2)
+    gauss = 0.5 + np.array([-0.5, 0.5]) / np.sqrt(3.0)  # 2-point Gauss on [0, 1]
+
+    def jacobian(u, v):
+        # d x / d u and d x / d v of the bilinear map at (u, v): (n, n, 2) each
+        du = (1 - v) * (xc[:, :, 2] - xc[:, :, 0]) + v * (xc[:, :, 3] - xc[:, :, 1])
+        dv = (1 - u) * (xc[:, :, 1] - xc[:, :, 0]) + u * (xc[:, :, 3] - xc[:, :, 2])
+        return du[..., 0] * dv[..., 1] - du[..., 1] * dv[..., 0]
+
+    # the area of each corner's sub-quadrilateral [0, 1/2]^2 shifted to the corner
+    sub_area = np.zeros((n, n, 4))
+    for k, (ca, cb) in enumerate(corners2):
+        for gu in gauss:
+            for gv in gauss:
+                sub_area[:, :, k] += 0.25 * 0.25 * jacobian(0.5 * ca + 0.5 * gu, 0.5 * cb + 0.5 * gv)
+    if not (sub_area > 0).all():  # pragma: no cover - the map is valid for every cells >= 2
+        raise ValueError(f"cells: the mapped cross-section folds over at {cells} cells")
+    centre = xc.mean(axis=2)  # (n, n, 2)
+    # nodes (a, b, c) and cells (i, j, k), flattened in C order
+    node_id = np.arange((n + 1) * (n + 1) * (n_z + 1)).reshape(n + 1, n + 1, n_z + 1)
+    z_nodes = z0 + direction * dz * np.arange(n_z + 1)
+    stress = np.zeros(((n + 1), (n + 1), (n_z + 1), 3))
+    stress[..., :2] = xy[:, :, None, :]
+    stress[..., 2] = z_nodes[None, None, :]
+    motion = np.zeros((n, n, n_z, 3))
+    motion[..., :2] = centre[:, :, None, :]
+    motion[..., 2] = 0.5 * (z_nodes[1:] + z_nodes[:-1])[None, None, :]
+    area = sub_area.sum(axis=2)  # (n, n)
+    motion_volume = np.broadcast_to((area * dz)[:, :, None], (n, n, n_z)).ravel().copy()
+    corner_ids, corner_volume = [], []
+    stress_volume = np.zeros((n + 1, n + 1, n_z + 1))
+    share = np.zeros((n + 1, n + 1, n_z + 1), dtype=np.int32)
+    for ca, cb, cc in np.ndindex(2, 2, 2):
+        k2 = corners2.index((ca, cb))
+        sub = np.broadcast_to((sub_area[:, :, k2] * 0.5 * dz)[:, :, None], (n, n, n_z))
+        stress_volume[ca:ca + n, cb:cb + n, cc:cc + n_z] += sub
+        share[ca:ca + n, cb:cb + n, cc:cc + n_z] += 1
+        corner_ids.append(node_id[ca:ca + n, cb:cb + n, cc:cc + n_z].ravel())
+        corner_volume.append(sub.ravel())
+    return Lattice(dim=3, motion_positions=motion.reshape(-1, 3), motion_volume=motion_volume,
+                   stress_positions=stress.reshape(-1, 3), stress_volume=stress_volume.ravel(),
+                   stress_boundary=(share.ravel() < 8).astype(np.int32), spacing=float(h),
+                   stress_cell_share=share.ravel(), motion_corners=np.stack(corner_ids, axis=1),
+                   motion_corner_volume=np.stack(corner_volume, axis=1))

@@ -245,7 +245,13 @@ def surface_constraints(scene: Scene, n: int, ranges):
         start, _ = ranges[bc.body]
         lat = scene.bodies[bc.body].lattice
         if lat.dim != 2:
-            free[start + np.flatnonzero(lat.stress_boundary)] = 1
+            surface = lat.stress_boundary == 1
+            if lat.stress_cell_share is not None and planes:
+                # 3D: a node on a reflecting plane whose cells, with their mirror images, surround it
+                # (the plane's interior) is not on the free surface: its -dbar would be round-off
+                on = sum(op[start:start + lat.n_stress] for op in on_planes)
+                surface &= lat.stress_cell_share * 2**on < 2**lat.dim
+            free[start + np.flatnonzero(surface)] = 1
             continue
         for loop in lat.boundary_loops:
             ring = start + np.asarray(loop)
