@@ -342,6 +342,32 @@ def wall_stress(z_a: wp.float64, s_a: wp.float64, u_a: wp.float64) -> wp.float64
     return s_a - z_a * u_a
 
 
+#: in 3D, a wall particle whose meshless outward normal is turned more than this from the wall's
+#: normal [rad] is an edge of the contact face (its averaged normal is about 45 degrees there,
+#: 0 in the face): the 2D corner test (the free segment turned more than 45 degrees) on the
+#: average of the two sides' normals
+WALL_EDGE_ANGLE = wp.constant(wp.float64(0.39269908169872414))  # pi / 8
+
+
+@wp.func
+def wall_edge_tangent_3d(n: wp.vec3d, outward: wp.vec3d, mask: int) -> wp.vec3d:
+    """3D: the direction orthogonal to the wall normal ``n`` along which a face-edge particle
+    keeps its free side traction-free (zero in the face). ``outward`` is the particle's meshless
+    outward normal ``-dbar`` (unnormalised); it counts as an edge where that normal is turned
+    more than :data:`WALL_EDGE_ANGLE` from ``n``. The direction is the part of ``outward``
+    orthogonal to ``n``, with the components along reflecting planes removed."""
+    out = wp.vec3d(0.0, 0.0, 0.0)
+    lo = wp.length(outward)
+    if lo <= wp.float64(0.0):
+        return out
+    u = outward / lo
+    side = free_components(u - wp.dot(u, n) * n, mask, 3)
+    ls = wp.length(side)
+    if ls > wp.sin(WALL_EDGE_ANGLE):
+        out = side / ls
+    return out
+
+
 @wp.kernel
 def rigid_wall_detect(
     clock: wp.array(dtype=wp.float64),
@@ -361,6 +387,7 @@ def rigid_wall_detect(
     density: wp.array(dtype=wp.float64),
     sound_speed: wp.array(dtype=wp.float64),
     mass: wp.array(dtype=wp.float64),
+    fit_dbar: wp.array(dtype=wp.vec3d),
     tolerance: wp.float64,
     dim: int,
     n_hoop: int,
@@ -382,6 +409,14 @@ def rigid_wall_detect(
     step's outputs for every particle; a particle in contact there is left alone (a particle
     carries one contact condition: at the corner of two walls the first listed holds). 0: this
     is the step's first contact launch, which resets the outputs of every particle.
+
+    3D (no surface mesh; the 2D polylines ``loop_prev`` / ``loop_next`` are not read): the edge
+    of the contact face is told by the meshless outward normal ``-fit_dbar`` (the fit's mean
+    neighbour offset [cm], :func:`wall_edge_tangent_3d`), and the face vector is
+    ``e' = -(2 / h) n``: the particle's share of the face over its volume, ``A / V``, is
+    ``2 / h`` for every node of an undeformed face (a face, edge or corner node owns
+    ``h^2 (h/2)``, ``h^2/2 (h/2)``, ``h^2/4 (h/2)`` and ``h^2``, ``h^2/2``, ``h^2/4`` of it), and
+    ``2 / h`` is the bound :func:`face_gradient_vector` holds a stretched face to in 2D.
     """
     i = wp.tid()
     if after_pairs == 0:
@@ -423,6 +458,10 @@ def rigid_wall_detect(
     partner[i] = wp.vec2i(WALL_PARTNER, WALL_PARTNER)
     partner_t[i] = wp.float64(0.0)
     normal_velocities[i] = wp.vec2d(u_a, 0.0)
+    if dim == 3:
+        contact_tangent[i] = wall_edge_tangent_3d(n, free_components(-fit_dbar[i], mask, dim), mask)
+        face_e[i] = -(wp.float64(2.0) / hi) * n
+        return
     # a corner: of i's two segments the one that faces the wall is in contact; the other, if
     # free and turned away from the wall, keeps its traction-free direction
     na_prev = segment_normal(positions[loop_prev[i]], yi)

@@ -270,9 +270,10 @@ class FreeSurface:
                                               "(build it with wsph.lattice.grid_lattice)")
 
 
-def _contact_bodies(listed, name: str, bodies: list[Body], conditions, what: str) -> list[int]:
+def _contact_bodies(listed, name: str, bodies: list[Body], conditions, what: str, allow_3d: bool = False) -> list[int]:
     """The body indices of a contact condition (``Contact``, ``RigidWall``), checked: integers
-    naming existing 2D bodies with surface loops, each with a :class:`FreeSurface`."""
+    naming existing 2D bodies with surface loops (or, with ``allow_3d``, 3D bodies), each with a
+    :class:`FreeSurface`."""
     try:
         listed = list(listed)
     except TypeError:
@@ -285,7 +286,9 @@ def _contact_bodies(listed, name: str, bodies: list[Body], conditions, what: str
         if not 0 <= b < len(bodies):
             raise SceneError(name, f"no body {b} (scene has {len(bodies)})")
         lat = bodies[b].lattice
-        if lat.dim != 2 or not lat.boundary_loops:
+        if allow_3d and lat.dim == 3:
+            pass
+        elif lat.dim != 2 or not lat.boundary_loops:
             raise SceneError(name, f"body {b}: {what} needs a 2D lattice with boundary_loops "
                                    "(build it with wsph.lattice.grid_lattice)")
         if b not in free:
@@ -331,7 +334,7 @@ class Contact:
 @dataclass
 class RigidWall:
     """Rigid frictionless wall ``x[axis] = position`` that the surfaces of the listed bodies may
-    touch and leave again (2D: planar or RZ), such as the anvil of a Taylor test.
+    touch and leave again (2D: planar or RZ; 3D planar), such as the anvil of a Taylor test.
 
     A particle carries one contact condition per step: at the corner of two walls (or of a wall
     and another body) the first found holds, and the particle may pass the other until the
@@ -348,7 +351,7 @@ class RigidWall:
     needs a :class:`FreeSurface`.
 
     Attributes:
-        axis: 0 or 1, the coordinate the wall is normal to.
+        axis: the coordinate the wall is normal to (0 or 1 in 2D, 0, 1 or 2 in 3D).
         position: the wall's coordinate [cm].
         bodies: indices of the bodies that may touch it.
         tolerance: gap [spacings] below which a surface counts as touching, measured as for
@@ -368,8 +371,10 @@ class RigidWall:
         return 1 if float(np.mean(y)) > float(self.position) else -1
 
     def validate(self, where: str, bodies: list[Body], conditions=()):
-        if isinstance(self.axis, bool) or not isinstance(self.axis, (int, np.integer)) or self.axis not in (0, 1):
-            raise SceneError(f"{where}.axis", f"must be the integer 0 or 1 (a 2D wall; got {self.axis!r})")
+        dim = bodies[0].lattice.dim
+        if isinstance(self.axis, bool) or not isinstance(self.axis, (int, np.integer)) or not 0 <= self.axis < dim:
+            raise SceneError(f"{where}.axis", f"must be an integer axis 0..{dim - 1} of the {dim}D bodies "
+                                              f"(got {self.axis!r})")
         try:
             position = float(self.position)
         except (TypeError, ValueError):
@@ -378,7 +383,7 @@ class RigidWall:
             raise SceneError(f"{where}.position", f"must be finite (got {self.position!r})")
         if not 0 < _positive(self.tolerance, f"{where}.tolerance") < 1:
             raise SceneError(f"{where}.tolerance", f"must be in (0, 1) spacings (got {self.tolerance})")
-        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "a rigid wall")
+        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "a rigid wall", allow_3d=True)
         if not ids or len(set(ids)) != len(ids):
             raise SceneError(f"{where}.bodies", f"must list each body once, at least one (got {list(self.bodies)})")
         for b in ids:

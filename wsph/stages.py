@@ -934,8 +934,10 @@ class ContactStage(Stage):
         paired = {int(i) for c in pairs for i in c.bodies}
         rings = {}  # body -> indices of its surface (loop) particles in the packed stress set
         for b in sorted({int(i) for c in conditions for i in c.bodies}):
-            start, _ = s.ranges[b]
+            start, end = s.ranges[b]
             parts = []
+            if scene.dim == 3:  # no polylines: the body's free-surface particles (walls only)
+                parts.append(start + np.flatnonzero(s.free_surface.numpy()[start:end]))
             for loop in scene.bodies[b].lattice.boundary_loops:
                 ring = start + np.asarray(loop, dtype=np.int64)
                 nxt[ring] = np.roll(ring, -1)
@@ -1002,7 +1004,8 @@ class ContactStage(Stage):
                       inputs=[sim.clock, s.positions, s.spacing, side, axis, position, self.loop_prev,
                               self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask, s.velocity,
                               surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, s.mass,
-                              tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs + [self.face_e])
+                              self.fit.dbar, tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs
+                      + [self.face_e])
         wp.launch(self.k.contact_velocity, dim=s.count, device=sim.device,
                   inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, self.face_e, sim.scene.dim,
                           sim.scene.n_hoop, s.velocity, s.velocity_gradient])

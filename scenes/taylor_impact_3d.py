@@ -1,0 +1,252 @@
+"""Taylor impact in 3D: the seed's Armco iron rod as a quarter cylinder on a rigid wall or a mirror.
+
+Set-up: the rod of ``scenes/taylor_impact_rz.py`` (radius 0.38 cm, length 2.54 cm, Armco iron:
+Mie-Grueneisen EOS, Johnson-Cook strength with the published constants, 221 m/s, viscosity C1
+0.3, C2 0.25 compression-switched, hourglass control, to 60 us), in 3D planar geometry: the
+quarter ``x, y >= 0`` of the cylinder between the mirror planes x = 0 and y = 0
+(:class:`wsph.scene.ReflectingPlane`), its impact face on z = 0 and its axis along z. The
+lattice conforms to the curved surface (:func:`wsph.lattice.quarter_cylinder_lattice`:
+``--resolution N`` cells across the radius, h = 0.38 / N cm, the axial cells stretched so the
+length is exact). Its free surface is stress-free with the meshless normals of 3D
+(:class:`wsph.scene.FreeSurface`, plane stress).
+
+* default: the rod on a rigid frictionless wall that only pushes (:class:`wsph.scene.RigidWall`,
+  the Hugoniot contact against a body at rest with infinite impedance, with the keep-out that
+  puts back any particle that reaches the wall);
+* ``--wall``: on a frictionless mirror wall, the reflecting plane z = 0.
+
+Measured at the end, as in the RZ scene: the final length (axial extent of the stress
+particles), the contact-face radius (largest distance from the axis of the stress particles
+that started on the impact face), the footprint radius (outermost stress particle within one
+spacing of the wall, whatever it started as), the energy budget (kinetic, internal, plastic
+work and, on the rigid wall, the energy the keep-out took, ``wall_absorbed``; the total change
+is relative to the initial kinetic energy), the largest plastic strain, and how far behind the
+wall any particle got. Against the experiment (1.98 / 0.685 cm) and against the RZ run at the
+same spacing (``taylor_impact_rz --resolution N``, ``--rigid-wall`` or ``--wall``, the same
+method flags), which the analysis runs unless ``--no-rz-reference``.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+
+import numpy as np
+
+from wsph.lattice import quarter_cylinder_lattice
+from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
+from wsph.params import Int, Real
+from wsph.scene import Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene
+from wsph.scenes._taylor import add_method_arguments, viscosity
+
+DESCRIPTION = ("Taylor impact of an Armco iron rod in 3D (a quarter cylinder; rigid wall, --wall mirror): "
+               "final length and face radius against the experiment and the RZ run")
+
+RADIUS = 0.38  # cm
+LENGTH = 2.54  # cm
+SPEED = 0.0221  # cm/us (221 m/s)
+EXPERIMENT = {"length": 1.98, "radius": 0.685}  # cm, as quoted by the seed paper
+#: acceptance against the RZ run at the same spacing (issue 18): length, face radius
+RZ_TOLERANCE = {"length": 0.03, "radius": 0.06}
+#: metrics that ``wsph study`` prints beside the error
+STUDY_COLUMNS = ("final_length", "contact_radius")
+ERROR_LABEL = "|final length / experiment - 1|"
+#: the memory estimate's probe: cells across the radius (wsph.memory)
+PROBE_RESOLUTION = 2
+
+
+def add_arguments(parser):
+    parser.add_argument("--wall", action="store_true",
+                        help="the rod on a frictionless mirror wall (reflecting plane z = 0) instead of the rigid "
+                             "wall that only pushes")
+    parser.add_argument("--resolution", type=Int(min=2), default=4,
+                        help="cells across the radius (default 4: h = 0.095 cm; 432 motion and 700 stress particles)")
+    parser.add_argument("--strength", choices=("johnson-cook", "perfect"), default="johnson-cook",
+                        help="strength model (default johnson-cook, published Armco constants)")
+    parser.add_argument("--yield-stress", type=Real(gt=0.0), default=0.0075,
+                        help="von Mises yield stress [Mbar] for --strength perfect (default 0.0075)")
+    parser.add_argument("--speed", type=Real(gt=0.0, le=1.0), default=SPEED,
+                        help="impact speed [cm/us] (default 0.0221 = 221 m/s)")
+    parser.add_argument("--no-rz-reference", action="store_true",
+                        help="skip the RZ run at the same spacing that the analysis compares with")
+    add_method_arguments(parser)
+    parser.set_defaults(scene_t_end=60.0)
+
+
+def _spacing(args) -> float:
+    return RADIUS / args.resolution
+
+
+def particle_counts(args) -> tuple[int, int]:
+    """(motion, stress): N^2 n_z cells and (N + 1)^2 (n_z + 1) nodes, n_z = round(L / h)."""
+    n, n_z = args.resolution, max(int(round(LENGTH / _spacing(args))), 1)
+    return n * n * n_z, (n + 1) ** 2 * (n_z + 1)
+
+
+def material(args) -> Solid:
+    iron = MATERIALS["armco_iron"]()
+    if args.strength == "perfect":
+        iron = Solid(copy.deepcopy(iron.eos), ElasticPerfectlyPlastic(iron.shear_modulus, args.yield_stress),
+                     name="Armco iron (perfect plasticity)", source=iron.source)
+    return iron
+
+
+def build(args) -> Scene:
+    lattice = quarter_cylinder_lattice(RADIUS, LENGTH, args.resolution)
+    solid = material(args)
+    rod = Body("rod", lattice, solid, density=solid.eos.rho0, velocity=(0.0, 0.0, -args.speed))
+    conditions = [ReflectingPlane(axis=0, position=0.0), ReflectingPlane(axis=1, position=0.0)]
+    if args.wall:
+        conditions.append(ReflectingPlane(axis=2, position=0.0))
+    else:
+        conditions.append(RigidWall(axis=2, position=0.0, bodies=(0,)))
+    conditions.append(FreeSurface(0, plane_stress=not args.no_plane_stress))
+    # room for the mushroomed face (about twice the radius) and a rebound
+    domain = ((-0.5 * RADIUS, -0.5 * RADIUS, -0.5 * LENGTH), (4.0 * RADIUS, 4.0 * RADIUS, 1.5 * LENGTH))
+    return Scene(
+        name="taylor_impact_3d_wall" if args.wall else "taylor_impact_3d", geometry="planar", bodies=[rod],
+        boundary_conditions=conditions, t_end=args.t_end if args.t_end is not None else args.scene_t_end,
+        viscosity=viscosity(args), hourglass=HourglassControl(args.hourglass) if args.hourglass > 0 else None,
+        cfl=args.cfl, domain=domain, support=args.support, support_stretch_limit=args.stretch_limit,
+    )
+
+
+def rod_shape(positions: np.ndarray, face: np.ndarray, spacing: float) -> dict:
+    """Length, face and footprint radius [cm] of a rod standing on z = 0 (3D positions (N, 3));
+    ``face``: indices of the stress particles that started on the impact face."""
+    z = positions[:, 2]
+    r = np.hypot(positions[:, 0], positions[:, 1])
+    near = z - z.min() <= spacing
+    return {"final_length": float(z.max() - z.min()), "contact_radius": float(r[face].max()),
+            "footprint_radius": float(r[near].max())}
+
+
+def rz_reference(args) -> dict:
+    """The RZ run of the same rod at the same spacing, wall and method flags (final length,
+    face radius, wall time)."""
+    from wsph.runner import make_parser
+    from wsph.scenes import taylor_impact_rz as rz
+    from wsph.simulation import Simulation
+
+    flags = ["--resolution", str(args.resolution), "--strength", args.strength, "--yield-stress",
+             repr(args.yield_stress), "--speed", repr(args.speed), "--c1", repr(args.c1), "--c2", repr(args.c2),
+             "--viscosity", args.viscosity, "--switch-floor", repr(args.switch_floor), "--hourglass",
+             repr(args.hourglass), "--cfl", repr(args.cfl), "--support", args.support, "--stretch-limit",
+             repr(args.stretch_limit), "--wall" if args.wall else "--rigid-wall"]
+    if args.surface_floor is not None:
+        flags += ["--surface-floor", repr(args.surface_floor)]
+    if args.no_plane_stress:
+        flags.append("--no-plane-stress")
+    if args.t_end is not None:
+        flags += ["--t-end", repr(args.t_end)]
+    rz_args = make_parser(rz).parse_args(flags)
+    t0 = time.perf_counter()
+    sim = Simulation(rz.build(rz_args), device=args.device or "cpu", cadence=50)
+    sim.run()
+    m = rz.analyse(sim, rz_args)
+    return {"final_length": m["final_length"], "contact_radius": m["contact_radius"],
+            "footprint_radius": m["footprint_radius"], "steps": sim.step_count(),
+            "wall_seconds": time.perf_counter() - t0}
+
+
+def analyse(sim, args) -> dict:
+    h = _spacing(args)
+    f = sim.fields()
+    y = f["stress"]["positions"]
+    v = f["motion"]["velocity"]
+    face = np.flatnonzero(np.abs(sim.scene.bodies[0].lattice.stress_positions[:, 2]) <= 1e-9 * h)
+    out = {"spacing": h, "resolution": args.resolution, "steps": sim.step_count(),
+           "n_motion": sim.motion.count, "n_stress": sim.stress.count}
+    out.update(rod_shape(y, face, h))
+    out["final_length_rel_error"] = out["final_length"] / EXPERIMENT["length"] - 1.0
+    out["contact_radius_rel_error"] = out["contact_radius"] / EXPERIMENT["radius"] - 1.0
+    out["error"] = abs(out["final_length_rel_error"])
+    e0, e = sim.initial_energy, sim.energy_budget()
+    out["energy_kinetic_initial"] = e0["kinetic"]
+    out["energy_kinetic"] = e["kinetic"]
+    out["energy_internal"] = e["internal"]
+    out["energy_plastic_work"] = e.get("plastic_work", 0.0)
+    out["energy_wall_absorbed"] = e.get("wall_absorbed", 0.0)
+    # what the run conserves: the particles' total plus what the keep-out took from them
+    out["energy_total_rel_change"] = (e["total"] + out["energy_wall_absorbed"] - e0["total"]) / e0["kinetic"]
+    out["max_plastic_strain"] = float(f["stress"]["plastic_strain"].max())
+    # deepest behind the wall of any particle at the end [spacings] (0: none behind)
+    deepest = max(-f["stress"]["positions"][:, 2].min(), -f["motion"]["positions"][:, 2].min(), 0.0)
+    out["behind_wall_spacings"] = float(deepest / h) + 0.0  # no -0
+    mass = f["motion"]["mass"]
+    v_cm = np.sum(mass[:, None] * v, axis=0) / mass.sum()
+    out["rebound_speed_over_impact"] = float(np.linalg.norm(v_cm) / args.speed)
+    frame = v - v_cm if not args.wall else v  # a rod on a mirror cannot leave: at rest in the lab
+    out["max_relative_speed_over_impact"] = float(np.linalg.norm(frame, axis=1).max() / args.speed)
+    out["finite"] = bool(np.isfinite(y).all() and np.isfinite(v).all())
+    if not args.no_rz_reference:
+        ref = rz_reference(args)
+        for key in ("final_length", "contact_radius", "footprint_radius", "steps", "wall_seconds"):
+            out[f"rz_{key}"] = ref[key]
+        out["final_length_vs_rz"] = out["final_length"] / ref["final_length"] - 1.0
+        out["contact_radius_vs_rz"] = out["contact_radius"] / ref["contact_radius"] - 1.0
+    return out
+
+
+def checks(metrics, args) -> list:
+    out = [("finite", metrics["finite"], "no NaN or Inf"),
+           ("energy", abs(metrics["energy_total_rel_change"]) < 0.02,
+            f"total energy (+ wall_absorbed) change {100 * metrics['energy_total_rel_change']:+.2f}% of the initial "
+            f"kinetic (< 2%)"),
+           ("on the wall's side", metrics["behind_wall_spacings"] <= 1e-3,
+            f"deepest particle {metrics['behind_wall_spacings']:.2e} spacings behind the wall (<= 1e-3)")]
+    if args.t_end is None:  # the full run: the flow has stopped
+        out.append(("at rest" + ("" if args.wall else " in the rod's frame"),
+                    metrics["max_relative_speed_over_impact"] < 0.03,
+                    f"largest speed {100 * metrics['max_relative_speed_over_impact']:.2f}% of the impact speed "
+                    f"(< 3%)" + ("" if args.wall else f"; the rod moves off at "
+                                                       f"{100 * metrics['rebound_speed_over_impact']:.2f}%")))
+    if "final_length_vs_rz" in metrics and args.t_end is None:
+        out += [
+            ("length vs RZ", abs(metrics["final_length_vs_rz"]) < RZ_TOLERANCE["length"],
+             f"{metrics['final_length']:.4f} cm vs {metrics['rz_final_length']:.4f} "
+             f"({100 * metrics['final_length_vs_rz']:+.2f}%, {100 * RZ_TOLERANCE['length']:g}% allowed)"),
+            ("face radius vs RZ", abs(metrics["contact_radius_vs_rz"]) < RZ_TOLERANCE["radius"],
+             f"{metrics['contact_radius']:.4f} cm vs {metrics['rz_contact_radius']:.4f} "
+             f"({100 * metrics['contact_radius_vs_rz']:+.2f}%, {100 * RZ_TOLERANCE['radius']:g}% allowed)"),
+        ]
+    return out
+
+
+def plot(sim, args, path):
+    """The rod at the end in the r-z plane (every stress particle at its distance from the axis),
+    coloured by plastic strain, with the experiment's length and face radius marked."""
+    from wsph.io.plot import _pyplot
+
+    plt = _pyplot()
+    s = sim.fields()["stress"]
+    y = s["positions"]
+    r = np.hypot(y[:, 0], y[:, 1])
+    m = rod_shape(y, np.flatnonzero(np.abs(sim.scene.bodies[0].lattice.stress_positions[:, 2]) <= 1e-9), 1.0)
+    fig, ax = plt.subplots(figsize=(5.5, 7.0))
+    sc = ax.scatter(r, y[:, 2], c=s["plastic_strain"], s=8, cmap="magma_r", edgecolors="none")
+    ax.plot([0, RADIUS, RADIUS, 0], [0, 0, LENGTH, LENGTH], color="0.6", lw=0.8, label="initial rod")
+    ax.axhline(EXPERIMENT["length"], color="tab:blue", ls="--", lw=1.0, label=f"experiment: length {EXPERIMENT['length']} cm")
+    ax.plot([EXPERIMENT["radius"]] * 2, [0, 0.35], color="tab:green", lw=1.6,
+            label=f"experiment: face radius {EXPERIMENT['radius']} cm")
+    ax.axhline(0.0, color="k", lw=1.4, label="wall")
+    ax.set_aspect("equal")
+    ax.set_xlabel("distance from the axis [cm]")
+    ax.set_ylabel("z [cm]")
+    ax.legend(fontsize=7, loc="upper right")
+    fig.colorbar(sc, ax=ax, label="equivalent plastic strain", shrink=0.7)
+    ax.set_title(f"Taylor impact 3D ({'mirror' if args.wall else 'rigid'} wall), {args.resolution} cells across the "
+                 f"radius,\n{sim.stress.count} stress particles, t = {sim.time_now():.3g} us; length "
+                 f"{m['final_length']:.3f} cm, face radius {m['contact_radius']:.3f} cm", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+if __name__ == "__main__":
+    import sys
+
+    from wsph.runner import main
+
+    sys.exit(main(sys.modules[__name__]))
