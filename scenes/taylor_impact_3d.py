@@ -48,6 +48,9 @@ SPEED = 0.0221  # cm/us (221 m/s)
 EXPERIMENT = {"length": 1.98, "radius": 0.685}  # cm, as quoted by the seed paper
 #: acceptance against the RZ run at the same spacing (issue 18): length, face radius
 RZ_TOLERANCE = {"length": 0.03, "radius": 0.06}
+#: the largest speed left at the end (the elastic ringing; in the rod's frame on the rigid wall),
+#: relative to the impact speed: the RZ run at 4 cells leaves 2.8% on the mirror, 2.0% on the wall
+REST_TOLERANCE = 0.05
 #: metrics that ``wsph study`` prints beside the error
 STUDY_COLUMNS = ("final_length", "contact_radius")
 ERROR_LABEL = "|final length / experiment - 1|"
@@ -144,8 +147,10 @@ def rz_reference(args) -> dict:
     sim = Simulation(rz.build(rz_args), device=args.device or "cpu", cadence=50)
     sim.run()
     m = rz.analyse(sim, rz_args)
+    rest = m["max_speed_over_impact"] if args.wall else m["max_relative_speed_over_impact"]
     return {"final_length": m["final_length"], "contact_radius": m["contact_radius"],
-            "footprint_radius": m["footprint_radius"], "steps": sim.step_count(),
+            "footprint_radius": m["footprint_radius"], "max_relative_speed_over_impact": rest,
+            "steps": sim.step_count(),
             "wall_seconds": time.perf_counter() - t0}
 
 
@@ -181,7 +186,8 @@ def analyse(sim, args) -> dict:
     out["finite"] = bool(np.isfinite(y).all() and np.isfinite(v).all())
     if not args.no_rz_reference:
         ref = rz_reference(args)
-        for key in ("final_length", "contact_radius", "footprint_radius", "steps", "wall_seconds"):
+        for key in ("final_length", "contact_radius", "footprint_radius", "max_relative_speed_over_impact", "steps",
+                    "wall_seconds"):
             out[f"rz_{key}"] = ref[key]
         out["final_length_vs_rz"] = out["final_length"] / ref["final_length"] - 1.0
         out["contact_radius_vs_rz"] = out["contact_radius"] / ref["contact_radius"] - 1.0
@@ -195,12 +201,14 @@ def checks(metrics, args) -> list:
             f"kinetic (< 2%)"),
            ("on the wall's side", metrics["behind_wall_spacings"] <= 1e-3,
             f"deepest particle {metrics['behind_wall_spacings']:.2e} spacings behind the wall (<= 1e-3)")]
-    if args.t_end is None:  # the full run: the flow has stopped
+    if args.t_end is None:  # the full run: the flow has stopped, what is left rings elastically
+        rz_rest = metrics.get("rz_max_relative_speed_over_impact")
         out.append(("at rest" + ("" if args.wall else " in the rod's frame"),
-                    metrics["max_relative_speed_over_impact"] < 0.03,
+                    metrics["max_relative_speed_over_impact"] < REST_TOLERANCE,
                     f"largest speed {100 * metrics['max_relative_speed_over_impact']:.2f}% of the impact speed "
-                    f"(< 3%)" + ("" if args.wall else f"; the rod moves off at "
-                                                       f"{100 * metrics['rebound_speed_over_impact']:.2f}%")))
+                    f"(< {100 * REST_TOLERANCE:g}%" + (f"; RZ {100 * rz_rest:.2f}%)" if rz_rest is not None else ")")
+                    + ("" if args.wall else f"; the rod moves off at "
+                                            f"{100 * metrics['rebound_speed_over_impact']:.2f}%")))
     if "final_length_vs_rz" in metrics and args.t_end is None:
         out += [
             ("length vs RZ", abs(metrics["final_length_vs_rz"]) < RZ_TOLERANCE["length"],
