@@ -483,6 +483,126 @@ def rigid_wall_detect(
                                      n, mass[i] / density[i], hi, n_hoop)
 
 
+#: 3D contact: a partner particle counts as across the gap when its offset beside ``i``
+#: (perpendicular to the contact normal) is at most this many spacings: on a face lattice the
+#: nearest particle of the other face lies within ``h / sqrt(2)`` sideways
+CONTACT_LATERAL_3D = wp.constant(wp.float64(0.75))
+
+
+@wp.func
+def unit_or_zero(v: wp.vec3d) -> wp.vec3d:
+    lv = wp.length(v)
+    if lv > wp.float64(0.0):
+        return v / lv
+    return v
+
+
+@wp.kernel
+def contact_detect_3d(
+    grid: CellGrid,
+    clock: wp.array(dtype=wp.float64),
+    positions: wp.array(dtype=wp.vec3d),
+    spacing: wp.array(dtype=wp.float64),
+    body: wp.array(dtype=wp.int32),
+    contact_surface: wp.array(dtype=wp.int32),
+    shear_free_mask: wp.array(dtype=wp.int32),
+    velocity: wp.array(dtype=wp.vec3d),
+    raw_stress: wp.array(dtype=wp.mat33d),
+    raw_viscous_stress: wp.array(dtype=wp.mat33d),
+    density: wp.array(dtype=wp.float64),
+    sound_speed: wp.array(dtype=wp.float64),
+    fit_dbar: wp.array(dtype=wp.vec3d),
+    search_scale: wp.float64,
+    tolerance: wp.float64,
+    contact_normal: wp.array(dtype=wp.vec3d),
+    contact_speed: wp.array(dtype=wp.float64),
+    contact_tangent: wp.array(dtype=wp.vec3d),
+    partner: wp.array(dtype=wp.vec2i),
+    partner_t: wp.array(dtype=wp.float64),
+    normal_velocities: wp.array(dtype=wp.vec2d),
+    gap: wp.array(dtype=wp.float64),
+    face_e: wp.array(dtype=wp.vec3d),
+):
+    """3D body-body contact (no surface mesh): the outputs of :func:`contact_detect`.
+
+    The partner is the nearest surface stress particle ``j`` of another contact body within
+    ``search_scale h_i`` (partner ``(j, j)``, ``t = 0``: B's fields are ``j``'s). The normal is
+    ``n = (n_A - n_B) / |n_A - n_B|`` from the two particles' meshless outward normals
+    ``-dbar`` (components along reflecting planes removed), the gap ``g = (y_j - y_i) . n``;
+    ``j`` must lie across it, within :data:`CONTACT_LATERAL_3D` spacings sideways. Activity,
+    the Riemann state, the imposed normal velocity (impedance-weighted mean plus ``g / (2 dt)``)
+    and the compressive-only traction are those of 2D; the face edge and the face vector
+    ``e' = -(2 / h) n`` are those of :func:`rigid_wall_detect` in 3D. A body meeting its mirror
+    image (a lattice and its reflection) then sees its image particle, ``n`` is the mirror's
+    normal, ``u_B = -u_A``, ``s_B = s_A``, and the condition is the rigid wall's.
+    """
+    i = wp.tid()
+    if halted(grid.fault):
+        return
+    reset_contact(i, contact_normal, contact_speed, contact_tangent, partner, partner_t, normal_velocities, gap)
+    face_e[i] = wp.vec3d(0.0, 0.0, 0.0)
+    if contact_surface[i] == 0:
+        return
+    yi = positions[i]
+    hi = spacing[i]
+    radius = search_scale * hi
+    best = int(-1)
+    best_d2 = radius * radius
+    cell_lo = query_low(grid, yi, radius)
+    cell_hi = query_high(grid, yi, radius, cell_lo)
+    for group in range(grid.groups):
+        if group != body[i]:
+            for cz in range(cell_lo[2], cell_hi[2] + 1):
+                for cy in range(cell_lo[1], cell_hi[1] + 1):
+                    base = row_base(grid, cy, cz)
+                    for cx in range(cell_lo[0], cell_hi[0] + 1):
+                        key = row_key(grid, base, cx, group)
+                        for slot in range(grid.cell_start[key], grid.cell_end[key]):
+                            j = grid.sorted_ids[slot]
+                            if contact_surface[j] != 0 and body[j] != body[i]:
+                                d = positions[j] - yi
+                                d2 = wp.dot(d, d)
+                                if d2 < best_d2 or (d2 == best_d2 and best >= 0 and j < best):
+                                    best = j
+                                    best_d2 = d2
+    if best < 0:
+        return
+    mask = shear_free_mask[i]
+    outward = free_components(-fit_dbar[i], mask, 3)
+    n_a = unit_or_zero(outward)
+    n_b = unit_or_zero(free_components(-fit_dbar[best], shear_free_mask[best], 3))
+    n = free_components(n_a - n_b, mask, 3)
+    ln = wp.length(n)
+    if ln <= wp.float64(1.0e-12):
+        return
+    n = n / ln
+    partner[i] = wp.vec2i(best, best)
+    partner_t[i] = wp.float64(0.0)
+    u_a = wp.dot(velocity[i], n)
+    u_b = wp.dot(velocity[best], n)
+    normal_velocities[i] = wp.vec2d(u_a, u_b)
+    d = positions[best] - yi
+    g = wp.dot(d, n)
+    lateral = wp.length(d - g * n)
+    gap[i] = g
+    dt = clock[1]
+    if g - dt * (u_a - u_b) > tolerance * hi or lateral > CONTACT_LATERAL_3D * hi:
+        return
+    z_a = density[i] * sound_speed[i]
+    z_b = density[best] * sound_speed[best]
+    s_a = normal_component(raw_stress[i] + raw_viscous_stress[i], n)
+    s_b = normal_component(raw_stress[best] + raw_viscous_stress[best], n)
+    if riemann_stress(z_a, z_b, s_a, s_b, u_a, u_b) >= wp.float64(0.0) and u_a <= u_b:
+        return
+    correction = wp.float64(0.0)
+    if dt > wp.float64(0.0):
+        correction = wp.float64(0.5) * wp.max(g, wp.float64(0.0)) / dt
+    contact_normal[i] = n
+    contact_speed[i] = (z_a * u_a + z_b * u_b) / (z_a + z_b) + correction
+    contact_tangent[i] = wall_edge_tangent_3d(n, outward, mask)
+    face_e[i] = -(wp.float64(2.0) / hi) * n
+
+
 @wp.kernel
 def contact_velocity(
     positions: wp.array(dtype=wp.vec3d),

@@ -13,7 +13,10 @@ length is exact). Its free surface is stress-free with the meshless normals of 3
 * default: the rod on a rigid frictionless wall that only pushes (:class:`wsph.scene.RigidWall`,
   the Hugoniot contact against a body at rest with infinite impedance, with the keep-out that
   puts back any particle that reaches the wall);
-* ``--wall``: on a frictionless mirror wall, the reflecting plane z = 0.
+* ``--wall``: on a frictionless mirror wall, the reflecting plane z = 0;
+* ``--rods``: the seed's symmetric problem, two quarter rods meeting head-on at z = 0 (each at
+  221 m/s), joined by the 3D contact condition (:class:`wsph.scene.Contact`,
+  :func:`wsph.kernels.contact.contact_detect_3d`).
 
 Measured at the end, as in the RZ scene: the final length (axial extent of the stress
 particles), the contact-face radius (largest distance from the axis of the stress particles
@@ -22,8 +25,9 @@ spacing of the wall, whatever it started as), the energy budget (kinetic, intern
 work and, on the rigid wall, the energy the keep-out took, ``wall_absorbed``; the total change
 is relative to the initial kinetic energy), the largest plastic strain, and how far behind the
 wall any particle got. Against the experiment (1.98 / 0.685 cm) and against the RZ run at the
-same spacing (``taylor_impact_rz --resolution N``, ``--rigid-wall`` or ``--wall``, the same
-method flags), which the analysis runs unless ``--no-rz-reference``.
+same spacing (``taylor_impact_rz --resolution N``, with ``--rigid-wall``, ``--wall`` or, for
+``--rods``, neither; the same method flags), which the analysis runs unless
+``--no-rz-reference``. With two rods the lengths and radii are the means over the rods.
 """
 
 from __future__ import annotations
@@ -36,7 +40,7 @@ import numpy as np
 from wsph.lattice import quarter_cylinder_lattice
 from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
 from wsph.params import Int, Real
-from wsph.scene import Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene
+from wsph.scene import Body, Contact, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene
 from wsph.scenes._taylor import add_method_arguments, viscosity
 
 DESCRIPTION = ("Taylor impact of an Armco iron rod in 3D (a quarter cylinder; rigid wall, --wall mirror): "
@@ -59,9 +63,13 @@ PROBE_RESOLUTION = 2
 
 
 def add_arguments(parser):
-    parser.add_argument("--wall", action="store_true",
-                        help="the rod on a frictionless mirror wall (reflecting plane z = 0) instead of the rigid "
-                             "wall that only pushes")
+    wall = parser.add_mutually_exclusive_group()
+    wall.add_argument("--wall", action="store_true",
+                      help="the rod on a frictionless mirror wall (reflecting plane z = 0) instead of the rigid "
+                           "wall that only pushes")
+    wall.add_argument("--rods", action="store_true",
+                      help="two quarter rods meeting head-on at z = 0 (each at --speed), joined by the 3D contact "
+                           "condition, instead of one rod on the rigid wall")
     parser.add_argument("--resolution", type=Int(min=2), default=4,
                         help="cells across the radius (default 4: h = 0.095 cm; 432 motion and 700 stress particles)")
     parser.add_argument("--strength", choices=("johnson-cook", "perfect"), default="johnson-cook",
@@ -81,9 +89,10 @@ def _spacing(args) -> float:
 
 
 def particle_counts(args) -> tuple[int, int]:
-    """(motion, stress): N^2 n_z cells and (N + 1)^2 (n_z + 1) nodes, n_z = round(L / h)."""
+    """(motion, stress): N^2 n_z cells and (N + 1)^2 (n_z + 1) nodes per rod, n_z = round(L / h)."""
     n, n_z = args.resolution, max(int(round(LENGTH / _spacing(args))), 1)
-    return n * n * n_z, (n + 1) ** 2 * (n_z + 1)
+    rods = 2 if args.rods else 1
+    return rods * n * n * n_z, rods * (n + 1) ** 2 * (n_z + 1)
 
 
 def material(args) -> Solid:
@@ -95,31 +104,39 @@ def material(args) -> Solid:
 
 
 def build(args) -> Scene:
-    lattice = quarter_cylinder_lattice(RADIUS, LENGTH, args.resolution)
     solid = material(args)
-    rod = Body("rod", lattice, solid, density=solid.eos.rho0, velocity=(0.0, 0.0, -args.speed))
+    bodies = [Body("rod", quarter_cylinder_lattice(RADIUS, LENGTH, args.resolution), solid, density=solid.eos.rho0,
+                   velocity=(0.0, 0.0, -args.speed))]
     conditions = [ReflectingPlane(axis=0, position=0.0), ReflectingPlane(axis=1, position=0.0)]
-    if args.wall:
+    if args.rods:
+        lower = material(args)
+        bodies.append(Body("rod (lower)", quarter_cylinder_lattice(RADIUS, LENGTH, args.resolution, direction=-1),
+                           lower, density=lower.eos.rho0, velocity=(0.0, 0.0, args.speed)))
+        conditions.append(Contact(bodies=(0, 1)))
+    elif args.wall:
         conditions.append(ReflectingPlane(axis=2, position=0.0))
     else:
         conditions.append(RigidWall(axis=2, position=0.0, bodies=(0,)))
-    conditions.append(FreeSurface(0, plane_stress=not args.no_plane_stress))
+    conditions += [FreeSurface(b, plane_stress=not args.no_plane_stress) for b in range(len(bodies))]
     # room for the mushroomed face (about twice the radius) and a rebound
-    domain = ((-0.5 * RADIUS, -0.5 * RADIUS, -0.5 * LENGTH), (4.0 * RADIUS, 4.0 * RADIUS, 1.5 * LENGTH))
+    z_lo = -1.5 * LENGTH if args.rods else -0.5 * LENGTH
+    domain = ((-0.5 * RADIUS, -0.5 * RADIUS, z_lo), (4.0 * RADIUS, 4.0 * RADIUS, 1.5 * LENGTH))
+    name = "taylor_impact_3d" + ("_wall" if args.wall else "_rods" if args.rods else "")
     return Scene(
-        name="taylor_impact_3d_wall" if args.wall else "taylor_impact_3d", geometry="planar", bodies=[rod],
+        name=name, geometry="planar", bodies=bodies,
         boundary_conditions=conditions, t_end=args.t_end if args.t_end is not None else args.scene_t_end,
         viscosity=viscosity(args), hourglass=HourglassControl(args.hourglass) if args.hourglass > 0 else None,
         cfl=args.cfl, domain=domain, support=args.support, support_stretch_limit=args.stretch_limit,
     )
 
 
-def rod_shape(positions: np.ndarray, face: np.ndarray, spacing: float) -> dict:
-    """Length, face and footprint radius [cm] of a rod standing on z = 0 (3D positions (N, 3));
-    ``face``: indices of the stress particles that started on the impact face."""
+def rod_shape(positions: np.ndarray, face: np.ndarray, spacing: float, up: bool = True) -> dict:
+    """Length, face and footprint radius [cm] of a rod whose impact face started on z = 0 (3D
+    positions (N, 3) of its stress particles; ``up``: the rod lies above its face); ``face``:
+    indices of the stress particles that started on the impact face."""
     z = positions[:, 2]
     r = np.hypot(positions[:, 0], positions[:, 1])
-    near = z - z.min() <= spacing
+    near = (z - z.min() <= spacing) if up else (z.max() - z <= spacing)
     return {"final_length": float(z.max() - z.min()), "contact_radius": float(r[face].max()),
             "footprint_radius": float(r[near].max())}
 
@@ -135,7 +152,7 @@ def rz_reference(args) -> dict:
              repr(args.yield_stress), "--speed", repr(args.speed), "--c1", repr(args.c1), "--c2", repr(args.c2),
              "--viscosity", args.viscosity, "--switch-floor", repr(args.switch_floor), "--hourglass",
              repr(args.hourglass), "--cfl", repr(args.cfl), "--support", args.support, "--stretch-limit",
-             repr(args.stretch_limit), "--wall" if args.wall else "--rigid-wall"]
+             repr(args.stretch_limit)] + (["--wall"] if args.wall else [] if args.rods else ["--rigid-wall"])
     if args.surface_floor is not None:
         flags += ["--surface-floor", repr(args.surface_floor)]
     if args.no_plane_stress:
@@ -159,10 +176,15 @@ def analyse(sim, args) -> dict:
     f = sim.fields()
     y = f["stress"]["positions"]
     v = f["motion"]["velocity"]
-    face = np.flatnonzero(np.abs(sim.scene.bodies[0].lattice.stress_positions[:, 2]) <= 1e-9 * h)
     out = {"spacing": h, "resolution": args.resolution, "steps": sim.step_count(),
            "n_motion": sim.motion.count, "n_stress": sim.stress.count}
-    out.update(rod_shape(y, face, h))
+    shapes = []
+    for b, body in enumerate(sim.scene.bodies):
+        a, e = sim.stress.ranges[b]
+        face = np.flatnonzero(np.abs(body.lattice.stress_positions[:, 2]) <= 1e-9 * h)
+        shapes.append(rod_shape(y[a:e], face, h, up=(b == 0)))
+    for key in shapes[0]:  # the mean over the rods
+        out[key] = float(np.mean([shape[key] for shape in shapes]))
     out["final_length_rel_error"] = out["final_length"] / EXPERIMENT["length"] - 1.0
     out["contact_radius_rel_error"] = out["contact_radius"] / EXPERIMENT["radius"] - 1.0
     out["error"] = abs(out["final_length_rel_error"])
@@ -175,14 +197,28 @@ def analyse(sim, args) -> dict:
     # what the run conserves: the particles' total plus what the keep-out took from them
     out["energy_total_rel_change"] = (e["total"] + out["energy_wall_absorbed"] - e0["total"]) / e0["kinetic"]
     out["max_plastic_strain"] = float(f["stress"]["plastic_strain"].max())
-    # deepest behind the wall of any particle at the end [spacings] (0: none behind)
-    deepest = max(-f["stress"]["positions"][:, 2].min(), -f["motion"]["positions"][:, 2].min(), 0.0)
+    # deepest behind the wall (z = 0) of any particle at the end [spacings] (0: none behind);
+    # two rods: the deepest of either rod's particles past the other's impact end
+    deepest = 0.0
+    for b in range(len(sim.scene.bodies)):
+        side = 1.0 if b == 0 else -1.0
+        plane = 0.0
+        if len(sim.scene.bodies) > 1:  # the other rod's face end
+            a, e = sim.stress.ranges[1 - b]
+            plane = y[a:e, 2].max() if b == 0 else y[a:e, 2].min()
+        for group in ("stress", "motion"):
+            a, e = (sim.stress if group == "stress" else sim.motion).ranges[b]
+            deepest = max(deepest, float((side * (plane - f[group]["positions"][a:e, 2])).max()))
     out["behind_wall_spacings"] = float(deepest / h) + 0.0  # no -0
     mass = f["motion"]["mass"]
-    v_cm = np.sum(mass[:, None] * v, axis=0) / mass.sum()
-    out["rebound_speed_over_impact"] = float(np.linalg.norm(v_cm) / args.speed)
-    frame = v - v_cm if not args.wall else v  # a rod on a mirror cannot leave: at rest in the lab
-    out["max_relative_speed_over_impact"] = float(np.linalg.norm(frame, axis=1).max() / args.speed)
+    rebound, relative = [], []
+    for a, e in sim.motion.ranges:
+        v_cm = np.sum(mass[a:e, None] * v[a:e], axis=0) / mass[a:e].sum()
+        frame = v[a:e] - v_cm if not args.wall else v[a:e]  # a rod on a mirror cannot leave: at rest in the lab
+        rebound.append(float(np.linalg.norm(v_cm) / args.speed))
+        relative.append(float(np.linalg.norm(frame, axis=1).max() / args.speed))
+    out["rebound_speed_over_impact"] = max(rebound)
+    out["max_relative_speed_over_impact"] = max(relative)
     out["finite"] = bool(np.isfinite(y).all() and np.isfinite(v).all())
     if not args.no_rz_reference:
         ref = rz_reference(args)
@@ -199,8 +235,9 @@ def checks(metrics, args) -> list:
            ("energy", abs(metrics["energy_total_rel_change"]) < 0.02,
             f"total energy (+ wall_absorbed) change {100 * metrics['energy_total_rel_change']:+.2f}% of the initial "
             f"kinetic (< 2%)"),
-           ("on the wall's side", metrics["behind_wall_spacings"] <= 1e-3,
-            f"deepest particle {metrics['behind_wall_spacings']:.2e} spacings behind the wall (<= 1e-3)")]
+           ("on the wall's side" if not args.rods else "no interpenetration", metrics["behind_wall_spacings"] <= 1e-3,
+            f"deepest particle {metrics['behind_wall_spacings']:.2e} spacings behind the "
+            f"{'other rod' if args.rods else 'wall'} (<= 1e-3)")]
     if args.t_end is None:  # the full run: the flow has stopped, what is left rings elastically
         rz_rest = metrics.get("rz_max_relative_speed_over_impact")
         out.append(("at rest" + ("" if args.wall else " in the rod's frame"),
@@ -230,7 +267,8 @@ def plot(sim, args, path):
     s = sim.fields()["stress"]
     y = s["positions"]
     r = np.hypot(y[:, 0], y[:, 1])
-    m = rod_shape(y, np.flatnonzero(np.abs(sim.scene.bodies[0].lattice.stress_positions[:, 2]) <= 1e-9), 1.0)
+    a, e = sim.stress.ranges[0]
+    m = rod_shape(y[a:e], np.flatnonzero(np.abs(sim.scene.bodies[0].lattice.stress_positions[:, 2]) <= 1e-9), 1.0)
     fig, ax = plt.subplots(figsize=(5.5, 7.0))
     sc = ax.scatter(r, y[:, 2], c=s["plastic_strain"], s=8, cmap="magma_r", edgecolors="none")
     ax.plot([0, RADIUS, RADIUS, 0], [0, 0, LENGTH, LENGTH], color="0.6", lw=0.8, label="initial rod")
@@ -243,7 +281,8 @@ def plot(sim, args, path):
     ax.set_ylabel("z [cm]")
     ax.legend(fontsize=7, loc="upper right")
     fig.colorbar(sc, ax=ax, label="equivalent plastic strain", shrink=0.7)
-    ax.set_title(f"Taylor impact 3D ({'mirror' if args.wall else 'rigid'} wall), {args.resolution} cells across the "
+    kind = "mirror wall" if args.wall else "two rods" if args.rods else "rigid wall"
+    ax.set_title(f"Taylor impact 3D ({kind}), {args.resolution} cells across the "
                  f"radius,\n{sim.stress.count} stress particles, t = {sim.time_now():.3g} us; length "
                  f"{m['final_length']:.3f} cm, face radius {m['contact_radius']:.3f} cm", fontsize=8)
     fig.tight_layout()

@@ -184,9 +184,57 @@ def test_rigid_wall_validation_in_3d():
     with pytest.raises(SceneError, match=r"boundary_conditions\[1\]\.axis"):
         Scene(name="x", geometry="planar", bodies=body, t_end=1.0, boundary_conditions=[FreeSurface(0), RigidWall(axis=3)])
     two = body + [Body("b", grid_lattice([0.0, 0.0, 0.3], [0.2, 0.2, 0.5], H), iron(), density=7.85)]
-    with pytest.raises(SceneError, match=r"boundary_conditions\[2\]\.bodies.*2D lattice"):
+    Scene(name="x", geometry="planar", bodies=two, t_end=1.0,
+          boundary_conditions=[FreeSurface(0), FreeSurface(1), Contact(bodies=(0, 1))])
+    with pytest.raises(SceneError, match=r"boundary_conditions\[1\]\.bodies.*FreeSurface"):
         Scene(name="x", geometry="planar", bodies=two, t_end=1.0,
-              boundary_conditions=[FreeSurface(0), FreeSurface(1), Contact(bodies=(0, 1))])
+              boundary_conditions=[FreeSurface(0), Contact(bodies=(0, 1))])
+
+
+def test_contact_3d_conserves_momentum_between_the_bodies():
+    """3D contact (meshless normals): a cube striking a cube at rest keeps the total momentum to
+    round-off while a quarter of it passes to the struck cube, and the faces never overlap."""
+    top = grid_lattice([0.0, 0.0, 0.0], [0.4, 0.4, 0.4], H)
+    bottom = grid_lattice([0.0, -0.4, 0.0], [0.4, 0.0, 0.4], H)
+    scene = Scene("pair3d", "planar", [Body("top", top, iron(), density=7.85, velocity=(0.0, -0.01, 0.0)),
+                                       Body("bottom", bottom, iron(), density=7.85)],
+                  t_end=0.5, boundary_conditions=[FreeSurface(0), FreeSurface(1), Contact(bodies=(0, 1))],
+                  viscosity=TensorViscosity(0.3, 0.25), cfl=0.5, domain=((-1.0, -1.5, -1.0), (1.5, 1.5, 1.5)))
+    sim = Simulation(scene, device="cpu")
+    m = sim.motion.mass.numpy()
+
+    def momenta():
+        v = sim.motion.velocity.numpy()
+        return [np.sum(m[a:b, None] * v[a:b], axis=0) for a, b in sim.motion.ranges]
+
+    p0 = momenta()[0]
+    n_top = sim.stress.ranges[0][1]
+    for t in np.arange(0.1, 0.5 + 1e-9, 0.1):
+        sim.run(until=t)
+        p = momenta()
+        assert np.abs(p[0] + p[1] - p0).max() < 1e-13 * abs(p0[1])  # measured 1.5e-15
+        y = sim.stress.positions.numpy()
+        assert y[n_top:, 1].max() - y[:n_top, 1].min() < 1e-12 * H  # measured 2e-18 cm
+    assert p[1][1] / p0[1] > 0.2  # measured 0.29
+
+
+def test_two_quarter_rods_move_as_the_rod_on_the_rigid_wall():
+    """The seed's symmetric problem in 3D (two quarter rods head-on, 3D contact): each rod
+    moves as the rod on the rigid wall (the wall is the mirrored body), and the lower rod is
+    the exact mirror image of the upper one."""
+    runs = {}
+    for flag in ("--rods", None):
+        flags = ["--resolution", "2", "--no-rz-reference"] + ([flag] if flag else [])
+        runs[flag] = Simulation(t3.build(scene_args(t3, *flags)), device="cpu")
+    n = runs[None].stress.count
+    for t in (1.0, 2.0, 3.0):
+        for sim in runs.values():
+            sim.run(until=t)
+        pair = runs["--rods"].stress.positions.numpy()
+        lower = pair[n:] * np.array([1.0, 1.0, -1.0])
+        assert np.array_equal(lower, pair[:n])
+        assert np.abs(pair[:n] - runs[None].stress.positions.numpy()).max() < 1e-12  # measured 5e-16 cm
+    assert runs["--rods"].step_count() == runs[None].step_count()
 
 
 @pytest.mark.parametrize("wall", [False, True])

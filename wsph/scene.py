@@ -299,7 +299,8 @@ def _contact_bodies(listed, name: str, bodies: list[Body], conditions, what: str
 
 @dataclass
 class Contact:
-    """Frictionless contact between the surfaces of two or more bodies (2D: planar or RZ).
+    """Frictionless contact between the surfaces of two or more bodies (2D: planar or RZ; 3D
+    planar with meshless normals, :func:`wsph.kernels.contact.contact_detect_3d`).
 
     Surface stress particles of each listed body are matched every step with the nearest
     surface segment of another listed body (:mod:`wsph.kernels.contact`); where the gap is
@@ -322,7 +323,7 @@ class Contact:
     search_scale: float = 2.0
 
     def validate(self, where: str, bodies: list[Body], conditions=()):
-        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "contact")
+        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "contact", allow_3d=True)
         if len(set(ids)) < 2:
             raise SceneError(f"{where}.bodies", f"needs at least two different bodies (got {list(self.bodies)})")
         if not 0 < _positive(self.tolerance, f"{where}.tolerance") < 1:

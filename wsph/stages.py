@@ -978,7 +978,8 @@ class ContactStage(Stage):
             self.cell = float(self.search_scale * s.spacing.numpy().max())
             self.grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.cell, n, len(scene.bodies), d,
                                                     sim.fault)
-            self.kernels = (k.contact_detect,) + self.kernels + self.grid.kernels
+            detect = k.contact_detect_3d if scene.dim == 3 else k.contact_detect
+            self.kernels = (detect,) + self.kernels + self.grid.kernels
         self.surface_stage = None  # set by the simulation: its unprojected stresses feed the search
 
     def checkpoint_arrays(self):
@@ -989,7 +990,14 @@ class ContactStage(Stage):
         surf = self.surface_stage
         outputs = [self.normal, self.speed, self.tangent, self.partner, self.partner_t, self.normal_velocities,
                    self.gap]
-        if self.grid is not None:
+        if self.grid is not None and sim.scene.dim == 3:
+            self.grid.build(s.positions, s.body)
+            wp.launch(self.k.contact_detect_3d, dim=s.count, device=sim.device,
+                      inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
+                              s.shear_free_mask, s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density,
+                              s.sound_speed, self.fit.dbar, float(self.search_scale), float(self.tolerance)]
+                      + outputs + [self.face_e])
+        elif self.grid is not None:
             self.grid.build(s.positions, s.body)
             wp.launch(self.k.contact_detect, dim=s.count, device=sim.device,
                       inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
