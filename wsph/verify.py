@@ -48,6 +48,8 @@ CASES: tuple[Case, ...] = (
     Case("noh_2d", "noh_2d", (), False, "planar 2D Noh (cylindrical convergence)"),
     Case("sedov_2d", "sedov_2d", (), False, "planar 2D Sedov (line charge)"),
     Case("noh_3d", "noh_3d", (), False, "3D Noh octant"),
+    Case("taylor_3d", "taylor_impact_3d", (), False, "the Armco rod in 3D (a quarter) on a rigid wall, against RZ",
+         ("final_length", "contact_radius", "energy_total_rel_change")),
 )
 
 
