@@ -10,9 +10,11 @@
   ``-rho c_L v``, the bar leaving at its impact speed after ``2 H / c_L``); a cube driven into
   the wall at 1 km/s never leaks, sampled every step, and the energy closes with what the
   keep-out took.
+* :class:`wsph.scene.Contact` in 3D: momentum kept between two cubes; the two quarter rods of
+  the seed's symmetric problem move as the rod on the rigid wall.
 * ``scenes/taylor_impact_3d.py``: a coarse quarter bar on the rigid wall and on the mirror
   runs, its face stays on the wall's side every step, and its length follows the RZ run at the
-  same spacing; the captured step equals the eager one bit for bit.
+  same spacing; the captured step equals the eager one bit for bit (wall, mirror, rods).
 """
 
 import numpy as np
@@ -258,8 +260,9 @@ def test_taylor_3d_bar_runs_and_its_face_stays_on_the_wall_side(wall):
     assert m["final_length"] == pytest.approx(rz.analyse(ref, rz_args)["final_length"], rel=2e-3)
 
 
-def test_taylor_3d_captured_step_equals_eager_bit_for_bit():
-    args = scene_args(t3, "--resolution", "2", "--no-rz-reference")
+@pytest.mark.parametrize("flag", ["--wall", "--rods", None])
+def test_taylor_3d_captured_step_equals_eager_bit_for_bit(flag):
+    args = scene_args(t3, "--resolution", "2", "--no-rz-reference", *([flag] if flag else []))
     runs = []
     for capture in (True, False):
         sim = Simulation(t3.build(args), device="cpu", capture=capture)
