@@ -936,7 +936,7 @@ class ContactStage(Stage):
         for b in sorted({int(i) for c in conditions for i in c.bodies}):
             start, end = s.ranges[b]
             parts = []
-            if scene.dim == 3:  # no polylines: the body's free-surface particles (walls only)
+            if scene.dim == 3:  # no polylines: the body's free-surface particles
                 parts.append(start + np.flatnonzero(s.free_surface.numpy()[start:end]))
             for loop in scene.bodies[b].lattice.boundary_loops:
                 ring = start + np.asarray(loop, dtype=np.int64)
