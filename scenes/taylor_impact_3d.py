@@ -43,7 +43,7 @@ from wsph.params import Int, Real
 from wsph.scene import Body, Contact, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene
 from wsph.scenes._taylor import add_method_arguments, viscosity
 
-DESCRIPTION = ("Taylor impact of an Armco iron rod in 3D (a quarter cylinder; rigid wall, --wall mirror): "
+DESCRIPTION = ("Taylor impact of an Armco iron rod in 3D (a quarter cylinder; rigid wall, --wall mirror, --rods): "
                "final length and face radius against the experiment and the RZ run")
 
 RADIUS = 0.38  # cm
@@ -272,7 +272,8 @@ def plot(sim, args, path):
     fig, ax = plt.subplots(figsize=(5.5, 7.0))
     sc = ax.scatter(r, y[:, 2], c=s["plastic_strain"], s=8, cmap="magma_r", edgecolors="none")
     ax.plot([0, RADIUS, RADIUS, 0], [0, 0, LENGTH, LENGTH], color="0.6", lw=0.8, label="initial rod")
-    ax.axhline(EXPERIMENT["length"], color="tab:blue", ls="--", lw=1.0, label=f"experiment: length {EXPERIMENT['length']} cm")
+    ax.axhline(EXPERIMENT["length"], color="tab:blue", ls="--", lw=1.0,
+               label=f"experiment: length {EXPERIMENT['length']} cm")
     ax.plot([EXPERIMENT["radius"]] * 2, [0, 0.35], color="tab:green", lw=1.6,
             label=f"experiment: face radius {EXPERIMENT['radius']} cm")
     ax.axhline(0.0, color="k", lw=1.4, label="wall")

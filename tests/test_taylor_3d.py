@@ -184,7 +184,8 @@ def test_rigid_wall_validation_in_3d():
     body = [Body("a", lat, iron(), density=7.85)]
     Scene(name="x", geometry="planar", bodies=body, t_end=1.0, boundary_conditions=[FreeSurface(0), RigidWall(axis=2)])
     with pytest.raises(SceneError, match=r"boundary_conditions\[1\]\.axis"):
-        Scene(name="x", geometry="planar", bodies=body, t_end=1.0, boundary_conditions=[FreeSurface(0), RigidWall(axis=3)])
+        Scene(name="x", geometry="planar", bodies=body, t_end=1.0,
+              boundary_conditions=[FreeSurface(0), RigidWall(axis=3)])
     two = body + [Body("b", grid_lattice([0.0, 0.0, 0.3], [0.2, 0.2, 0.5], H), iron(), density=7.85)]
     Scene(name="x", geometry="planar", bodies=two, t_end=1.0,
           boundary_conditions=[FreeSurface(0), FreeSurface(1), Contact(bodies=(0, 1))])
