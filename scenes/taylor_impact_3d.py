@@ -278,9 +278,10 @@ def plot(sim, args, path):
             label=f"experiment: face radius {EXPERIMENT['radius']} cm")
     ax.axhline(0.0, color="k", lw=1.4, label="wall")
     ax.set_aspect("equal")
+    ax.set_xlim(-0.05, 1.3 * max(float(r.max()), EXPERIMENT["radius"]))
     ax.set_xlabel("distance from the axis [cm]")
     ax.set_ylabel("z [cm]")
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="center right")
     fig.colorbar(sc, ax=ax, label="equivalent plastic strain", shrink=0.7)
     kind = "mirror wall" if args.wall else "two rods" if args.rods else "rigid wall"
     ax.set_title(f"Taylor impact 3D ({kind}), {args.resolution} cells across the "
