@@ -649,6 +649,32 @@ def wall_stress(z_a: wp.float64, s_a: wp.float64, u_a: wp.float64) -> wp.float64
     return s_a - z_a * u_a
 
 
+#: in 3D, a wall particle whose meshless outward normal is turned more than this from the wall's
+#: normal [rad] is an edge of the contact face (its averaged normal is about 45 degrees there,
+#: 0 in the face): the 2D corner test (the free segment turned more than 45 degrees) on the
+#: average of the two sides' normals
+WALL_EDGE_ANGLE = wp.constant(wp.float64(0.39269908169872414))  # pi / 8
+
+
+@wp.func
+def wall_edge_tangent_3d(n: wp.vec3d, outward: wp.vec3d, mask: int) -> wp.vec3d:
+    """3D: the direction orthogonal to the wall normal ``n`` along which a face-edge particle
+    keeps its free side traction-free (zero in the face). ``outward`` is the particle's meshless
+    outward normal ``-dbar`` (unnormalised); it counts as an edge where that normal is turned
+    more than :data:`WALL_EDGE_ANGLE` from ``n``. The direction is the part of ``outward``
+    orthogonal to ``n``, with the components along reflecting planes removed."""
+    out = wp.vec3d(0.0, 0.0, 0.0)
+    lo = wp.length(outward)
+    if lo <= wp.float64(0.0):
+        return out
+    u = outward / lo
+    side = free_components(u - wp.dot(u, n) * n, mask, 3)
+    ls = wp.length(side)
+    if ls > wp.sin(WALL_EDGE_ANGLE):
+        out = side / ls
+    return out
+
+
 @wp.kernel
 def rigid_wall_detect(
     clock: wp.array(dtype=wp.float64),
@@ -668,6 +694,7 @@ def rigid_wall_detect(
     density: wp.array(dtype=wp.float64),
     sound_speed: wp.array(dtype=wp.float64),
     mass: wp.array(dtype=wp.float64),
+    fit_dbar: wp.array(dtype=wp.vec3d),
     tolerance: wp.float64,
     dim: int,
     n_hoop: int,
@@ -689,6 +716,14 @@ def rigid_wall_detect(
     step's outputs for every particle; a particle in contact there is left alone (a particle
     carries one contact condition: at the corner of two walls the first listed holds). 0: this
     is the step's first contact launch, which resets the outputs of every particle.
+
+    3D (no surface mesh; the 2D polylines ``loop_prev`` / ``loop_next`` are not read): the edge
+    of the contact face is told by the meshless outward normal ``-fit_dbar`` (the fit's mean
+    neighbour offset [cm], :func:`wall_edge_tangent_3d`), and the face vector is
+    ``e' = -(2 / h) n``: the particle's share of the face over its volume, ``A / V``, is
+    ``2 / h`` for every node of an undeformed face (a face, edge or corner node owns
+    ``h^2 (h/2)``, ``h^2/2 (h/2)``, ``h^2/4 (h/2)`` and ``h^2``, ``h^2/2``, ``h^2/4`` of it), and
+    ``2 / h`` is the bound :func:`face_gradient_vector` holds a stretched face to in 2D.
     """
     i = wp.tid()
     if after_pairs == 0:
@@ -730,6 +765,10 @@ def rigid_wall_detect(
     partner[i] = wp.vec2i(WALL_PARTNER, WALL_PARTNER)
     partner_t[i] = wp.float64(0.0)
     normal_velocities[i] = wp.vec2d(u_a, 0.0)
+    if dim == 3:
+        contact_tangent[i] = wall_edge_tangent_3d(n, free_components(-fit_dbar[i], mask, dim), mask)
+        face_e[i] = -(wp.float64(2.0) / hi) * n
+        return
     # a corner: of i's two segments the one that faces the wall is in contact; the other, if
     # free and turned away from the wall, keeps its traction-free direction
     na_prev = segment_normal(positions[loop_prev[i]], yi)
@@ -749,6 +788,126 @@ def rigid_wall_detect(
     contact_tangent[i] = tangent
     face_e[i] = face_gradient_vector(yi, y_facing, n_facing, y_other, n_other, wp.length_sq(tangent) < wp.float64(0.25),
                                      n, mass[i] / density[i], hi, n_hoop)
+
+
+#: 3D contact: a partner particle counts as across the gap when its offset beside ``i``
+#: (perpendicular to the contact normal) is at most this many spacings: on a face lattice the
+#: nearest particle of the other face lies within ``h / sqrt(2)`` sideways
+CONTACT_LATERAL_3D = wp.constant(wp.float64(0.75))
+
+
+@wp.func
+def unit_or_zero(v: wp.vec3d) -> wp.vec3d:
+    lv = wp.length(v)
+    if lv > wp.float64(0.0):
+        return v / lv
+    return v
+
+
+@wp.kernel
+def contact_detect_3d(
+    grid: CellGrid,
+    clock: wp.array(dtype=wp.float64),
+    positions: wp.array(dtype=wp.vec3d),
+    spacing: wp.array(dtype=wp.float64),
+    body: wp.array(dtype=wp.int32),
+    contact_surface: wp.array(dtype=wp.int32),
+    shear_free_mask: wp.array(dtype=wp.int32),
+    velocity: wp.array(dtype=wp.vec3d),
+    raw_stress: wp.array(dtype=wp.mat33d),
+    raw_viscous_stress: wp.array(dtype=wp.mat33d),
+    density: wp.array(dtype=wp.float64),
+    sound_speed: wp.array(dtype=wp.float64),
+    fit_dbar: wp.array(dtype=wp.vec3d),
+    search_scale: wp.float64,
+    tolerance: wp.float64,
+    contact_normal: wp.array(dtype=wp.vec3d),
+    contact_speed: wp.array(dtype=wp.float64),
+    contact_tangent: wp.array(dtype=wp.vec3d),
+    partner: wp.array(dtype=wp.vec2i),
+    partner_t: wp.array(dtype=wp.float64),
+    normal_velocities: wp.array(dtype=wp.vec2d),
+    gap: wp.array(dtype=wp.float64),
+    face_e: wp.array(dtype=wp.vec3d),
+):
+    """3D body-body contact (no surface mesh): the outputs of :func:`contact_detect`.
+
+    The partner is the nearest surface stress particle ``j`` of another contact body within
+    ``search_scale h_i`` (partner ``(j, j)``, ``t = 0``: B's fields are ``j``'s). The normal is
+    ``n = (n_A - n_B) / |n_A - n_B|`` from the two particles' meshless outward normals
+    ``-dbar`` (components along reflecting planes removed), the gap ``g = (y_j - y_i) . n``;
+    ``j`` must lie across it, within :data:`CONTACT_LATERAL_3D` spacings sideways. Activity,
+    the Riemann state, the imposed normal velocity (impedance-weighted mean plus ``g / (2 dt)``)
+    and the compressive-only traction are those of 2D; the face edge and the face vector
+    ``e' = -(2 / h) n`` are those of :func:`rigid_wall_detect` in 3D. A body meeting its mirror
+    image (a lattice and its reflection) then sees its image particle, ``n`` is the mirror's
+    normal, ``u_B = -u_A``, ``s_B = s_A``, and the condition is the rigid wall's.
+    """
+    i = wp.tid()
+    if halted(grid.fault):
+        return
+    reset_contact(i, contact_normal, contact_speed, contact_tangent, partner, partner_t, normal_velocities, gap)
+    face_e[i] = wp.vec3d(0.0, 0.0, 0.0)
+    if contact_surface[i] == 0:
+        return
+    yi = positions[i]
+    hi = spacing[i]
+    radius = search_scale * hi
+    best = int(-1)
+    best_d2 = radius * radius
+    cell_lo = query_low(grid, yi, radius)
+    cell_hi = query_high(grid, yi, radius, cell_lo)
+    for group in range(grid.groups):
+        if group != body[i]:
+            for cz in range(cell_lo[2], cell_hi[2] + 1):
+                for cy in range(cell_lo[1], cell_hi[1] + 1):
+                    base = row_base(grid, cy, cz)
+                    for cx in range(cell_lo[0], cell_hi[0] + 1):
+                        key = row_key(grid, base, cx, group)
+                        for slot in range(grid.cell_start[key], grid.cell_end[key]):
+                            j = grid.sorted_ids[slot]
+                            if contact_surface[j] != 0 and body[j] != body[i]:
+                                d = positions[j] - yi
+                                d2 = wp.dot(d, d)
+                                if d2 < best_d2 or (d2 == best_d2 and best >= 0 and j < best):
+                                    best = j
+                                    best_d2 = d2
+    if best < 0:
+        return
+    mask = shear_free_mask[i]
+    outward = free_components(-fit_dbar[i], mask, 3)
+    n_a = unit_or_zero(outward)
+    n_b = unit_or_zero(free_components(-fit_dbar[best], shear_free_mask[best], 3))
+    n = free_components(n_a - n_b, mask, 3)
+    ln = wp.length(n)
+    if ln <= wp.float64(1.0e-12):
+        return
+    n = n / ln
+    partner[i] = wp.vec2i(best, best)
+    partner_t[i] = wp.float64(0.0)
+    u_a = wp.dot(velocity[i], n)
+    u_b = wp.dot(velocity[best], n)
+    normal_velocities[i] = wp.vec2d(u_a, u_b)
+    d = positions[best] - yi
+    g = wp.dot(d, n)
+    lateral = wp.length(d - g * n)
+    gap[i] = g
+    dt = clock[1]
+    if g - dt * (u_a - u_b) > tolerance * hi or lateral > CONTACT_LATERAL_3D * hi:
+        return
+    z_a = density[i] * sound_speed[i]
+    z_b = density[best] * sound_speed[best]
+    s_a = normal_component(raw_stress[i] + raw_viscous_stress[i], n)
+    s_b = normal_component(raw_stress[best] + raw_viscous_stress[best], n)
+    if riemann_stress(z_a, z_b, s_a, s_b, u_a, u_b) >= wp.float64(0.0) and u_a <= u_b:
+        return
+    correction = wp.float64(0.0)
+    if dt > wp.float64(0.0):
+        correction = wp.float64(0.5) * wp.max(g, wp.float64(0.0)) / dt
+    contact_normal[i] = n
+    contact_speed[i] = (z_a * u_a + z_b * u_b) / (z_a + z_b) + correction
+    contact_tangent[i] = wall_edge_tangent_3d(n, outward, mask)
+    face_e[i] = -(wp.float64(2.0) / hi) * n
 
 
 @wp.kernel

@@ -955,8 +955,10 @@ class ContactStage(Stage):
         paired = {int(i) for c in pairs for i in c.bodies}
         rings = {}  # body -> indices of its surface (loop) particles in the packed stress set
         for b in sorted({int(i) for c in conditions for i in c.bodies}):
-            start, _ = s.ranges[b]
+            start, end = s.ranges[b]
             parts = []
+            if scene.dim == 3:  # no polylines: the body's free-surface particles
+                parts.append(start + np.flatnonzero(s.free_surface.numpy()[start:end]))
             for loop in scene.bodies[b].lattice.boundary_loops:
                 ring = start + np.asarray(loop, dtype=np.int64)
                 nxt[ring] = np.roll(ring, -1)
@@ -997,7 +999,8 @@ class ContactStage(Stage):
             self.cell = float(self.search_scale * s.spacing.numpy().max())
             self.grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.cell, n, len(scene.bodies), d,
                                                     sim.fault)
-            self.kernels = (k.contact_detect,) + self.kernels + self.grid.kernels
+            detect = k.contact_detect_3d if scene.dim == 3 else k.contact_detect
+            self.kernels = (detect,) + self.kernels + self.grid.kernels
         self.surface_stage = None  # set by the simulation: its unprojected stresses feed the search
 
     def checkpoint_arrays(self):
@@ -1008,7 +1011,14 @@ class ContactStage(Stage):
         surf = self.surface_stage
         outputs = [self.normal, self.speed, self.tangent, self.partner, self.partner_t, self.normal_velocities,
                    self.gap]
-        if self.grid is not None:
+        if self.grid is not None and sim.scene.dim == 3:
+            self.grid.build(s.positions, s.body)
+            wp.launch(self.k.contact_detect_3d, dim=s.count, device=sim.device,
+                      inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
+                              s.shear_free_mask, s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density,
+                              s.sound_speed, self.fit.dbar, float(self.search_scale), float(self.tolerance)]
+                      + outputs + [self.face_e])
+        elif self.grid is not None:
             self.grid.build(s.positions, s.body)
             wp.launch(self.k.contact_detect, dim=s.count, device=sim.device,
                       inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
@@ -1023,7 +1033,8 @@ class ContactStage(Stage):
                       inputs=[sim.clock, s.positions, s.spacing, side, axis, position, self.loop_prev,
                               self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask, s.velocity,
                               surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, s.mass,
-                              tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs + [self.face_e])
+                              self.fit.dbar, tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs
+                      + [self.face_e])
         wp.launch(self.k.contact_velocity, dim=s.count, device=sim.device,
                   inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, self.face_e, sim.scene.dim,
                           sim.scene.n_hoop, s.velocity, s.velocity_gradient])
