@@ -183,33 +183,55 @@ def jacobi_diagonal(
     interior: wp.array(dtype=wp.int32),
     use_moments: int,
     planes: MirrorPlanes,
-    inverse_diagonal: wp.array(dtype=wp.float64),
+    n_hoop: int,
+    inverse_diagonal: wp.array(dtype=wp.vec3d),
     inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
 ):
-    """Approximate inverse diagonal of K on the interior set (0 elsewhere), for ``xi``
-    (``sum_s V_s w (1 - leverage)``) and for column k of ``Xi`` (the same times ``d_k^2``); the
-    coupling of a particle with its own mirror image is left out. ``use_moments`` 0: the
-    ``Xi`` part is 0 (then ``Xi`` stays 0: the first moments are free)."""
+    """Inverse diagonal of K on the interior set (0 elsewhere), per component of ``xi``:
+    ``sum_s V_s [W_s (1 - P_s)]_aa`` summed over every pair of list entries of ``s`` that are
+    images of ``a`` (the coupling of a particle with its own mirror image, with the sign the
+    reflection gives the component, is part of the diagonal: leaving it out made the
+    preconditioner 1.5-1.65 times off next to a mirror plane, docs/exactness.md), and the
+    radial component of a stress particle on the axis counts ``1 + n_hoop`` times (its hoop
+    rates are ``L_00``). For column k of ``Xi``: the single-entry terms times ``d_k^2``.
+    ``use_moments`` 0: the ``Xi`` part is 0 (then ``Xi`` stays 0: the first moments are free)."""
     a = wp.tid()
-    diag = wp.float64(0.0)
+    diag = wp.vec3d(0.0, 0.0, 0.0)
     diag_moment = wp.vec3d(0.0, 0.0, 0.0)
     xa = motion_positions[a]
-    for idx in range(owner_offsets[a], owner_offsets[a + 1]):
+    ones = wp.vec3d(1.0, 1.0, 1.0)
+    axis_factor = wp.vec3d(wp.float64(1 + n_hoop), 1.0, 1.0)
+    start = owner_offsets[a]
+    stop = owner_offsets[a + 1]
+    for idx in range(start, stop):
         s = entry_index(owners[idx])
-        d = reflect_point(xa, entry_code(owners[idx]), planes) - stress_positions[s]
+        code = entry_code(owners[idx])
+        d = reflect_point(xa, code, planes) - stress_positions[s]
         w = mls_weight(d, stress_spacing[s])
         dd = d - fit_dbar[s]
+        volume = stress_mass[s] / stress_density[s]
+        kappa = ones
+        if stress_positions[s][0] <= wp.float64(1.0e-9) * stress_spacing[s]:
+            kappa = axis_factor
         leverage = w * (wp.float64(1.0) / fit_wsum[s] + wp.dot(dd, fit_minv[s] * dd))
-        term = stress_mass[s] / stress_density[s] * w * wp.max(wp.float64(1.0) - leverage, wp.float64(0.0))
-        diag += term
-        dm = wp.cw_mul(d, d)
-        diag_moment += term * dm
-    out = wp.float64(0.0)
+        term = volume * w * (wp.float64(1.0) - leverage)
+        diag += term * kappa
+        diag_moment += wp.max(term, wp.float64(0.0)) * wp.cw_mul(d, d)
+        sign = reflect_vector(ones, code)
+        # the other images of a in the same neighbourhood: -w w' (1/W + dd . M^-1 dd') M M'
+        for other in range(start, stop):
+            if other != idx and entry_index(owners[other]) == s:
+                code2 = entry_code(owners[other])
+                d2 = reflect_point(xa, code2, planes) - stress_positions[s]
+                w2 = mls_weight(d2, stress_spacing[s])
+                cross = w * w2 * (wp.float64(1.0) / fit_wsum[s] + wp.dot(dd, fit_minv[s] * (d2 - fit_dbar[s])))
+                diag -= volume * cross * wp.cw_mul(kappa, wp.cw_mul(sign, reflect_vector(ones, code2)))
+    out = wp.vec3d(0.0, 0.0, 0.0)
     out_moment = wp.vec3d(0.0, 0.0, 0.0)
     if interior[a] != 0:
-        if diag > wp.float64(0.0):
-            out = wp.float64(1.0) / diag
         for k in range(3):
+            if diag[k] > wp.float64(0.0):
+                out[k] = wp.float64(1.0) / diag[k]
             if use_moments != 0 and diag_moment[k] > wp.float64(1.0e-300):
                 out_moment[k] = wp.float64(1.0) / diag_moment[k]
     inverse_diagonal[a] = out
@@ -217,19 +239,19 @@ def jacobi_diagonal(
 
 
 @wp.func
-def precondition(r: wp.vec3d, rm: wp.mat33d, dinv: wp.float64, dinv_moment: wp.vec3d):
+def precondition(r: wp.vec3d, rm: wp.mat33d, dinv: wp.vec3d, dinv_moment: wp.vec3d):
     zm = wp.mat33d(0.0)
     for k in range(3):
         for l in range(3):
             zm[k, l] = rm[k, l] * dinv_moment[l]
-    return dinv * r, zm
+    return wp.cw_mul(dinv, r), zm
 
 
 @wp.kernel
 def start_residual(
     residual_force: wp.array(dtype=wp.vec3d),
     residual_moment: wp.array(dtype=wp.mat33d),
-    inverse_diagonal: wp.array(dtype=wp.float64),
+    inverse_diagonal: wp.array(dtype=wp.vec3d),
     inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
     residual: wp.array(dtype=wp.vec3d),
     residual_m: wp.array(dtype=wp.mat33d),
@@ -249,6 +271,18 @@ def start_residual(
     preconditioned_m[a] = zm
     direction[a] = z
     direction_m[a] = zm
+
+
+@wp.kernel
+def relax_solution(solution: wp.array(dtype=wp.vec3d), preconditioned: wp.array(dtype=wp.vec3d),
+                   weight: wp.float64):
+    """u += weight D^-1 r with r computed afresh: one damped Jacobi sweep. It reduces each
+    particle's residual relative to its own diagonal, where the conjugate gradient, a global
+    method, weighs particles by the size of their rows: in spherical geometry the rows near the
+    centre are 1e4 times smaller than the outer ones, and a few CG iterations per step left their
+    residual (and so their acceleration) 100 times above the rest (docs/exactness.md)."""
+    a = wp.tid()
+    solution[a] = solution[a] + weight * preconditioned[a]
 
 
 @wp.kernel
@@ -287,7 +321,7 @@ def step_solution(
     direction_m: wp.array(dtype=wp.mat33d),
     applied: wp.array(dtype=wp.vec3d),
     applied_m: wp.array(dtype=wp.mat33d),
-    inverse_diagonal: wp.array(dtype=wp.float64),
+    inverse_diagonal: wp.array(dtype=wp.vec3d),
     inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
     solution: wp.array(dtype=wp.vec3d),
     solution_m: wp.array(dtype=wp.mat33d),

@@ -349,8 +349,8 @@ class FitGeometry(Stage):
 class IntegrationCorrection(Stage):
     """Correction ``(xi, Xi)`` of the compatible gradient that makes the discrete divergence
     theorem hold (:mod:`wsph.kernels.quadrature`): ``iterations`` preconditioned CG
-    iterations per step from the previous step's solution; :meth:`solve` converges it fully
-    (at the start)."""
+    iterations per step from the previous step's solution, then ``sweeps`` damped Jacobi
+    sweeps on ``xi``; :meth:`solve` converges it fully (at the start)."""
 
     name = "integration correction"
     #: > 0: the first moments (effective volumes of the motion particles) are held too, and may
@@ -358,6 +358,11 @@ class IntegrationCorrection(Stage):
     #: (measured in docs/exactness.md: holding the first moments did not help the Sod rarefaction
     #: and slowed the solve)
     moment_penalty = 0.0
+    #: damped Jacobi sweeps on ``xi`` after the CG iterations of each step, and their weight
+    #: (below 2 / the largest eigenvalue of D^-1 K, about 2.7 in 1D: 0.5 leaves room): the CG
+    #: takes out the smooth error, the sweeps each particle's own residual
+    sweeps = 4
+    relaxation = 0.5
     chunk = 256
     max_partials = 1024
 
@@ -382,7 +387,7 @@ class IntegrationCorrection(Stage):
         self.applied, self.applied_m = pair(nm)
         self.mean, self.slope = pair(ns)
         self.direction_mean, self.direction_slope = pair(ns)
-        self.inverse_diagonal = wp.zeros(nm, dtype=wp.float64, device=d)
+        self.inverse_diagonal = wp.zeros(nm, dtype=wp.vec3d, device=d)
         self.inverse_diagonal_m = wp.zeros(nm, dtype=wp.vec3d, device=d)
         self.interior = wp.zeros(nm, dtype=wp.int32, device=d)
         self.cg = wp.zeros(k.CG_SIZE, dtype=wp.float64, device=d)
@@ -430,7 +435,8 @@ class IntegrationCorrection(Stage):
         wp.launch(k.jacobi_diagonal, dim=m.count, device=sim.device,
                   inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
                           s.density, s.mass, self.fit.minv, self.fit.dbar, self.fit.wsum, self.interior,
-                          int(self.moment_penalty > 0.0), sim.planes, self.inverse_diagonal, self.inverse_diagonal_m])
+                          int(self.moment_penalty > 0.0), sim.planes, sim.scene.n_hoop, self.inverse_diagonal,
+                          self.inverse_diagonal_m])
         self._fit(self.xi, self.xi_m, self.mean, self.slope)
         self._moments(self.xi, self.xi_m, self.mean, self.slope, 1.0)
         wp.launch(k.start_residual, dim=m.count, device=sim.device,
@@ -457,6 +463,10 @@ class IntegrationCorrection(Stage):
         self._start()
         for _ in range(self.iterations):
             self._iterate()
+        for _ in range(self.sweeps):
+            self._start()
+            wp.launch(self.k.relax_solution, dim=self.sim.motion.count, device=self.sim.device,
+                      inputs=[self.xi, self.preconditioned, float(self.relaxation)])
         self._fit(self.xi, self.xi_m, self.mean, self.slope)
 
     def residual_norm(self) -> float:
