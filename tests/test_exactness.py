@@ -54,6 +54,42 @@ def test_spacing_jump_1d_stays_at_rest(geometry):
     assert largest_speed(plain) > 1.0e-3
 
 
+def test_spherical_jump_stays_at_rest_for_1000_steps():
+    """Spherical 2:1 jump (120 motion particles): below 1e-10 c for 1000 steps. The rows of the
+    integration constraint near the centre are 1e4 times smaller than the outer ones; with CG
+    iterations alone (no relaxation sweeps) their residual stayed 100 times above the rest and
+    the centre particle reached 4e-10 c by step 1000 (docs/exactness.md)."""
+    planes = [ReflectingPlane(0, 0.0), ReflectingPlane(0, 1.0)]
+    lattice = line_lattice_from_nodes(jump_nodes(40, 2), "spherical")
+    sim = Simulation(gas_at_rest(lattice, "spherical", planes, correction=20), device="cpu")
+    assert sim.correction.sweeps > 0
+    worst = 0.0
+    for _ in range(10):
+        sim.advance(100)
+        worst = max(worst, largest_speed(sim))
+    assert worst < 1.0e-10
+
+
+def test_jacobi_diagonal_is_the_diagonal_of_the_constraint_operator():
+    """The preconditioner is K's own diagonal, also next to the mirror planes (a particle
+    coupled with its own image) and at the spherical centre (the hoop rates on the axis)."""
+    import warp as wp
+
+    planes = [ReflectingPlane(0, 0.0), ReflectingPlane(0, 1.0)]
+    lattice = line_lattice_from_nodes(jump_nodes(10, 2), "spherical")
+    sim = Simulation(gas_at_rest(lattice, "spherical", planes, correction=1), device="cpu", capture=False)
+    c = sim.correction
+    inverse = c.inverse_diagonal.numpy()[:, 0]
+    n = sim.motion.count
+    for a in (0, 1, n // 3, n - 2, n - 1):
+        unit = np.zeros((n, 3))
+        unit[a, 0] = 1.0
+        c.direction.assign(wp.array(unit, dtype=wp.vec3d))
+        c._fit(c.direction, c.direction_m, c.direction_mean, c.direction_slope)
+        c._moments(c.direction, c.direction_m, c.direction_mean, c.direction_slope, 0.0)
+        assert c.applied.numpy()[a, 0] * inverse[a] == pytest.approx(1.0, rel=1e-12), a
+
+
 def test_jittered_2d_lattice_stays_at_rest():
     lattice = grid_lattice([0.0, 0.0], [1.0, 1.0], 1.0 / 8, jitter=0.2, seed=1)
     planes = [ReflectingPlane(k, p) for k in range(2) for p in (0.0, 1.0)]

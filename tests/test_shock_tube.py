@@ -144,3 +144,19 @@ def test_123_runs_positive():
     out = shock_tube.analyse(sim, args)
     assert out["min_density"] > 0 and out["min_pressure"] > 0
     assert out["l1_density"] < 0.02
+
+
+def test_sod_with_the_integration_correction():
+    """Sod with ``integration_correction`` (4 CG iterations per step): the contact's pressure
+    blip (22% / 42% without it, at every resolution) is below 5% and falls with resolution,
+    and L1(rho) falls at first order. Measured (docs/shock_tube.md): blip 6.1% / 0.30%, L1
+    0.0105 / 0.0054 at 100 / 200 cells; without the correction L1 is 0.0082 / 0.0043."""
+    blips, errors = [], []
+    for n in (100, 200):
+        args, sim = _run("sod", n, integration_correction=4)
+        sim.run()
+        out = shock_tube.analyse(sim, args)
+        blips.append(out["contact_blip"])
+        errors.append(out["l1_density"])
+    assert blips[1] < 0.05 and blips[1] < 0.5 * blips[0]
+    assert errors[1] < 0.006 and errors[1] < 0.6 * errors[0]
