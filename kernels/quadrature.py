@@ -12,18 +12,19 @@ the gradient exact for linear fields whatever the per-motion-particle vectors ``
     r_a = F_a[sigma = -I, m = 1] = 0                             (the integration constraint)
     sum_s V_s Delta_sa (x) (y_s - x_a) = 0                       (first moments unchanged)
 
-for every motion particle a in the interior set I, and ``xi_a = 0, Xi_a = 0`` elsewhere.
-Without the second condition the smallest correction spreads over the whole body (its
-operator is of fourth order) and changes the motion particles' effective volumes, which
-spoils smooth flow (a Sod rarefaction doubled its density error); with it the correction
-stays where the spacing changes.
+for every motion particle a in the interior set I, and ``xi_a = 0, Xi_a = 0`` elsewhere. The
+second condition is optional (``IntegrationCorrection.moment_penalty`` > 0; by default ``Xi``
+stays 0 and the first moments are free): holding it did not improve a Sod rarefaction
+(docs/exactness.md).
 
 The conditions are affine in ``u = (xi, Xi)``; their linear part is
 ``<v, K u> = sum_s V_s f_s(v) . W_s (1 - P_s) f_s(u)`` (``P_s`` the weighted linear
 least-squares projector of stress particle s, hoop rate on the axis included), symmetric
 positive semi-definite, and consistent on its null space. The solve is a Jacobi-preconditioned
-conjugate gradient started from the previous step's ``u``. Dot products are two-pass
-reductions (strided partial sums, then one thread): no atomics, deterministic, capture-safe.
+conjugate gradient started from the previous step's ``u`` (the exact diagonal of K), followed
+by damped Jacobi sweeps on ``xi`` (not ``Xi``), which reduce every particle's residual relative
+to its own row. Dot products are two-pass reductions (strided partial sums, then one thread):
+no atomics, deterministic, capture-safe.
 The CG scalars live in ``cg``: 0 r.z, 1 p.Kp, 2 new r.z.
 """
 
