@@ -1,11 +1,7 @@
 """Ideal-gas energy update and equation of state, ``p = (gamma - 1) rho e``.
 
-Energy equation at stress particles, time-centred on the pressure and tied to the
-continuity update through the change of specific volume ``dV = 1/rho^{n+1} - 1/rho^n``::
-
-    e^{n+1} = e^n - (p^n + p^{n+1})/2 dV + dt (S:D + Q:D) / rho_mid
-
-Because ``p^{n+1}`` is linear in ``e^{n+1}`` this is solved exactly, with no iteration.
+The energy equation is the one of :mod:`.eos_energy` (time-centred on the pressure, solved
+exactly since ``p^{n+1}`` is linear in ``e^{n+1}``) with ``a = 0``, ``b = (gamma - 1) rho``.
 
 With the compatible energy scheme (``staggered = 1``, docs/exactness.md) ``energy`` already holds
 the exactly conserved ``e^{n+1/2}`` (the stress work of the kick, :func:`wsph.kernels.deformation.
@@ -15,6 +11,8 @@ stress_power_heating`), and these kernels only predict the whole-step energy the
 """
 
 import warp as wp
+
+from .eos_energy import centred_energy_step, viscous_heating, viscous_power
 
 
 @wp.func
@@ -59,25 +57,11 @@ def ideal_gas_update(
     """Updates specific energy [Mbar cc/g], pressure [Mbar], sound speed [cm/us], stress [Mbar]
     (``staggered`` 1: the energy is the conserved one and only the pressure's is predicted)."""
     s = wp.tid()
-    dt = clock[1]
     rho1 = density[s]
     rho0 = density_old[s]
-    lg = velocity_gradient[s]
-    dsym = wp.float64(0.5) * (lg + wp.transpose(lg))
-    q = viscous_stress[s]
-    viscous_work = wp.ddot(q, dsym)
-    dvol = wp.float64(1.0) / rho1 - wp.float64(1.0) / rho0
-    rho_mid = wp.float64(0.5) * (rho0 + rho1)
-    gm1 = gamma - wp.float64(1.0)
-    if staggered != 0:
-        # half of the centred increment on top of the conserved e^{n+1/2}
-        e1 = (energy[s] - wp.float64(0.25) * pressure[s] * dvol + wp.float64(0.5) * dt * viscous_work / rho_mid) / (
-            wp.float64(1.0) + wp.float64(0.25) * gm1 * rho1 * dvol
-        )
-    else:
-        e1 = (energy[s] - wp.float64(0.5) * pressure[s] * dvol + dt * viscous_work / rho_mid) / (
-            wp.float64(1.0) + wp.float64(0.5) * gm1 * rho1 * dvol
-        )
+    extra = viscous_heating(clock[1], velocity_gradient[s], viscous_stress[s], rho0, rho1)
+    e1 = centred_energy_step(energy[s], pressure[s], rho0, rho1, wp.float64(0.0), (gamma - wp.float64(1.0)) * rho1,
+                             extra, staggered)
     store_state(s, wp.max(e1, energy_floor), rho1, gamma, sound_speed_floor, energy, pressure, sound_speed, stress,
                 1 - staggered)
 
@@ -108,10 +92,8 @@ def ideal_gas_update_gradient_volume(
     jac = wp.determinant(wp.identity(n=3, dtype=wp.float64) + dt * velocity_gradient[s])
     rho1 = density[s]
     rho0 = density_old[s]
-    lg = velocity_gradient[s]
-    dsym = wp.float64(0.5) * (lg + wp.transpose(lg))
     q = viscous_stress[s]
-    viscous_work = wp.ddot(q, dsym)
+    viscous_work = viscous_power(velocity_gradient[s], q)
     gm1 = gamma - wp.float64(1.0)
     # per unit mass, in units of 1/rho0: dV = (J - 1)/rho0, rho1 dV = (J - 1)/J, rho_mid = rho0 (1 + 1/J)/2;
     # p^n dV with the pressure the force used (stored before this step's hourglass heating)

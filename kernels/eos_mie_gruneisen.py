@@ -11,13 +11,10 @@ Sound speed ``c^2 = dp/drho|_e + p/rho^2 dp/de|_rho`` with ``dp/de = Gamma0 rho0
 ``sound_speed_floor^2`` (deep tension can make it negative). ``eta`` is clamped below
 ``0.95/s``, short of the pole of the compression branch.
 
-Energy equation, time-centred on the pressure like the ideal gas (``dV = 1/rho^{n+1} - 1/rho^n``)::
-
-    e^{n+1} = e^n - (p^n + p^{n+1})/2 dV + dt Q:D / rho_mid + w_dev
-
-where ``w_dev`` is the deviatoric work of the step per unit mass (computed by the strength
-stage, 0 without strength). ``p^{n+1}`` is linear in ``e^{n+1}``, so the update is solved
-exactly. No energy floor is applied: the tension branch is part of the model.
+Energy equation: the one of :mod:`.eos_energy` (time-centred on the pressure, solved exactly)
+with ``a = A(eta)``, ``b = Gamma0 rho0`` and ``extra = dt Q:D / rho_mid + w_dev``, where
+``w_dev`` is the deviatoric work of the step per unit mass (computed by the strength stage, 0
+without strength). No energy floor is applied: the tension branch is part of the model.
 
 For a body with strength the stress is ``sigma = -p I + S`` and the ``sound_speed`` array
 holds the longitudinal speed ``sqrt(c^2 + 4 G / (3 rho))``, which is what the time step,
@@ -25,6 +22,8 @@ the viscosity and the contact impedance need.
 """
 
 import warp as wp
+
+from .eos_energy import centred_energy_step, viscous_heating
 
 ETA_LIMIT = wp.constant(wp.float64(0.95))
 
@@ -65,20 +64,6 @@ def signal_speed(c2: wp.float64, shear_modulus: wp.float64, rho: wp.float64, flo
     return wp.sqrt(wp.max(c2, floor * floor) + wp.float64(4.0) * shear_modulus / (wp.float64(3.0) * rho))
 
 
-@wp.func
-def mg_energy_step(e0: wp.float64, p0: wp.float64, rho0_step: wp.float64, rho1: wp.float64, a1: wp.float64,
-                   gamma_rho0: wp.float64, extra: wp.float64, staggered: int) -> wp.float64:
-    """Solve ``e1 = e0 - (p0 + a1 + gamma_rho0 e1) dV/2 + extra`` for e1 [Mbar cc/g]; with
-    ``staggered`` 1 (``e0`` the conserved half-step energy of the compatible energy scheme)
-    only half of that increment is added: the predicted whole-step energy of the pressure."""
-    dvol = wp.float64(1.0) / rho1 - wp.float64(1.0) / rho0_step
-    half = wp.float64(1.0)
-    if staggered != 0:
-        half = wp.float64(0.5)
-    return (e0 - half * wp.float64(0.5) * (p0 + a1) * dvol + half * extra) / (
-        wp.float64(1.0) + half * wp.float64(0.5) * gamma_rho0 * dvol)
-
-
 @wp.kernel
 def mie_gruneisen_update(
     clock: wp.array(dtype=wp.float64),
@@ -86,46 +71,9 @@ def mie_gruneisen_update(
     viscous_stress: wp.array(dtype=wp.mat33d),
     density: wp.array(dtype=wp.float64),
     density_old: wp.array(dtype=wp.float64),
-    rho0: wp.float64,
-    c0: wp.float64,
-    slope: wp.float64,
-    gamma0: wp.float64,
-    sound_speed_floor: wp.float64,
-    staggered: int,
-    energy: wp.array(dtype=wp.float64),
-    pressure: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    stress: wp.array(dtype=wp.mat33d),
-):
-    """Strengthless solid: energy [Mbar cc/g], pressure [Mbar], bulk sound speed [cm/us], stress [Mbar]."""
-    s = wp.tid()
-    dt = clock[1]
-    rho1 = density[s]
-    lg = velocity_gradient[s]
-    dsym = wp.float64(0.5) * (lg + wp.transpose(lg))
-    rho_mid = wp.float64(0.5) * (density_old[s] + rho1)
-    viscous = dt * wp.ddot(viscous_stress[s], dsym) / rho_mid
-    eta = mg_eta(rho1, rho0, slope)
-    ref = mg_reference(eta, rho0, c0, slope, gamma0)
-    e1 = mg_energy_step(energy[s], pressure[s], density_old[s], rho1, ref[0], gamma0 * rho0, viscous, staggered)
-    p1 = ref[0] + gamma0 * rho0 * e1
-    if staggered == 0:
-        energy[s] = e1
-    pressure[s] = p1
-    c2 = mg_sound_speed_squared(rho1, p1, ref[1], rho0, gamma0)
-    sound_speed[s] = signal_speed(c2, wp.float64(0.0), rho1, sound_speed_floor)
-    stress[s] = wp.mat33d(-p1, 0.0, 0.0, 0.0, -p1, 0.0, 0.0, 0.0, -p1)
-
-
-@wp.kernel
-def mie_gruneisen_update_solid(
-    clock: wp.array(dtype=wp.float64),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
     deviatoric_stress: wp.array(dtype=wp.mat33d),
     deviatoric_work: wp.array(dtype=wp.float64),
+    has_deviator: int,
     rho0: wp.float64,
     c0: wp.float64,
     slope: wp.float64,
@@ -138,26 +86,30 @@ def mie_gruneisen_update_solid(
     sound_speed: wp.array(dtype=wp.float64),
     stress: wp.array(dtype=wp.mat33d),
 ):
-    """Solid with strength: as above plus the deviatoric work [Mbar cc/g] of the step and
-    ``sigma = -p I + S``; ``sound_speed`` is the longitudinal speed [cm/us]."""
+    """Energy [Mbar cc/g], pressure [Mbar], signal speed [cm/us] and stress [Mbar] of a solid.
+
+    ``has_deviator`` 1 (a solid with strength): the deviatoric work [Mbar cc/g] of the step is
+    added to the energy, ``sigma = -p I + S`` and ``sound_speed`` is the longitudinal speed with
+    ``shear_modulus`` [Mbar]; 0 (strengthless): ``deviatoric_stress``/``deviatoric_work`` are not
+    read, ``sigma = -p I`` and the speed is the bulk one (pass ``shear_modulus`` 0)."""
     s = wp.tid()
-    dt = clock[1]
     rho1 = density[s]
-    lg = velocity_gradient[s]
-    dsym = wp.float64(0.5) * (lg + wp.transpose(lg))
-    rho_mid = wp.float64(0.5) * (density_old[s] + rho1)
-    extra = dt * wp.ddot(viscous_stress[s], dsym) / rho_mid + deviatoric_work[s]
+    extra = viscous_heating(clock[1], velocity_gradient[s], viscous_stress[s], density_old[s], rho1)
+    if has_deviator == 1:
+        extra = extra + deviatoric_work[s]
     eta = mg_eta(rho1, rho0, slope)
     ref = mg_reference(eta, rho0, c0, slope, gamma0)
-    e1 = mg_energy_step(energy[s], pressure[s], density_old[s], rho1, ref[0], gamma0 * rho0, extra, staggered)
+    e1 = centred_energy_step(energy[s], pressure[s], density_old[s], rho1, ref[0], gamma0 * rho0, extra, staggered)
     p1 = ref[0] + gamma0 * rho0 * e1
     if staggered == 0:
         energy[s] = e1
     pressure[s] = p1
     c2 = mg_sound_speed_squared(rho1, p1, ref[1], rho0, gamma0)
     sound_speed[s] = signal_speed(c2, shear_modulus, rho1, sound_speed_floor)
-    dev = deviatoric_stress[s]
-    stress[s] = dev - wp.mat33d(p1, 0.0, 0.0, 0.0, p1, 0.0, 0.0, 0.0, p1)
+    if has_deviator == 1:
+        stress[s] = deviatoric_stress[s] - wp.mat33d(p1, 0.0, 0.0, 0.0, p1, 0.0, 0.0, 0.0, p1)
+    else:
+        stress[s] = wp.mat33d(-p1, 0.0, 0.0, 0.0, -p1, 0.0, 0.0, 0.0, -p1)
 
 
 @wp.kernel

@@ -1201,8 +1201,7 @@ class MieGruneisenStage(Stage):
         material = sim.scene.bodies[body].material
         self.k = k
         self.with_strength = material.strength is not None
-        self.kernels = (k.mie_gruneisen_update_solid if self.with_strength else k.mie_gruneisen_update,
-                        k.mie_gruneisen_state)
+        self.kernels = (k.mie_gruneisen_update, k.mie_gruneisen_state)
         self.sim = sim
         self.body = body
         self.name = f"eos[{sim.scene.bodies[body].name}]"
@@ -1228,14 +1227,13 @@ class MieGruneisenStage(Stage):
         v, sim = self.views, self.sim
         head = [sim.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"]]
         tail = [v["energy"], v["pressure"], v["sound_speed"], v["stress"]]
-        if self.with_strength:
-            wp.launch(self.k.mie_gruneisen_update_solid, dim=self.n, device=sim.device,
-                      inputs=head + [v["deviatoric_stress"], v["deviatoric_work"]] + self.eos_params
-                      + [self.shear_modulus, float(sim.scene.sound_speed_floor), int(sim.staggered_energy)] + tail)
-        else:
-            wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=sim.device,
-                      inputs=head + self.eos_params + [float(sim.scene.sound_speed_floor), int(sim.staggered_energy)]
-                      + tail)
+        # without strength the deviator arrays are not read (stand-ins of the right types) and
+        # the signal speed is the bulk one
+        dev = [v["deviatoric_stress"], v["deviatoric_work"]] if self.with_strength else [v["stress"], v["energy"]]
+        shear = self.shear_modulus if self.with_strength else 0.0
+        wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=sim.device,
+                  inputs=head + dev + [int(self.with_strength)] + self.eos_params
+                  + [shear, float(sim.scene.sound_speed_floor), int(sim.staggered_energy)] + tail)
 
 
 def solid_stages(sim, body: int) -> list:
