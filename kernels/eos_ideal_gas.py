@@ -49,68 +49,52 @@ def ideal_gas_update(
     energy_floor: wp.float64,
     sound_speed_floor: wp.float64,
     staggered: int,
+    gradient_volume: int,
     energy: wp.array(dtype=wp.float64),
     pressure: wp.array(dtype=wp.float64),
     sound_speed: wp.array(dtype=wp.float64),
     stress: wp.array(dtype=wp.mat33d),
 ):
     """Updates specific energy [Mbar cc/g], pressure [Mbar], sound speed [cm/us], stress [Mbar]
-    (``staggered`` 1: the energy is the conserved one and only the pressure's is predicted)."""
-    s = wp.tid()
-    rho1 = density[s]
-    rho0 = density_old[s]
-    extra = viscous_heating(clock[1], velocity_gradient[s], viscous_stress[s], rho0, rho1)
-    e1 = centred_energy_step(energy[s], pressure[s], rho0, rho1, wp.float64(0.0), (gamma - wp.float64(1.0)) * rho1,
-                             extra, staggered)
-    store_state(s, wp.max(e1, energy_floor), rho1, gamma, sound_speed_floor, energy, pressure, sound_speed, stress,
-                1 - staggered)
+    (``staggered`` 1: the energy is the conserved one and only the pressure's is predicted).
 
-
-@wp.kernel
-def ideal_gas_update_gradient_volume(
-    clock: wp.array(dtype=wp.float64),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
-    gamma: wp.float64,
-    energy_floor: wp.float64,
-    sound_speed_floor: wp.float64,
-    staggered: int,
-    energy: wp.array(dtype=wp.float64),
-    pressure: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    stress: wp.array(dtype=wp.mat33d),
-):
-    """As :func:`ideal_gas_update` (``staggered`` likewise), with the volume ratio of the step taken from the velocity
-    gradient, ``J = det(I + dt L)``, instead of the density ratio (the two are the same when the
-    density follows the same ``L``). The energy then does not depend on how the density is
-    updated: with ``p = (gamma - 1) rho e`` the work ``p dV`` is ``(gamma - 1) e (J - 1)`` per
-    unit mass and the viscous work ``Q : D / rho_mid`` scales out of ``rho``."""
+    ``gradient_volume`` 0: the volume change of the step is the density ratio's
+    (:func:`.eos_energy.centred_energy_step`). 1: it is taken from the velocity gradient,
+    ``J = det(I + dt L)`` (the two are the same when the density follows the same ``L``); the
+    energy then does not depend on how the density is updated: with ``p = (gamma - 1) rho e``
+    the work ``p dV`` is ``(gamma - 1) e (J - 1)`` per unit mass and the viscous work
+    ``Q : D / rho_mid`` scales out of ``rho``; ``viscous_stress`` is rescaled (below)."""
     s = wp.tid()
     dt = clock[1]
-    jac = wp.determinant(wp.identity(n=3, dtype=wp.float64) + dt * velocity_gradient[s])
     rho1 = density[s]
     rho0 = density_old[s]
-    q = viscous_stress[s]
-    viscous_work = viscous_power(velocity_gradient[s], q)
-    gm1 = gamma - wp.float64(1.0)
-    # per unit mass, in units of 1/rho0: dV = (J - 1)/rho0, rho1 dV = (J - 1)/J, rho_mid = rho0 (1 + 1/J)/2;
-    # p^n dV with the pressure the force used (stored before this step's hourglass heating)
-    half = wp.float64(1.0)
-    if staggered != 0:
-        half = wp.float64(0.5)
-    e1 = (energy[s] - half * wp.float64(0.5) * pressure[s] / rho0 * (jac - wp.float64(1.0))
-          + half * dt * viscous_work / (rho0 * wp.float64(0.5) * (wp.float64(1.0) + wp.float64(1.0) / jac))) / (
-        wp.float64(1.0) + half * wp.float64(0.5) * gm1 * (jac - wp.float64(1.0)) / jac
-    )
-    store_state(s, wp.max(e1, energy_floor), rho1, gamma, sound_speed_floor, energy, pressure, sound_speed, stress,
-                1 - staggered)
-    # Q was computed with rho^n; the next force multiplies it by V^{n+1} = m / rho^{n+1}. Scale it
-    # by this step's gradient volume ratio over its density ratio, so that V Q = m h eps (...)
-    # J, exactly as when the density follows L: the motion then does not depend on the density
-    # field at all (p V = (gamma - 1) m e), only the reported density and pressure do.
-    viscous_stress[s] = q * (jac * rho1 / rho0)
+    if gradient_volume == 0:
+        extra = viscous_heating(dt, velocity_gradient[s], viscous_stress[s], rho0, rho1)
+        e1 = centred_energy_step(energy[s], pressure[s], rho0, rho1, wp.float64(0.0),
+                                 (gamma - wp.float64(1.0)) * rho1, extra, staggered)
+        store_state(s, wp.max(e1, energy_floor), rho1, gamma, sound_speed_floor, energy, pressure, sound_speed,
+                    stress, 1 - staggered)
+    else:
+        jac = wp.determinant(wp.identity(n=3, dtype=wp.float64) + dt * velocity_gradient[s])
+        q = viscous_stress[s]
+        viscous_work = viscous_power(velocity_gradient[s], q)
+        gm1 = gamma - wp.float64(1.0)
+        # per unit mass, in units of 1/rho0: dV = (J - 1)/rho0, rho1 dV = (J - 1)/J, rho_mid = rho0 (1 + 1/J)/2;
+        # p^n dV with the pressure the force used (stored before this step's hourglass heating)
+        half = wp.float64(1.0)
+        if staggered != 0:
+            half = wp.float64(0.5)
+        e1 = (energy[s] - half * wp.float64(0.5) * pressure[s] / rho0 * (jac - wp.float64(1.0))
+              + half * dt * viscous_work / (rho0 * wp.float64(0.5) * (wp.float64(1.0) + wp.float64(1.0) / jac))) / (
+            wp.float64(1.0) + half * wp.float64(0.5) * gm1 * (jac - wp.float64(1.0)) / jac
+        )
+        store_state(s, wp.max(e1, energy_floor), rho1, gamma, sound_speed_floor, energy, pressure, sound_speed,
+                    stress, 1 - staggered)
+        # Q was computed with rho^n; the next force multiplies it by V^{n+1} = m / rho^{n+1}. Scale it
+        # by this step's gradient volume ratio over its density ratio, so that V Q = m h eps (...)
+        # J, exactly as when the density follows L: the motion then does not depend on the density
+        # field at all (p V = (gamma - 1) m e), only the reported density and pressure do.
+        viscous_stress[s] = q * (jac * rho1 / rho0)
 
 
 @wp.kernel

@@ -108,11 +108,7 @@ def build_neighbor_lists(
                                             k -= 1
                                         neighbors[i, k] = entry
                                     n = count_one_more(n)
-    count[i] = n
-    if n > capacity:
-        # benign race: every writer stores a value > capacity, and the host only asks
-        # whether it is larger than the capacity and grows to the largest count it sees
-        wp.atomic_max(overflow, overflow_slot, n)
+    close_row(count, overflow, overflow_slot, i, n, capacity)
 
 
 @wp.kernel
@@ -245,6 +241,51 @@ def hop_is_near(x: wp.vec3d, y: wp.vec3d, code: int, planes: MirrorPlanes, reach
     return wp.dot(d, d) <= reach2
 
 
+@wp.func
+def hop_kept(hop_reach: wp.float64, x: wp.vec3d, y: wp.vec3d, code: int, planes: MirrorPlanes,
+             reach2: wp.float64) -> bool:
+    """Whether a refresh follows the hop from ``x`` to the image ``code`` of ``y``: always when
+    ``hop_reach <= 0`` (the seed's full hops), else when :func:`hop_is_near`."""
+    if hop_reach > wp.float64(0.0):
+        return hop_is_near(x, y, code, planes, reach2)
+    return True
+
+
+@wp.func
+def add_row_candidates(
+    rows: wp.array2d(dtype=wp.int32),
+    rows_count: wp.array(dtype=wp.int32),
+    b: int,
+    p: wp.vec3d,
+    radius: wp.float64,
+    options: int,
+    source_positions: wp.array(dtype=wp.vec3d),
+    source_spacing: wp.array(dtype=wp.float64),
+    planes: MirrorPlanes,
+    neighbors: wp.array2d(dtype=wp.int32),
+    i: int,
+    n: int,
+) -> int:
+    """:func:`add_candidate` for every source listed in row ``b`` of ``rows`` (its stored
+    entries); returns the count of row ``i``."""
+    stored = wp.min(rows_count[b], rows.shape[1])
+    for k in range(stored):
+        n = add_candidate(entry_index(rows[b, k]), p, radius, options, source_positions, source_spacing, planes,
+                          neighbors, i, n)
+    return n
+
+
+@wp.func
+def close_row(count: wp.array(dtype=wp.int32), overflow: wp.array(dtype=wp.int32), overflow_slot: int, i: int,
+              n: int, capacity: int):
+    """Store the true count ``n`` of row ``i``; past the capacity, raise ``overflow[overflow_slot]``
+    to it (a benign race: every writer stores a value > capacity, and the host only asks whether it
+    is larger than the capacity and grows to the largest count it sees)."""
+    count[i] = n
+    if n > capacity:
+        wp.atomic_max(overflow, overflow_slot, n)
+
+
 @wp.kernel
 def refresh_lists_rows(
     previous: wp.array2d(dtype=wp.int32),
@@ -293,22 +334,15 @@ def refresh_lists_rows(
     n1 = wp.min(previous_count[i], previous.shape[1])
     for k1 in range(n1):
         a = entry_index(previous[i, k1])
-        if hop_reach > wp.float64(0.0):
-            if not hop_is_near(p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
-                continue
+        if not hop_kept(hop_reach, p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
+            continue
         n2 = wp.min(partner_count[a], partner.shape[1])
         for k2 in range(n2):
             b = entry_index(partner[a, k2])
-            if hop_reach > wp.float64(0.0):
-                if not hop_is_near(source_positions[a], query_positions[b], entry_code(partner[a, k2]), planes, reach2):
-                    continue
-            n3 = wp.min(previous_count[b], previous.shape[1])
-            for k3 in range(n3):
-                j = entry_index(previous[b, k3])
-                n = add_candidate(j, p, radius, options, source_positions, source_spacing, planes, neighbors, i, n)
-    count[i] = n
-    if n > capacity:
-        wp.atomic_max(overflow, overflow_slot, n)
+            if hop_kept(hop_reach, source_positions[a], query_positions[b], entry_code(partner[a, k2]), planes, reach2):
+                n = add_row_candidates(previous, previous_count, b, p, radius, options, source_positions,
+                                       source_spacing, planes, neighbors, i, n)
+    close_row(count, overflow, overflow_slot, i, n, capacity)
 
 
 @wp.kernel
@@ -344,21 +378,15 @@ def refresh_lists_transposed(
     n1 = wp.min(previous_count[i], previous.shape[1])
     for k1 in range(n1):
         a = entry_index(previous[i, k1])
-        if hop_reach > wp.float64(0.0):
-            if not hop_is_near(p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
-                continue
+        if not hop_kept(hop_reach, p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
+            continue
         for k2 in range(partner_offsets[a], partner_offsets[a + 1]):
             b = entry_index(partner_values[k2])
-            if hop_reach > wp.float64(0.0):
-                if not hop_is_near(source_positions[a], query_positions[b], entry_code(partner_values[k2]), planes, reach2):
-                    continue
-            n3 = wp.min(previous_count[b], previous.shape[1])
-            for k3 in range(n3):
-                j = entry_index(previous[b, k3])
-                n = add_candidate(j, p, radius, options, source_positions, source_spacing, planes, neighbors, i, n)
-    count[i] = n
-    if n > capacity:
-        wp.atomic_max(overflow, overflow_slot, n)
+            if hop_kept(hop_reach, source_positions[a], query_positions[b], entry_code(partner_values[k2]), planes,
+                        reach2):
+                n = add_row_candidates(previous, previous_count, b, p, radius, options, source_positions,
+                                       source_spacing, planes, neighbors, i, n)
+    close_row(count, overflow, overflow_slot, i, n, capacity)
 
 
 @wp.kernel
@@ -397,13 +425,9 @@ def refresh_add_bridged(
     n = count[i]
     for k1 in range(owner_offsets[i], owner_offsets[i + 1]):
         s = entry_index(owners[k1])
-        n2 = wp.min(bridge_count[s], bridge.shape[1])
-        for k2 in range(n2):
-            j = entry_index(bridge[s, k2])
-            n = add_candidate(j, p, radius, options, source_positions, source_spacing, planes, neighbors, i, n)
-    count[i] = n
-    if n > capacity:
-        wp.atomic_max(overflow, overflow_slot, n)
+        n = add_row_candidates(bridge, bridge_count, s, p, radius, options, source_positions, source_spacing,
+                               planes, neighbors, i, n)
+    close_row(count, overflow, overflow_slot, i, n, capacity)
 
 
 @wp.kernel

@@ -751,9 +751,9 @@ class IdealGasStage(Stage):
         from .kernels import eos_ideal_gas as k
 
         self.k = k
-        self.update = k.ideal_gas_update_gradient_volume if sim.scene.density_update == "stress_lattice" \
-            else k.ideal_gas_update
-        self.kernels = (self.update, k.ideal_gas_state)
+        # the energy's volume change from the velocity gradient where the density is not L's
+        self.gradient_volume = int(sim.scene.density_update == "stress_lattice")
+        self.kernels = (k.ideal_gas_update, k.ideal_gas_state)
         self.sim = sim
         self.body = body
         self.name = f"eos[{sim.scene.bodies[body].name}]"
@@ -773,10 +773,10 @@ class IdealGasStage(Stage):
 
     def launch(self):
         v, sim = self.views, self.sim
-        wp.launch(self.update, dim=self.n, device=sim.device,
+        wp.launch(self.k.ideal_gas_update, dim=self.n, device=sim.device,
                   inputs=[sim.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"],
                           self.gamma, float(sim.scene.energy_floor), float(sim.scene.sound_speed_floor),
-                          int(sim.staggered_energy), v["energy"], v["pressure"], v["sound_speed"], v["stress"]])
+                          int(sim.staggered_energy), self.gradient_volume, v["energy"], v["pressure"], v["sound_speed"], v["stress"]])
 
 
 class Drift(Stage):
