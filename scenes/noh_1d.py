@@ -119,19 +119,16 @@ def checks(metrics, args):
 
 
 def plot(sim, args, path):
-    from wsph.io.plot import profile_plot
+    from wsph.io.plot import radial_profiles_plot
 
     r, rho, p = _profile(sim)
     t = sim.time_now()
     rr = np.linspace(0.0, args.radius, 2000)
     exact = noh_solution(rr, t, gamma=args.gamma, geometry=args.geometry)
     rs = exact["shock_radius"]
-    profile_plot(path, f"Noh implosion, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress particles, "
-                       f"t = {t:.3g} us",
-                 [("density [g/cc]", r, rho, rr, exact["rho"]), ("pressure [Mbar]", r, p, rr, exact["p"])],
-                 xlabel="r [cm]", exact_label="exact (Noh 1987)",
-                 markers=[(rs, f"exact shock r = {rs:.3g} cm")], xlim=(0.0, min(args.radius, 3.0 * rs)))
-
+    radial_profiles_plot(path, f"Noh implosion, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress "
+                               f"particles, t = {t:.3g} us", r, rho, p, rr, exact, "exact (Noh 1987)",
+                         f"exact shock r = {rs:.3g} cm", min(args.radius, 3.0 * rs))
 
 if __name__ == "__main__":
     import sys

@@ -141,19 +141,17 @@ def checks(metrics, args):
 
 
 def plot(sim, args, path):
-    from wsph.io.plot import profile_plot
+    from wsph.io.plot import radial_profiles_plot
 
     r, rho, p = _profile(sim)
     t = sim.time_now()
     rr = np.linspace(0.0, args.radius, 3000)
     exact = sedov_solution(rr, t, blast_energy(sim, args), gamma=args.gamma, geometry=args.geometry)
     rs = exact["shock_radius"]
-    profile_plot(path, f"Sedov-Taylor blast, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress particles, "
-                       f"t = {t:.3g} us",
-                 [("pressure [Mbar]", r, p, rr, exact["p"]), ("density [g/cc]", r, rho, rr, exact["rho"])],
-                 xlabel="r [cm]", exact_label="exact (Sedov similarity solution)",
-                 markers=[(rs, f"exact shock {rs:.3g} cm")], xlim=(0.0, min(args.radius, 1.4 * rs)))
-
+    radial_profiles_plot(path, f"Sedov-Taylor blast, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress "
+                               f"particles, t = {t:.3g} us", r, rho, p, rr, exact,
+                         "exact (Sedov similarity solution)", f"exact shock {rs:.3g} cm", min(args.radius, 1.4 * rs),
+                         pressure_first=True)
 
 if __name__ == "__main__":
     import sys

@@ -464,22 +464,32 @@ def elastic_solid(rho0, *, E=None, nu=None, K=None, G=None, strength=None, name:
 
 
 # ---------------------------------------------------------------------------------------- table
-def _armco_iron() -> Solid:
-    eos = MieGruneisen(rho0=7.85, c0=0.4569, s=1.49, gamma0=2.17, name="Armco iron")
-    strength = JohnsonCook(shear_modulus=0.80, A=175.0 * MPA, B=380.0 * MPA, n=0.32, C=0.060, m=0.55,
-                           T_room=294.0, T_melt=1811.0, specific_heat=452.0 * J_PER_KG_K,
+def _johnson_cook_metal(name: str, eos: dict, jc: dict, T_melt: float, specific_heat: float, source: str,
+                        eos_name: str | None = None) -> Solid:
+    """A Mie-Grueneisen metal with Johnson-Cook strength: ``eos`` the :class:`MieGruneisen`
+    constants (named ``eos_name``, default ``name``), ``jc`` the shear modulus G [Mbar], A, B
+    [MPa], n, C, m; room temperature 294 K, ``T_melt`` [K], ``specific_heat`` [J/(kg K)],
+    reference strain rate 1/s."""
+    strength = JohnsonCook(shear_modulus=jc["G"], A=jc["A"] * MPA, B=jc["B"] * MPA, n=jc["n"], C=jc["C"], m=jc["m"],
+                           T_room=294.0, T_melt=T_melt, specific_heat=specific_heat * J_PER_KG_K,
                            eps_dot_ref=1.0 * PER_SECOND)
-    return Solid(eos, strength, name="Armco iron",
-                 source="JC: Johnson & Cook 1983 (7th Int. Symp. Ballistics), Table 1; EOS: see MATERIAL_SOURCES")
+    return Solid(MieGruneisen(**eos, name=eos_name or name), strength, name=name, source=source)
+
+
+def _armco_iron() -> Solid:
+    return _johnson_cook_metal("Armco iron", dict(rho0=7.85, c0=0.4569, s=1.49, gamma0=2.17),
+                               dict(G=0.80, A=175.0, B=380.0, n=0.32, C=0.060, m=0.55), T_melt=1811.0,
+                               specific_heat=452.0,
+                               source="JC: Johnson & Cook 1983 (7th Int. Symp. Ballistics), Table 1; "
+                                      "EOS: see MATERIAL_SOURCES")
 
 
 def _ofhc_copper() -> Solid:
-    eos = MieGruneisen(rho0=8.93, c0=0.394, s=1.489, gamma0=2.02, name="OFHC copper")
-    strength = JohnsonCook(shear_modulus=0.477, A=90.0 * MPA, B=292.0 * MPA, n=0.31, C=0.025, m=1.09,
-                           T_room=294.0, T_melt=1356.0, specific_heat=383.0 * J_PER_KG_K,
-                           eps_dot_ref=1.0 * PER_SECOND)
-    return Solid(eos, strength, name="OFHC copper",
-                 source="JC: Johnson & Cook 1983, Table 1; EOS and G: Steinberg 1996 (UCRL-MA-106439), Cu")
+    return _johnson_cook_metal("OFHC copper", dict(rho0=8.93, c0=0.394, s=1.489, gamma0=2.02),
+                               dict(G=0.477, A=90.0, B=292.0, n=0.31, C=0.025, m=1.09), T_melt=1356.0,
+                               specific_heat=383.0,
+                               source="JC: Johnson & Cook 1983, Table 1; EOS and G: Steinberg 1996 "
+                                      "(UCRL-MA-106439), Cu")
 
 
 def _copper_taylor_benchmark() -> Solid:
@@ -490,12 +500,11 @@ def _copper_taylor_benchmark() -> Solid:
 
 
 def _aluminium_2024() -> Solid:
-    eos = MieGruneisen(rho0=2.785, c0=0.5328, s=1.338, gamma0=2.0, name="2024 aluminium")
-    strength = JohnsonCook(shear_modulus=0.286, A=265.0 * MPA, B=426.0 * MPA, n=0.34, C=0.015, m=1.0,
-                           T_room=294.0, T_melt=775.0, specific_heat=875.0 * J_PER_KG_K,
-                           eps_dot_ref=1.0 * PER_SECOND)
-    return Solid(eos, strength, name="2024-T351 aluminium",
-                 source="JC: Johnson & Cook 1983, Table 1 (2024-T351); EOS and G: Steinberg 1996, 2024 Al")
+    return _johnson_cook_metal("2024-T351 aluminium", dict(rho0=2.785, c0=0.5328, s=1.338, gamma0=2.0),
+                               dict(G=0.286, A=265.0, B=426.0, n=0.34, C=0.015, m=1.0), T_melt=775.0,
+                               specific_heat=875.0, eos_name="2024 aluminium",
+                               source="JC: Johnson & Cook 1983, Table 1 (2024-T351); EOS and G: Steinberg 1996, "
+                                      "2024 Al")
 
 
 #: Ready-made materials (call ``MATERIALS[name]()`` for a fresh, independent copy).

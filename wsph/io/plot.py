@@ -14,6 +14,29 @@ def _pyplot():
     return plt
 
 
+def _save(plt, fig, path: str) -> str:
+    """Lay out ``fig``, write it to ``path`` (creating its folder), close it; returns ``path``."""
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def radial_profiles_plot(path: str, title: str, r, density, pressure, r_exact, exact: dict, exact_label: str,
+                         shock_label: str, xmax: float, pressure_first: bool = False) -> str:
+    """Density [g/cc] and pressure [Mbar] of a 1D run against an exact solution ``exact``
+    (a dict with ``rho``, ``p`` at ``r_exact`` [cm] and ``shock_radius`` [cm], marked with
+    ``shock_label``), plotted on ``[0, xmax]`` [cm]; ``pressure_first`` puts the pressure panel left."""
+    panels = [("density [g/cc]", r, density, r_exact, exact["rho"]), ("pressure [Mbar]", r, pressure, r_exact,
+                                                                        exact["p"])]
+    if pressure_first:
+        panels.reverse()
+    rs = exact["shock_radius"]
+    return profile_plot(path, title, panels, xlabel="r [cm]", exact_label=exact_label,
+                        markers=[(rs, shock_label)], xlim=(0.0, xmax))
+
+
 def profile_plot(path: str, title: str, panels, xlabel: str = "r [cm]", exact_label: str = "exact",
                  markers=(), xlim=None) -> str:
     """One row of panels; each panel is ``(ylabel, r, values, r_exact, exact)`` (exact may be None).
@@ -39,11 +62,7 @@ def profile_plot(path: str, title: str, panels, xlabel: str = "r [cm]", exact_la
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8, framealpha=0.9)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def convergence_plot(path: str, title: str, rows, xkey: str, ykey: str, xlabel: str, ylabel: str) -> str:
@@ -59,11 +78,7 @@ def convergence_plot(path: str, title: str, rows, xkey: str, ykey: str, xlabel: 
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3, which="both")
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def particles_and_rays_plot(path: str, title: str, positions, density, profiles, r_exact, exact,
@@ -124,11 +139,7 @@ def particles_and_rays_plot(path: str, title: str, positions, density, profiles,
     ax1.grid(alpha=0.3)
     ax1.legend(fontsize=8, loc="upper right", framealpha=0.9)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def study_plot(path: str, name: str, rows, error_label: str, order: float | None) -> str:
@@ -173,8 +184,4 @@ def study_plot(path: str, name: str, rows, error_label: str, order: float | None
         ax.yaxis.set_minor_formatter(NullFormatter())
         ax.tick_params(labelsize=8)
     fig.suptitle(f"wsph study {name}", fontsize=11)
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
