@@ -24,13 +24,13 @@ axis, so a wrapped axis is never visited twice) and, in each, the range of one g
 
     lo = query_low(grid, p, r)
     hi = query_high(grid, p, r, lo)
-    for cz in range(lo[2], hi[2] + 1):
-        for cy in range(lo[1], hi[1] + 1):
-            base = row_base(grid, cy, cz)
-            for cx in range(lo[0], hi[0] + 1):
-                key = row_key(grid, base, cx, group)
-                for slot in range(grid.cell_start[key], grid.cell_end[key]):
-                    j = grid.sorted_ids[slot]
+    for c in range(query_cell_count(lo, hi)):
+        key = query_cell_key(grid, lo, hi, c, group)
+        for slot in range(grid.cell_start[key], grid.cell_end[key]):
+            j = grid.sorted_ids[slot]
+
+(cells in the order x fastest, then y, then z; :func:`row_base`/:func:`row_key` are the same
+visit written as three loops with the row's slot hoisted.)
 """
 
 import warp as wp
@@ -117,6 +117,21 @@ def query_high(grid: CellGrid, p: wp.vec3d, radius: wp.float64, low: wp.vec3i) -
             hi = low[k]
         out[k] = hi
     return out
+
+
+@wp.func
+def query_cell_count(low: wp.vec3i, high: wp.vec3i) -> int:
+    """Number of cells of the box ``[low, high]`` (``high >= low``, from :func:`query_high`)."""
+    return (high[0] - low[0] + 1) * (high[1] - low[1] + 1) * (high[2] - low[2] + 1)
+
+
+@wp.func
+def query_cell_key(grid: CellGrid, low: wp.vec3i, high: wp.vec3i, c: int, group: int) -> int:
+    """Table entry of the ``c``-th cell of the box ``[low, high]`` (x fastest, then y, then z:
+    the order of three nested loops over z, y, x) and one group."""
+    nx = high[0] - low[0] + 1
+    ny = high[1] - low[1] + 1
+    return cell_key(grid, low[0] + c % nx, low[1] + (c // nx) % ny, low[2] + c // (nx * ny), group)
 
 
 @wp.kernel

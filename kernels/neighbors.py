@@ -27,7 +27,7 @@ the previous lists as they are.
 
 import warp as wp
 
-from .cell_grid import CellGrid, query_high, query_low, row_base, row_key
+from .cell_grid import CellGrid, query_cell_count, query_cell_key, query_high, query_low
 from .guards import halted
 from .mirror import MirrorPlanes, entry_code, entry_index, is_own_image, make_entry, mirror_option, reflect_point
 
@@ -84,30 +84,25 @@ def build_neighbor_lists(
             group = query_body[i]
             lo = query_low(grid, image, radius)
             hi = query_high(grid, image, radius, lo)
-            for cz in range(lo[2], hi[2] + 1):
-                for cy in range(lo[1], hi[1] + 1):
-                    base = row_base(grid, cy, cz)
-                    for cx in range(lo[0], hi[0] + 1):
-                        key = row_key(grid, base, cx, group)
-                        for slot in range(grid.cell_start[key], grid.cell_end[key]):
-                            j = grid.sorted_ids[slot]
-                            xj = source_positions[j]
-                            d = xj - image
-                            if wp.dot(d, d) <= r2:
-                                if code == 0 or not is_own_image(xj, code, planes,
-                                                                 wp.float64(1.0e-9) * source_spacing[j]):
-                                    entry = make_entry(j, code)
-                                    if n < capacity:
-                                        # insertion into the sorted row (slot k - 1 is read
-                                        # only while k > 0)
-                                        k = n
-                                        while k > 0:
-                                            if neighbors[i, k - 1] <= entry:
-                                                break
-                                            neighbors[i, k] = neighbors[i, k - 1]
-                                            k -= 1
-                                        neighbors[i, k] = entry
-                                    n = count_one_more(n)
+            for c in range(query_cell_count(lo, hi)):
+                key = query_cell_key(grid, lo, hi, c, group)
+                for slot in range(grid.cell_start[key], grid.cell_end[key]):
+                    j = grid.sorted_ids[slot]
+                    xj = source_positions[j]
+                    d = xj - image
+                    if wp.dot(d, d) <= r2:
+                        if code == 0 or not is_own_image(xj, code, planes, wp.float64(1.0e-9) * source_spacing[j]):
+                            entry = make_entry(j, code)
+                            if n < capacity:
+                                # insertion into the sorted row (slot k - 1 is read only while k > 0)
+                                k = n
+                                while k > 0:
+                                    if neighbors[i, k - 1] <= entry:
+                                        break
+                                    neighbors[i, k] = neighbors[i, k - 1]
+                                    k -= 1
+                                neighbors[i, k] = entry
+                            n = count_one_more(n)
     close_row(count, overflow, overflow_slot, i, n, capacity)
 
 
