@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from wsph.analytic import l1_error, mean_in_window, noh_post_shock_density, noh_solution, shock_position
+from wsph.analytic import (l1_error, mean_in_window, noh_post_shock_density, noh_solution, shock_position,
+                           sorted_radial_profile)
 from wsph.lattice import line_lattice
 from wsph.params import Int, Real
 from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
@@ -69,10 +70,7 @@ def build(args) -> Scene:
 
 
 def _profile(sim):
-    s = sim.fields()["stress"]
-    r = s["positions"][:, 0]
-    order = np.argsort(r)
-    return r[order], s["density"][order], s["pressure"][order]
+    return sorted_radial_profile(sim.fields()["stress"])
 
 
 def analyse(sim, args) -> dict:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from wsph.analytic import peak_position, sedov_solution
+from wsph.analytic import peak_position, sedov_solution, sorted_radial_profile
 from wsph.lattice import line_lattice
 from wsph.params import Int, Real, UsageError
 from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
@@ -101,10 +101,7 @@ def blast_energy(sim, args) -> float:
 
 
 def _profile(sim):
-    s = sim.fields()["stress"]
-    r = s["positions"][:, 0]
-    o = np.argsort(r)
-    return r[o], s["density"][o], s["pressure"][o]
+    return sorted_radial_profile(sim.fields()["stress"])
 
 
 def analyse(sim, args) -> dict:

@@ -9,7 +9,7 @@ particle results with them (:func:`l1_error`, :func:`shock_position`,
 
 from .noh import noh_post_shock_density, noh_solution
 from .riemann import RiemannStar, riemann_solution, riemann_star
-from .norms import l1_error, mean_in_window, peak_position, shock_position
+from .norms import l1_error, mean_in_window, peak_position, shock_position, sorted_radial_profile
 from .sedov import sedov_alpha, sedov_solution
 
 __all__ = [
@@ -24,4 +24,5 @@ __all__ = [
     "shock_position",
     "peak_position",
     "mean_in_window",
+    "sorted_radial_profile",
 ]

@@ -53,6 +53,14 @@ def _profile(r, values, values_name: str = "values"):
     return r, values
 
 
+def sorted_radial_profile(stress_fields: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Radius [cm] (the first coordinate), density [g/cc] and pressure [Mbar] of a 1D run's
+    stress particles (``Simulation.fields()["stress"]``), sorted by radius."""
+    r = stress_fields["positions"][:, 0]
+    order = np.argsort(r)
+    return r[order], stress_fields["density"][order], stress_fields["pressure"][order]
+
+
 def _window(r: np.ndarray, r_min, r_max) -> np.ndarray:
     """Validate the window and return the mask of particles inside it."""
     try:
