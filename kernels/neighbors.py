@@ -281,6 +281,65 @@ def close_row(count: wp.array(dtype=wp.int32), overflow: wp.array(dtype=wp.int32
         wp.atomic_max(overflow, overflow_slot, n)
 
 
+@wp.func
+def refresh_row(
+    i: int,
+    previous: wp.array2d(dtype=wp.int32),
+    previous_count: wp.array(dtype=wp.int32),
+    partner: wp.array2d(dtype=wp.int32),
+    partner_count: wp.array(dtype=wp.int32),
+    partner_offsets: wp.array(dtype=wp.int32),
+    partner_values: wp.array(dtype=wp.int32),
+    transposed: int,
+    query_positions: wp.array(dtype=wp.vec3d),
+    query_spacing: wp.array(dtype=wp.float64),
+    query_radius_scale: wp.array(dtype=wp.float64),
+    source_positions: wp.array(dtype=wp.vec3d),
+    source_spacing: wp.array(dtype=wp.float64),
+    planes: MirrorPlanes,
+    hop_reach: wp.float64,
+    neighbors: wp.array2d(dtype=wp.int32),
+    count: wp.array(dtype=wp.int32),
+    overflow: wp.array(dtype=wp.int32),
+    overflow_slot: int,
+    fault: wp.array(dtype=wp.int32),
+):
+    """Row ``i`` of the three-hop refresh (:func:`refresh_lists_rows`). The middle hop is
+    ``partner``/``partner_count`` (rows) when ``transposed`` is 0, the CSR transpose
+    ``partner_offsets``/``partner_values`` when it is 1; the other pair is not read."""
+    if halted(fault):
+        return
+    capacity = neighbors.shape[1]
+    p = query_positions[i]
+    radius = query_radius_scale[i] * query_spacing[i]
+    options = open_mirror_options(p, radius, planes)
+    n = int(0)
+    reach2 = hop_reach * hop_reach * query_spacing[i] * query_spacing[i]
+    n1 = wp.min(previous_count[i], previous.shape[1])
+    for k1 in range(n1):
+        a = entry_index(previous[i, k1])
+        if not hop_kept(hop_reach, p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
+            continue
+        lo = int(0)
+        hi = int(0)
+        if transposed != 0:
+            lo = partner_offsets[a]
+            hi = partner_offsets[a + 1]
+        else:
+            hi = wp.min(partner_count[a], partner.shape[1])
+        for k2 in range(lo, hi):
+            middle = int(0)
+            if transposed != 0:
+                middle = partner_values[k2]
+            else:
+                middle = partner[a, k2]
+            b = entry_index(middle)
+            if hop_kept(hop_reach, source_positions[a], query_positions[b], entry_code(middle), planes, reach2):
+                n = add_row_candidates(previous, previous_count, b, p, radius, options, source_positions,
+                                       source_spacing, planes, neighbors, i, n)
+    close_row(count, overflow, overflow_slot, i, n, capacity)
+
+
 @wp.kernel
 def refresh_lists_rows(
     previous: wp.array2d(dtype=wp.int32),
@@ -317,27 +376,10 @@ def refresh_lists_rows(
     which in 3D cuts the candidates from about 1e4-1e6 to about 1e3. ``hop_reach <= 0``: all
     three hops in full (the seed's definition).
     """
-    i = wp.tid()
-    if halted(fault):
-        return
-    capacity = neighbors.shape[1]
-    p = query_positions[i]
-    radius = query_radius_scale[i] * query_spacing[i]
-    options = open_mirror_options(p, radius, planes)
-    n = int(0)
-    reach2 = hop_reach * hop_reach * query_spacing[i] * query_spacing[i]
-    n1 = wp.min(previous_count[i], previous.shape[1])
-    for k1 in range(n1):
-        a = entry_index(previous[i, k1])
-        if not hop_kept(hop_reach, p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
-            continue
-        n2 = wp.min(partner_count[a], partner.shape[1])
-        for k2 in range(n2):
-            b = entry_index(partner[a, k2])
-            if hop_kept(hop_reach, source_positions[a], query_positions[b], entry_code(partner[a, k2]), planes, reach2):
-                n = add_row_candidates(previous, previous_count, b, p, radius, options, source_positions,
-                                       source_spacing, planes, neighbors, i, n)
-    close_row(count, overflow, overflow_slot, i, n, capacity)
+    # (the CSR arguments are not read with transposed = 0)
+    refresh_row(wp.tid(), previous, previous_count, partner, partner_count, partner_count, partner_count, 0,
+                query_positions, query_spacing, query_radius_scale, source_positions, source_spacing, planes,
+                hop_reach, neighbors, count, overflow, overflow_slot, fault)
 
 
 @wp.kernel
@@ -361,27 +403,10 @@ def refresh_lists_transposed(
 ):
     """As :func:`refresh_lists_rows`, with the middle hop the exact transpose of ``previous``
     (CSR ``partner_offsets``/``partner_values`` from :func:`transpose_offsets`)."""
-    i = wp.tid()
-    if halted(fault):
-        return
-    capacity = neighbors.shape[1]
-    p = query_positions[i]
-    radius = query_radius_scale[i] * query_spacing[i]
-    options = open_mirror_options(p, radius, planes)
-    n = int(0)
-    reach2 = hop_reach * hop_reach * query_spacing[i] * query_spacing[i]
-    n1 = wp.min(previous_count[i], previous.shape[1])
-    for k1 in range(n1):
-        a = entry_index(previous[i, k1])
-        if not hop_kept(hop_reach, p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
-            continue
-        for k2 in range(partner_offsets[a], partner_offsets[a + 1]):
-            b = entry_index(partner_values[k2])
-            if hop_kept(hop_reach, source_positions[a], query_positions[b], entry_code(partner_values[k2]), planes,
-                        reach2):
-                n = add_row_candidates(previous, previous_count, b, p, radius, options, source_positions,
-                                       source_spacing, planes, neighbors, i, n)
-    close_row(count, overflow, overflow_slot, i, n, capacity)
+    # (the rows arguments are not read with transposed = 1)
+    refresh_row(wp.tid(), previous, previous_count, previous, previous_count, partner_offsets, partner_values, 1,
+                query_positions, query_spacing, query_radius_scale, source_positions, source_spacing, planes,
+                hop_reach, neighbors, count, overflow, overflow_slot, fault)
 
 
 @wp.kernel
