@@ -776,7 +776,8 @@ class IdealGasStage(Stage):
         wp.launch(self.k.ideal_gas_update, dim=self.n, device=sim.device,
                   inputs=[sim.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"],
                           self.gamma, float(sim.scene.energy_floor), float(sim.scene.sound_speed_floor),
-                          int(sim.staggered_energy), self.gradient_volume, v["energy"], v["pressure"], v["sound_speed"], v["stress"]])
+                          int(sim.staggered_energy), self.gradient_volume, v["energy"], v["pressure"],
+                          v["sound_speed"], v["stress"]])
 
 
 class Drift(Stage):
