@@ -761,9 +761,9 @@ class IdealGasStage(Stage):
         from .kernels import eos_ideal_gas as k
 
         self.k = k
-        self.update = k.ideal_gas_update_gradient_volume if sim.scene.density_update == "stress_lattice" \
-            else k.ideal_gas_update
-        self.kernels = (self.update, k.ideal_gas_state)
+        # the energy's volume change from the velocity gradient where the density is not L's
+        self.gradient_volume = int(sim.scene.density_update == "stress_lattice")
+        self.kernels = (k.ideal_gas_update, k.ideal_gas_state)
         self.sim = sim
         self.body = body
         self.name = f"eos[{sim.scene.bodies[body].name}]"
@@ -783,10 +783,11 @@ class IdealGasStage(Stage):
 
     def launch(self):
         v, sim = self.views, self.sim
-        wp.launch(self.update, dim=self.n, device=sim.device,
+        wp.launch(self.k.ideal_gas_update, dim=self.n, device=sim.device,
                   inputs=[sim.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"],
                           self.gamma, float(sim.scene.energy_floor), float(sim.scene.sound_speed_floor),
-                          int(sim.staggered_energy), v["energy"], v["pressure"], v["sound_speed"], v["stress"]])
+                          int(sim.staggered_energy), self.gradient_volume, v["energy"], v["pressure"],
+                          v["sound_speed"], v["stress"]])
 
 
 class Drift(Stage):
@@ -1363,8 +1364,7 @@ class MieGruneisenStage(Stage):
         material = sim.scene.bodies[body].material
         self.k = k
         self.with_strength = material.strength is not None
-        self.kernels = (k.mie_gruneisen_update_solid if self.with_strength else k.mie_gruneisen_update,
-                        k.mie_gruneisen_state)
+        self.kernels = (k.mie_gruneisen_update, k.mie_gruneisen_state)
         self.sim = sim
         self.body = body
         self.name = f"eos[{sim.scene.bodies[body].name}]"
@@ -1390,14 +1390,13 @@ class MieGruneisenStage(Stage):
         v, sim = self.views, self.sim
         head = [sim.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"]]
         tail = [v["energy"], v["pressure"], v["sound_speed"], v["stress"]]
-        if self.with_strength:
-            wp.launch(self.k.mie_gruneisen_update_solid, dim=self.n, device=sim.device,
-                      inputs=head + [v["deviatoric_stress"], v["deviatoric_work"]] + self.eos_params
-                      + [self.shear_modulus, float(sim.scene.sound_speed_floor), int(sim.staggered_energy)] + tail)
-        else:
-            wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=sim.device,
-                      inputs=head + self.eos_params + [float(sim.scene.sound_speed_floor), int(sim.staggered_energy)]
-                      + tail)
+        # without strength the deviator arrays are not read (stand-ins of the right types) and
+        # the signal speed is the bulk one
+        dev = [v["deviatoric_stress"], v["deviatoric_work"]] if self.with_strength else [v["stress"], v["energy"]]
+        shear = self.shear_modulus if self.with_strength else 0.0
+        wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=sim.device,
+                  inputs=head + dev + [int(self.with_strength)] + self.eos_params
+                  + [shear, float(sim.scene.sound_speed_floor), int(sim.staggered_energy)] + tail)
 
 
 def solid_stages(sim, body: int) -> list:
