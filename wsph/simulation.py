@@ -329,6 +329,12 @@ class Simulation:
                 stage.launch()
             elif isinstance(stage, st.IntegrationCorrection):
                 self.correction_solve = stage.solve()
+        if self.contact is not None:
+            # the faces touching at t = 0 carry the contact stress in the first momentum sweep
+            self.contact.initialise()
+            for stage in self.graph.stages:
+                if isinstance(stage, (st.DirectMomentum, st.CompatibleMomentum)):
+                    stage.launch()
 
     def _state_arrays(self) -> list:
         m, s = self.motion, self.stress

@@ -1028,6 +1028,18 @@ class ContactStage(Stage):
                   inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, self.face_e, sim.scene.dim,
                           sim.scene.n_hoop, s.velocity, s.velocity_gradient])
 
+    def initialise(self):
+        """The contact state of t = 0 (after the initial free-surface projection): normals, face
+        vectors and the contact stress on the faces that touch at the start, so the first
+        momentum sweep sees them. Without it the first sweep took a touching face for a free
+        surface (zero normal stress), and two gas blocks at rest in contact reached 16% of
+        the sound speed in one step (``tests/test_contact_rest.py``)."""
+        surf = self.surface_stage
+        if surf is None:
+            return
+        self.launch()
+        self.launch_stress(surf.raw_stress, surf.raw_viscous_stress)
+
     def launch_stress(self, raw_stress, raw_viscous_stress):
         sim, s = self.sim, self.sim.stress
         wp.launch(self.k.contact_stress, dim=s.count, device=sim.device,
