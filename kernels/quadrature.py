@@ -44,18 +44,27 @@ def interior_set(
     owner_offsets: wp.array(dtype=wp.int32),
     owners: wp.array(dtype=wp.int32),
     stress_open: wp.array(dtype=wp.int32),
+    stress_closed: wp.array(dtype=wp.vec3d),
+    stress_closed_tangent: wp.array(dtype=wp.vec3d),
     motion_fixed_mask: wp.array(dtype=wp.int32),
     interior: wp.array(dtype=wp.int32),
 ):
     """interior[a] = 1 when motion particle ``a`` has no prescribed velocity and no stress
-    particle with an open (one-sided, or prescribed-velocity) neighbourhood lists it."""
+    particle with an open (one-sided, or prescribed-velocity) neighbourhood lists it. A surface
+    particle in contact (``stress_closed[s]``, the contact normal, set, and no free side:
+    ``stress_closed_tangent[s]`` zero) is closed: the contact traction replaces the missing
+    side, and its face vector carries the face's area into the constraint."""
     a = wp.tid()
     inside = 1
     if motion_fixed_mask[a] != 0:
         inside = 0
     for idx in range(owner_offsets[a], owner_offsets[a + 1]):
-        if stress_open[entry_index(owners[idx])] != 0:
-            inside = 0
+        s = entry_index(owners[idx])
+        if stress_open[s] != 0:
+            closed = wp.length_sq(stress_closed[s]) > wp.float64(0.25) \
+                and wp.length_sq(stress_closed_tangent[s]) < wp.float64(0.25)
+            if not closed:
+                inside = 0
     interior[a] = inside
 
 
@@ -93,6 +102,8 @@ def correction_moments(
     fit_wsum: wp.array(dtype=wp.float64),
     fit_e: wp.array(dtype=wp.vec3d),
     stress_fixed_mask: wp.array(dtype=wp.int32),
+    stress_constraint_normal: wp.array(dtype=wp.vec3d),
+    stress_constraint_e: wp.array(dtype=wp.vec3d),
     field: wp.array(dtype=wp.vec3d),
     field_moment: wp.array(dtype=wp.mat33d),
     field_mean: wp.array(dtype=wp.vec3d),
@@ -135,6 +146,36 @@ def correction_moments(
         on_axis = ys[0] <= wp.float64(1.0e-9) * stress_spacing[s]
         image_force = wp.vec3d(0.0, 0.0, 0.0)
         kappa_delta = delta
+        nc = stress_constraint_normal[s]
+        if wp.length_sq(nc) > wp.float64(0.25):
+            # a contact face particle (velocity prescribed along nc): the constrained branch of
+            # compatible_acceleration with sigma = -I, its face vector e' included
+            proj = wp.mat33d(0.0) - wp.outer(nc, nc)
+            for k in range(3):
+                if k < dim and (mask >> k) & 1 == 0:
+                    proj[k, k] = proj[k, k] + wp.float64(1.0)
+            ec = stress_constraint_e[s]
+            if wp.length_sq(ec) == wp.float64(0.0):
+                ec = e
+            bde = bd + phi * (ec - e)
+            pse = proj * ec
+            for alpha in range(3):
+                if alpha < dim:
+                    t = bde[alpha] - phi * pse[alpha]
+                    if n_hoop > 0:
+                        if on_axis:
+                            lead = wp.float64(0.0)
+                            if alpha == 0:
+                                lead = bde[0]
+                            t += wp.float64(n_hoop) * (lead - phi * proj[0, alpha] * ec[0])
+                        else:
+                            t += wp.float64(n_hoop) * phi * proj[0, alpha] / ys[0]
+                    image_force[alpha] = volume * t
+            if on_axis and n_hoop > 0:
+                kappa_delta[0] = kappa_delta[0] + wp.float64(n_hoop) * delta[0]
+            force += reflect_vector(image_force, code)
+            moment += reflect_tensor(wp.outer(volume * kappa_delta, -d), code)
+            continue
         for alpha in range(3):
             if alpha < dim:
                 free = (mask >> alpha) & 1 == 0

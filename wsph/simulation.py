@@ -332,6 +332,8 @@ class Simulation:
         if self.contact is not None:
             # the faces touching at t = 0 carry the contact stress in the first momentum sweep
             self.contact.initialise()
+            if self.correction is not None:  # contact faces close the integration constraint
+                self.correction_solve = self.correction.solve()
             for stage in self.graph.stages:
                 if isinstance(stage, (st.DirectMomentum, st.CompatibleMomentum)):
                     stage.launch()

@@ -390,6 +390,15 @@ class IntegrationCorrection(Stage):
                                 dtype=wp.float64, device=d)
         self.stress_open = wp.array(open_stress_particles(sim.scene, sim.stress.fixed_mask.numpy()),
                                     dtype=wp.int32, device=d)
+        # contact faces (the contact stage's normal and corner tangent; zero without contact)
+        self.no_contact = wp.zeros(ns, dtype=wp.vec3d, device=d)
+
+    def _contact_arrays(self):
+        """(normal, tangent, face vector) of the contact faces, read by the constraint."""
+        contact = self.sim.contact
+        if contact is None:
+            return self.no_contact, self.no_contact, self.no_contact
+        return contact.normal, contact.tangent, contact.face_e
 
     def arrays(self):
         """What the momentum and deformation sweeps take: xi, Xi, their fit (mean, slope), on."""
@@ -418,15 +427,16 @@ class IntegrationCorrection(Stage):
         wp.launch(self.k.correction_moments, dim=m.count, device=sim.device,
                   inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
                           s.density, s.mass] + self.fit.arrays()
-                  + [s.fixed_mask, field, field_m, mean, slope, float(base), self.interior, self.inverse_diagonal_m,
+                  + [s.fixed_mask, self._contact_arrays()[0], self._contact_arrays()[2], field, field_m, mean, slope,
+                     float(base), self.interior, self.inverse_diagonal_m,
                      float(self.moment_penalty), sim.planes, sim.scene.dim, sim.scene.n_hoop, self.applied,
                      self.applied_m])
 
     def _start(self):
         sim, m, s, k = self.sim, self.sim.motion, self.sim.stress, self.k
         wp.launch(k.interior_set, dim=m.count, device=sim.device,
-                  inputs=[self.transpose.offsets, self.transpose.values, self.stress_open, m.fixed_mask,
-                          self.interior])
+                  inputs=[self.transpose.offsets, self.transpose.values, self.stress_open,
+                          self._contact_arrays()[0], self._contact_arrays()[1], m.fixed_mask, self.interior])
         wp.launch(k.jacobi_diagonal, dim=m.count, device=sim.device,
                   inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
                           s.density, s.mass, self.fit.minv, self.fit.dbar, self.fit.wsum, self.interior,
@@ -1003,7 +1013,7 @@ class ContactStage(Stage):
     def checkpoint_arrays(self):
         return {"normal": self.normal, "face_e": self.face_e}
 
-    def launch(self):
+    def launch(self, detect_only: bool = False):
         sim, s = self.sim, self.sim.stress
         surf = self.surface_stage
         outputs = [self.normal, self.speed, self.tangent, self.partner, self.partner_t, self.normal_velocities,
@@ -1024,6 +1034,8 @@ class ContactStage(Stage):
                               self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask, s.velocity,
                               surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, s.mass,
                               tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs + [self.face_e])
+        if detect_only:
+            return
         wp.launch(self.k.contact_velocity, dim=s.count, device=sim.device,
                   inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, self.face_e, sim.scene.dim,
                           sim.scene.n_hoop, s.velocity, s.velocity_gradient])
@@ -1037,7 +1049,12 @@ class ContactStage(Stage):
         surf = self.surface_stage
         if surf is None:
             return
-        self.launch()
+        self.launch(detect_only=True)
+        # nothing has moved yet: the traction is the static part of the Riemann stress (the
+        # impedance-weighted mean of the two faces' stresses; against a wall, the face's own);
+        # the velocity jump acts from the first step on, as before (the seed Taylor rods, which
+        # touch at t = 0 unstressed, start as they did)
+        self.normal_velocities.zero_()
         self.launch_stress(surf.raw_stress, surf.raw_viscous_stress)
 
     def launch_stress(self, raw_stress, raw_viscous_stress):
