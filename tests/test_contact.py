@@ -14,6 +14,9 @@ from wsph.materials import ElasticPerfectlyPlastic, MieGruneisen, Solid
 from wsph.scene import Body, Contact, FreeSurface, RigidWall, Scene, SceneError, TensorViscosity
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 H = 0.1  # cm
 
 

@@ -20,6 +20,9 @@ from wsph.lattice import grid_lattice
 from wsph.scene import Body, Contact, FreeSurface, IdealGas, ReflectingPlane, Scene
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 GAMMA = 1.4
 SOUND_SPEED = np.sqrt(GAMMA)  # p = 1, rho = 1
 

@@ -21,6 +21,9 @@ from wsph.scene import (Body, Contact, FixedVelocity, FreeSurface, HourglassCont
                         Scene, TensorViscosity)
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 H = 0.0625
 WIDTH, HEIGHT = 1.0, 0.5
 RHO0, C0, G = 7.85, 0.4569, 0.80

@@ -20,6 +20,9 @@ from wsph.lattice import Lattice, grid_lattice, line_lattice_from_nodes
 from wsph.scene import Body, FixedVelocity, IdealGas, ReflectingPlane, ScalarViscosity, Scene
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 GAMMA = 1.4
 SOUND_SPEED = np.sqrt(GAMMA)  # p = 1, rho = 1
 

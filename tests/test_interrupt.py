@@ -16,6 +16,9 @@ import pytest
 from wsph import runner
 from wsph.runner import arguments
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 NOH = ["run", "noh_1d", "--resolution", "100", "--cadence", "10", "--quiet", "--no-plot"]
 
 

@@ -8,6 +8,9 @@ from wsph.scene import (Body, FreeSurface, HourglassControl, IdealGas, Reflectin
                         SceneError, TensorViscosity)
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 
 def test_grid_lattice_volumes_boundary_and_loops():
     for geometry, exact in (("planar", 2.0 * 3.0), ("rz", 0.5 * 2.0**2 * 3.0)):

@@ -19,6 +19,9 @@ from wsph.scene import Body, Contact, FreeSurface, HourglassControl, RigidWall, 
 from wsph.simulation import Simulation
 from wsph.stages import body_overlap
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 H = 0.1  # cm
 
 

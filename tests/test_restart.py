@@ -13,6 +13,9 @@ from wsph.runner import checkpoint_cadence, execute
 from wsph.scenes import noh_1d, sedov_1d
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 
 def noh_scene(n=60, *extra):
     return noh_1d.build(scene_args(noh_1d, "--resolution", str(n), "--quiet", *extra))

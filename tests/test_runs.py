@@ -11,6 +11,9 @@ from wsph.runner import execute
 from wsph.scenes import noh_1d, sedov_1d
 from wsph.simulation import Simulation, SimulationFault
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 
 def noh(n, *extra):
     args = scene_args(noh_1d, "--resolution", str(n), "--quiet", *extra)

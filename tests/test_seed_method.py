@@ -15,6 +15,9 @@ from wsph.scene import (Body, FixedVelocity, FreeSurface, HourglassControl, Idea
 from wsph.scenes import noh_1d, noh_rz, sedov_1d, taylor_impact_rz
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 #: small versions of the four seed problems (module, flags)
 SMALL = {
     "noh_1d": (noh_1d, ["--resolution", "100"]),

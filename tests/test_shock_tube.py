@@ -11,6 +11,9 @@ from wsph.analytic import riemann_solution, riemann_star
 from wsph.scenes import shock_tube
 from wsph.simulation import Simulation, SimulationFault
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 # Toro, Riemann Solvers and Numerical Methods for Fluid Dynamics (3rd ed.), Table 4.3:
 # (left, right, p*, u*, rho*_L, rho*_R), gamma = 1.4, as printed there (strings: the printed
 # digits set the tolerance, one unit in the last one, since some entries are truncated, e.g.

@@ -11,6 +11,9 @@ from wsph.stress_test import (CASES, TENSION_2D, acoustic_box, acoustic_frequenc
                               nearest_neighbour_distance, receding_halves, run_case, run_cases, run_tension,
                               stiffness_scaling, symmetric_rarefaction_density)
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def quick_results():

@@ -9,6 +9,9 @@ from helpers import scene_args
 from wsph.scenes import taylor_impact_rz
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def wall_run():

@@ -29,6 +29,9 @@ from wsph.scenes import taylor_impact_rz as rz
 from wsph.simulation import Simulation
 from wsph.state import surface_constraints
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 H = 0.1  # cm
 
 

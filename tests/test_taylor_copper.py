@@ -14,6 +14,9 @@ from wsph.scene import Contact, ReflectingPlane, RigidWall
 from wsph.scenes import taylor_copper_rz as cu
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 
 def test_copper_bar_variants_and_resolution():
     args = scene_args(cu)

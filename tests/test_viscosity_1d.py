@@ -9,6 +9,9 @@ from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene, Sc
 from wsph.scenes import noh_1d
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 
 def homologous_compression(geometry: str, n: int = 41, t_end: float = 0.5) -> Simulation:
     """Cold gas with v = -x on [0, 1]: no pressure, so every particle coasts, x(t) = x0 (1 - t)."""
