@@ -110,6 +110,7 @@ def correction_fit(
 def stress_fit_geometry(
     stress_positions: wp.array(dtype=wp.vec3d),
     stress_spacing: wp.array(dtype=wp.float64),
+    weight_map: wp.array(dtype=wp.mat33d),
     neighbors: wp.array2d(dtype=wp.int32),
     neighbor_count: wp.array(dtype=wp.int32),
     motion_positions: wp.array(dtype=wp.vec3d),
@@ -123,16 +124,21 @@ def stress_fit_geometry(
     fit_min_spacing: wp.array(dtype=wp.float64),
 ):
     """Per stress particle: B [cm], M^-1 [cm], dbar [cm], W [cm^-3], e [cm^-2], and the
-    smallest principal spacing [cm] of its neighbourhood (:func:`.mls.spacing_tensor`)."""
+    smallest principal spacing [cm] of its neighbourhood (:func:`.mls.spacing_tensor`).
+
+    ``weight_map[s]`` maps an offset before its weight is taken, ``w = mls_weight(G d)``: the
+    identity (the isotropic 1/r^3 weight) except with the support that follows the stretch
+    (:mod:`.support`, ``G = Bhat^-1/2``, the weight of the offset's reference length)."""
     s = wp.tid()
     n = wp.min(neighbor_count[s], neighbors.shape[1])
     ys = stress_positions[s]
     hs = stress_spacing[s]
+    gmap = weight_map[s]
     wsum = wp.float64(0.0)
     dsum = wp.vec3d(0.0, 0.0, 0.0)
     for k in range(n):
         d = image_position(neighbors[s, k], motion_positions, planes) - ys
-        w = mls_weight(d, hs)
+        w = mls_weight(gmap * d, hs)
         wsum += w
         dsum += w * d
     dbar = dsum / wsum
@@ -140,7 +146,7 @@ def stress_fit_geometry(
     b = wp.mat33d(0.0)
     for k in range(n):
         d = image_position(neighbors[s, k], motion_positions, planes) - ys
-        w = mls_weight(d, hs)
+        w = mls_weight(gmap * d, hs)
         dd = d - dbar
         m += w * wp.outer(dd, dd)
         b += w * wp.outer(d, d)
@@ -148,7 +154,7 @@ def stress_fit_geometry(
     esum = wp.vec3d(0.0, 0.0, 0.0)
     for k in range(n):
         d = image_position(neighbors[s, k], motion_positions, planes) - ys
-        esum += mls_weight(d, hs) * (binv * d)
+        esum += mls_weight(gmap * d, hs) * (binv * d)
     fit_b[s] = binv
     fit_minv[s] = moment_inverse(m, dim)
     fit_dbar[s] = dbar
@@ -161,6 +167,7 @@ def stress_fit_geometry(
 def stress_velocity_gradient(
     stress_positions: wp.array(dtype=wp.vec3d),
     stress_spacing: wp.array(dtype=wp.float64),
+    weight_map: wp.array(dtype=wp.mat33d),
     neighbors: wp.array2d(dtype=wp.int32),
     neighbor_count: wp.array(dtype=wp.int32),
     motion_positions: wp.array(dtype=wp.vec3d),
@@ -202,7 +209,7 @@ def stress_velocity_gradient(
     for k in range(n):
         entry = neighbors[s, k]
         d = image_position(entry, motion_positions, planes) - ys
-        w = mls_weight(d, hs)
+        w = mls_weight(weight_map[s] * d, hs)  # the fit's weight (stress_fit_geometry)
         va = reflect_vector(motion_velocity[entry_index(entry)], entry_code(entry))
         vs += intercept_weight(d, w, wsum, dbar, minv) * va
         g += w * wp.outer(va, binv * d)

@@ -130,6 +130,7 @@ def compatible_acceleration(
     owners: wp.array(dtype=wp.int32),
     stress_positions: wp.array(dtype=wp.vec3d),
     stress_spacing: wp.array(dtype=wp.float64),
+    stress_weight_map: wp.array(dtype=wp.mat33d),
     stress: wp.array(dtype=wp.mat33d),
     viscous_stress: wp.array(dtype=wp.mat33d),
     stress_density: wp.array(dtype=wp.float64),
@@ -187,7 +188,7 @@ def compatible_acceleration(
         # owner s sees the image of a under the reflections of code; the force on that
         # image, reflected back, is the force on a (v_image = M v_a)
         d = reflect_point(xa, code, planes) - ys
-        w = mls_weight(d, stress_spacing[s])
+        w = mls_weight(stress_weight_map[s] * d, stress_spacing[s])  # the fit's weight
         phi = base * w * (wp.float64(1.0) / fit_wsum[s] - wp.dot(fit_dbar[s], fit_minv[s] * (d - fit_dbar[s])))
         bd = base * w * (fit_b[s] * d)
         if use_correction != 0:

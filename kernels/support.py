@@ -71,6 +71,41 @@ def largest_eigenvalue(a: wp.mat33d, dim: int) -> wp.float64:
     return wp.max(values[0], wp.max(values[1], values[2]))
 
 
+@wp.func
+def reference_offset_map(bhat: wp.mat33d, dim: int) -> wp.mat33d:
+    """``Bhat^-1/2`` on the used block (identity elsewhere), scaled to unit determinant there.
+
+    For an affine deformation ``F = V R`` of a particle's neighbourhood, ``Bhat^-1/2 d`` is the
+    offset ``d`` with the stretch ``V`` undone (up to the rotation and the volume change), so
+    ``mls_weight(Bhat^-1/2 d)`` is the weight the pair had in the reference lattice: the
+    neighbours along a stretched direction keep their share of the fit instead of being
+    swamped by the close ones along a compressed direction (under a 2.5 : 1/8 stretch the
+    1/r^3 weight across the stretched direction falls 20^3 times against the compressed one).
+    A uniform scale of the map leaves the MLS coefficients unchanged; the unit determinant
+    keeps the weight's distance floor (a fraction of the spacing) comparable."""
+    padded = wp.identity(n=3, dtype=wp.float64)
+    for k in range(3):
+        for l in range(3):
+            if k < dim and l < dim:
+                padded[k, l] = bhat[k, l]
+    values, vectors = symmetric_eigen(padded)
+    inv_sqrt = wp.mat33d(0.0)
+    log_sum = wp.float64(0.0)
+    for k in range(3):
+        lam = wp.max(values[k], wp.float64(1.0e-300))
+        inv_sqrt[k, k] = wp.float64(1.0) / wp.sqrt(lam)
+        log_sum += wp.log(lam)
+    out = vectors * inv_sqrt * wp.transpose(vectors)
+    # unit determinant over the used block (the unused directions have eigenvalue 1)
+    scale = wp.exp(wp.float64(0.5) * log_sum / wp.float64(dim))
+    result = wp.identity(n=3, dtype=wp.float64)
+    for k in range(3):
+        for l in range(3):
+            if k < dim and l < dim:
+                result[k, l] = scale * out[k, l]
+    return result
+
+
 @wp.kernel
 def follow_stretch(
     clock: wp.array(dtype=wp.float64),
@@ -78,15 +113,19 @@ def follow_stretch(
     dim: int,
     stretch_limit: wp.float64,
     follows: wp.array(dtype=wp.int32),
+    weights_follow: int,
     left_stretch: wp.array(dtype=wp.mat33d),
     unit_metric: wp.array(dtype=wp.mat33d),
     reach: wp.array(dtype=wp.float64),
+    weight_map: wp.array(dtype=wp.mat33d),
 ):
     """``B <- F B F^T`` with ``F = I + dt L`` (used block); writes ``Bhat^-1`` (the search
     metric, unit determinant) and ``reach`` = the ellipse's long semi-axis over ``R``
     (the square root of Bhat's largest eigenvalue, capped at ``stretch_limit``; >= 1).
     With dt = 0 (after the end or a fault) nothing changes. Particles with ``follows`` 0
-    track B but keep the circle (identity metric, reach 1)."""
+    track B but keep the circle (identity metric, reach 1). ``weights_follow`` 1 (``support =
+    "metric"``): also ``weight_map = Bhat^-1/2`` (used block; the identity where the particle
+    keeps the circle), the map the MLS weight applies to an offset (:func:`reference_offset_map`)."""
     s = wp.tid()
     dt = clock[1]
     lg = velocity_gradient[s]
@@ -101,6 +140,8 @@ def follow_stretch(
     if follows[s] == 0:  # this particle keeps the circle
         unit_metric[s] = wp.identity(n=3, dtype=wp.float64)
         reach[s] = wp.float64(1.0)
+        if weights_follow != 0:
+            weight_map[s] = wp.identity(n=3, dtype=wp.float64)
         return
     bhat = unit_stretch(b, dim)
     longest = wp.sqrt(wp.max(largest_eigenvalue(bhat, dim), wp.float64(1.0)))
@@ -111,6 +152,8 @@ def follow_stretch(
         longest = stretch_limit
     unit_metric[s] = wp.inverse(bhat)
     reach[s] = longest
+    if weights_follow != 0:
+        weight_map[s] = reference_offset_map(bhat, dim)
 
 
 @wp.kernel

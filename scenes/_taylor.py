@@ -30,9 +30,10 @@ def add_method_arguments(parser):
                         help="switched viscosity: the floor on free-surface particles (default: --switch-floor)")
     parser.add_argument("--hourglass", type=Real(ge=0.0), default=0.1, help="hourglass coefficient (0: off)")
     parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
-    parser.add_argument("--support", choices=("isotropic", "stretch"), default="isotropic",
-                        help="stress particles' neighbour support: isotropic (a circle of 2 spacings) or stretch "
-                             "(also the deformed reference circle, which follows the principal stretches)")
+    parser.add_argument("--support", choices=("isotropic", "stretch", "metric"), default="isotropic",
+                        help="stress particles' neighbour support: isotropic (a circle of 2 spacings), stretch "
+                             "(also the deformed reference circle, which follows the principal stretches) or "
+                             "metric (that support, with the MLS weights taken in the deformed metric)")
     parser.add_argument("--stretch-limit", type=Real(ge=1.0), default=4.0,
                         help="--support stretch: the longest semi-axis of the ellipse, in support radii")
     parser.add_argument("--no-plane-stress", action="store_true",

@@ -53,15 +53,17 @@ def fit(device, dim, stress, motion, velocity, n_hoop=0, fixed_mask=None, radius
     spacing_out = [wp.zeros(ns, dtype=wp.float64, device=device)]
     ys, hs = arr(stress, wp.vec3d), wp.full(ns, 1.0, dtype=wp.float64, device=device)
     nb, ct, xm = arr(nbr, wp.int32), arr(count, wp.int32), arr(motion, wp.vec3d)
-    wp.launch(deformation.stress_fit_geometry, dim=ns, device=device, inputs=[ys, hs, nb, ct, xm, no_planes(), dim] + geo + spacing_out)
+    eye = wp.array(np.tile(np.eye(3), (ns, 1, 1)), dtype=wp.mat33d, device=device)  # isotropic weights
+    wp.launch(deformation.stress_fit_geometry, dim=ns, device=device,
+              inputs=[ys, hs, eye, nb, ct, xm, no_planes(), dim] + geo + spacing_out)
     vs = wp.zeros(ns, dtype=wp.vec3d, device=device)
     lg = wp.zeros(ns, dtype=wp.mat33d, device=device)
     mask = np.zeros(ns, dtype=np.int32) if fixed_mask is None else fixed_mask
     wp.launch(deformation.stress_velocity_gradient, dim=ns, device=device,
-              inputs=[ys, hs, nb, ct, xm, arr(velocity, wp.vec3d), no_planes()] + geo
+              inputs=[ys, hs, eye, nb, ct, xm, arr(velocity, wp.vec3d), no_planes()] + geo
               + [arr(mask, wp.int32), wp.zeros(ns, dtype=wp.vec3d, device=device)] + no_correction(device)
               + [dim, n_hoop, vs, lg])
-    return dict(nbr=nbr, count=count, geo=geo, vs=vs.numpy(), L=lg.numpy(), arrays=(ys, hs, nb, ct, xm))
+    return dict(nbr=nbr, count=count, geo=geo, vs=vs.numpy(), L=lg.numpy(), arrays=(ys, hs, nb, ct, xm), eye=eye)
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
@@ -157,7 +159,7 @@ def test_compatible_force_is_adjoint_of_gradient(device, dim, n_hoop):
     ys, hs, nb, ct, xm = out["arrays"]
     acc = wp.zeros(nm, dtype=wp.vec3d, device=device)
     wp.launch(momentum.compatible_acceleration, dim=nm, device=device, inputs=[
-        xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs,
+        xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs, out["eye"],
         wp.array(sig, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
         wp.full(ns, 1.0, dtype=wp.float64, device=device), wp.array(vol, dtype=wp.float64, device=device)]
         + out["geo"] + [wp.array(mask, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device),
@@ -171,7 +173,7 @@ def test_compatible_force_is_adjoint_of_gradient(device, dim, n_hoop):
         free = fit(device, dim, stress, motion, velocity)
         acc.zero_()
         wp.launch(momentum.compatible_acceleration, dim=nm, device=device, inputs=[
-            xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs,
+            xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs, free["eye"],
             wp.array(sig, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
             wp.full(ns, 1.0, dtype=wp.float64, device=device), wp.array(vol, dtype=wp.float64, device=device)]
             + free["geo"] + [wp.zeros(ns, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device),

@@ -57,8 +57,8 @@ def test_stretched_support_keeps_the_reference_neighbours_under_an_affine_map(st
     search.left_stretch.assign(np.tile(f @ f.T, (s.count, 1, 1)))
     clock = wp.array([0.0, 0.0, 0.0, 1.0, 0.0], dtype=wp.float64, device="cpu")  # dt = 0: B as set
     wp.launch(ks.follow_stretch, dim=s.count, device="cpu",
-              inputs=[clock, s.velocity_gradient, 2, 10.0, ones(s.count), search.left_stretch, search.unit_metric,
-                      search.reach])
+              inputs=[clock, s.velocity_gradient, 2, 10.0, ones(s.count), 0, search.left_stretch, search.unit_metric,
+                      search.reach, search.weight_map])
     search.build_exact()
     got = rows(search)
     y, x = y0 @ f.T, x0 @ f.T
@@ -88,8 +88,8 @@ def test_tracked_stretch_is_the_product_of_the_step_maps():
     clock = wp.array([0.0, dt, dt, 1.0, dt], dtype=wp.float64)
     exact = np.tile(np.eye(3), (n, 1, 1))
     for _ in range(50):
-        wp.launch(ks.follow_stretch, dim=n, inputs=[clock, wp.array(lg, dtype=wp.mat33d), 2, 100.0, ones(n), b, metric,
-                                                    reach])
+        wp.launch(ks.follow_stretch, dim=n, inputs=[clock, wp.array(lg, dtype=wp.mat33d), 2, 100.0, ones(n), 0, b,
+                                                    metric, reach, wp.zeros(n, dtype=wp.mat33d)])
         f = np.tile(np.eye(3), (n, 1, 1))
         f[:, :2, :2] += dt * lg[:, :2, :2]
         exact = f @ exact @ np.transpose(f, (0, 2, 1))
@@ -106,7 +106,8 @@ def test_stretch_limit_caps_the_ellipse():
     b = wp.array(np.diag([100.0, 0.01, 1.0])[None], dtype=wp.mat33d)  # stretch ratio 100
     metric, reach = wp.zeros(1, dtype=wp.mat33d), wp.zeros(1, dtype=wp.float64)
     clock = wp.array([0.0, 0.0, 0.0, 1.0, 0.0], dtype=wp.float64)
-    wp.launch(ks.follow_stretch, dim=1, inputs=[clock, wp.zeros(1, dtype=wp.mat33d), 2, 4.0, ones(1), b, metric, reach])
+    wp.launch(ks.follow_stretch, dim=1, inputs=[clock, wp.zeros(1, dtype=wp.mat33d), 2, 4.0, ones(1), 0, b, metric,
+                                                reach, wp.zeros(1, dtype=wp.mat33d)])
     assert reach.numpy()[0] == 4.0
     # the long semi-axis of {d: d^T M d <= 1} is 1/sqrt(smallest eigenvalue of M)
     assert 1.0 / np.sqrt(np.linalg.eigvalsh(metric.numpy()[0][:2, :2]).min()) == pytest.approx(4.0, rel=1e-12)

@@ -540,7 +540,9 @@ class Scene:
             particles within ``support_scale h``; ``"stretch"``: also those within the
             deformed reference circle, the ellipse that follows the principal stretches of
             the particle's neighbourhood (:mod:`wsph.kernels.support`), so the neighbours
-            along a stretched direction stay in the fit (large plastic flow).
+            along a stretched direction stay in the fit (large plastic flow); ``"metric"``:
+            that support, and the MLS weight of each pair taken in the deformed metric
+            (``w = 1/|Bhat^-1/2 d|^3``: the weight the pair had in the reference lattice).
         support_stretch_limit: with ``support="stretch"``, the longest semi-axis of the
             ellipse in units of ``support_scale h`` (>= 1).
         energy_floor: lower bound on specific internal energy [Mbar cc/g].
@@ -680,8 +682,8 @@ class Scene:
         if self.density_update == "stress_lattice":
             if self.momentum != "compatible" or not all(isinstance(b.material, IdealGas) for b in self.bodies):
                 raise SceneError("density_update", "'stress_lattice' needs ideal gases and compatible momentum")
-        if self.support not in ("isotropic", "stretch"):
-            raise SceneError("support", f"must be 'isotropic' or 'stretch' (got {self.support!r})")
+        if self.support not in ("isotropic", "stretch", "metric"):
+            raise SceneError("support", f"must be 'isotropic', 'stretch' or 'metric' (got {self.support!r})")
         if _positive(self.support_stretch_limit, "support_stretch_limit") < 1.0:
             raise SceneError("support_stretch_limit", f"must be >= 1 (got {self.support_stretch_limit})")
         if isinstance(self.integration_correction, bool) or not isinstance(self.integration_correction, int) \

@@ -209,11 +209,14 @@ class Simulation:
         guess = capacity or 32
         search = st.NEIGHBOR_SEARCHES[self.neighbor_search]
         self.support_tracker = None
-        if scene.support == "stretch":  # the support follows the deformation (wsph/support.py)
+        if scene.support in ("stretch", "metric"):  # the support follows the deformation (wsph/support.py)
             from .support import StretchedNeighborSearch
 
             if self.neighbor_search != "hash_grid":
-                raise ValueError("support: 'stretch' needs the hash_grid neighbour search")
+                raise ValueError(f"support: {scene.support!r} needs the hash_grid neighbour search")
+            if scene.support == "metric" and scene.integration_correction:
+                raise ValueError("support: 'metric' (deformed-metric weights) is not implemented with "
+                                 "integration_correction (its fits keep the isotropic weight)")
             self.stress_lists = StretchedNeighborSearch(self, "neighbors[stress->motion]", self.stress, self.motion,
                                                         guess, 1)
             self.support_tracker = self.stress_lists.tracker

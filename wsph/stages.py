@@ -331,6 +331,11 @@ class FitGeometry(Stage):
         self.e = wp.zeros(n, dtype=wp.vec3d, device=d)
         #: smallest principal spacing of the neighbourhood [cm] (the time step's length)
         self.min_spacing = wp.array(sim.stress.spacing.numpy(), dtype=wp.float64, device=d)
+        #: per stress particle, the map applied to an offset before its MLS weight: the lists'
+        #: own (the support that follows the stretch, wsph/support.py) or the identity
+        self.weight_map = getattr(lists, "weight_map", None)
+        if self.weight_map is None:
+            self.weight_map = wp.array(np.tile(np.eye(3), (n, 1, 1)), dtype=wp.mat33d, device=d)
 
     def arrays(self):
         return [self.b, self.minv, self.dbar, self.wsum, self.e]
@@ -342,8 +347,8 @@ class FitGeometry(Stage):
     def launch(self):
         sim, s, m = self.sim, self.sim.stress, self.sim.motion
         wp.launch(self.k.stress_fit_geometry, dim=s.count, device=sim.device,
-                  inputs=[s.positions, s.spacing, self.lists.neighbors, self.lists.count, m.positions,
-                          sim.planes, sim.scene.dim] + self.arrays() + [self.min_spacing])
+                  inputs=[s.positions, s.spacing, self.weight_map, self.lists.neighbors, self.lists.count,
+                          m.positions, sim.planes, sim.scene.dim] + self.arrays() + [self.min_spacing])
 
 
 class IntegrationCorrection(Stage):
@@ -531,7 +536,8 @@ class CompatibleMomentum(Stage):
         sim, m, s = self.sim, self.sim.motion, self.sim.stress
         wp.launch(self.k.compatible_acceleration, dim=m.count, device=sim.device,
                   inputs=[m.positions, m.mass, self.transpose.offsets, self.transpose.values, s.positions,
-                          s.spacing, s.stress, s.viscous_stress, s.density, s.mass] + self.fit.arrays()
+                          s.spacing, self.fit.weight_map, s.stress, s.viscous_stress, s.density, s.mass]
+                  + self.fit.arrays()
                   + [s.fixed_mask, self.constraint_normal, self.constraint_e] + self.correction + [1.0, sim.planes, sim.scene.dim,
                                                                                 sim.scene.n_hoop, m.acceleration])
 
@@ -608,8 +614,8 @@ class Deformation(Stage):
     def launch(self):
         sim, m, s = self.sim, self.sim.motion, self.sim.stress
         wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=sim.device,
-                  inputs=[s.positions, s.spacing, self.lists.neighbors, self.lists.count, m.positions, m.velocity,
-                          sim.planes] + self.fit.arrays()
+                  inputs=[s.positions, s.spacing, self.fit.weight_map, self.lists.neighbors, self.lists.count,
+                          m.positions, m.velocity, sim.planes] + self.fit.arrays()
                   + [s.fixed_mask, s.fixed_velocity] + self.correction + [sim.scene.dim, sim.scene.n_hoop,
                                                                           s.velocity, s.velocity_gradient])
 
@@ -663,8 +669,8 @@ class StressPowerHeating(Stage):
         if self.old:
             lg = self.velocity_gradient
             wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=sim.device,
-                      inputs=[s.positions, s.spacing, self.lists.neighbors, self.lists.count, m.positions, m.velocity,
-                              sim.planes] + self.fit.arrays()
+                      inputs=[s.positions, s.spacing, self.fit.weight_map, self.lists.neighbors,
+                              self.lists.count, m.positions, m.velocity, sim.planes] + self.fit.arrays()
                       + [s.fixed_mask, s.fixed_velocity] + self.correction + [sim.scene.dim, sim.scene.n_hoop,
                                                                               self.velocity, lg])
         wp.launch(self.k.stress_power_heating, dim=s.count, device=sim.device,

@@ -1,4 +1,5 @@
-"""The stress particles' support that follows the deformation (``Scene(support="stretch")``).
+"""The stress particles' support that follows the deformation (``Scene(support="stretch")``,
+and ``"metric"``, which also takes the MLS weights in the deformed metric).
 
 Two stages share three per-stress-particle arrays (:mod:`wsph.kernels.support` explains the
 method): :class:`StretchedNeighborSearch` builds the stress->motion lists with the circle
@@ -31,6 +32,11 @@ class StretchedNeighborSearch(NeighborSearch):
         self.unit_metric = wp.array(eye, dtype=wp.mat33d, device=d)
         #: the ellipse's long semi-axis in units of ``radius_scale h`` (>= 1)
         self.reach = wp.ones(n, dtype=wp.float64, device=d)
+        #: ``support="metric"``: the map the MLS weight applies to an offset, ``Bhat^-1/2``
+        #: (identity at the start, and always with ``support="stretch"``); read by the fit, the
+        #: deformation and the compatible force alike, so the force stays the exact adjoint
+        self.weights_follow = sim.scene.support == "metric"
+        self.weight_map = wp.array(eye, dtype=wp.mat33d, device=d)
         super().__init__(sim, name, query, source, capacity, overflow_slot)
         self.kernels = (ks.build_neighbor_lists_stretched,) + self.grid.kernels
         #: 1 where the support follows the stretch: interior particles only (the boundary
@@ -61,11 +67,14 @@ class StretchTracking(Stage):
 
     def checkpoint_arrays(self) -> dict:
         s = self.search
-        return {"left_stretch": s.left_stretch, "unit_metric": s.unit_metric, "reach": s.reach}
+        out = {"left_stretch": s.left_stretch, "unit_metric": s.unit_metric, "reach": s.reach}
+        if s.weights_follow:
+            out["weight_map"] = s.weight_map
+        return out
 
     def launch(self):
         sim, s = self.sim, self.search
         wp.launch(self.ks.follow_stretch, dim=sim.stress.count, device=sim.device,
                   inputs=[sim.clock, sim.stress.velocity_gradient, sim.scene.dim,
-                          float(sim.scene.support_stretch_limit), s.follows, s.left_stretch, s.unit_metric,
-                          s.reach])
+                          float(sim.scene.support_stretch_limit), s.follows, int(s.weights_follow),
+                          s.left_stretch, s.unit_metric, s.reach, s.weight_map])
