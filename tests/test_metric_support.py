@@ -152,3 +152,21 @@ def test_copper_bar_with_metric_weights_stays_finite_and_conserves():
     assert m["t_reached"] == pytest.approx(20.0)
     assert abs(m["energy_total_rel_change"]) < 0.005, m
     assert m["max_plastic_strain"] > 0.5
+
+
+def test_metric_support_follows_on_the_surface_but_not_on_the_axis():
+    """With "metric" the free surface (the face on the wall, the mantle) follows the stretch
+    too; the particles on the axis keep the circle (their mirror images complete them); with
+    "stretch" only the interior follows."""
+    def follows(support):
+        sim = Simulation(cu.build(scene_args(cu, "--resolution", "3", "--support", support)), device="cpu",
+                         capture=False)
+        s = sim.stress
+        return sim.stress_lists.follows.numpy(), s.boundary.numpy(), s.positions.numpy()
+
+    f, boundary, y = follows("metric")
+    on_axis = y[:, 0] == 0.0
+    assert np.all(f[boundary == 0] == 1) and np.all(f[on_axis] == 0)
+    assert np.all(f[(boundary == 1) & ~on_axis] == 1)
+    f, boundary, _ = follows("stretch")
+    assert np.array_equal(f, (boundary == 0).astype(np.int32))

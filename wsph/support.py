@@ -39,10 +39,17 @@ class StretchedNeighborSearch(NeighborSearch):
         self.weight_map = wp.array(eye, dtype=wp.mat33d, device=d)
         super().__init__(sim, name, query, source, capacity, overflow_slot)
         self.kernels = (ks.build_neighbor_lists_stretched,) + self.grid.kernels
-        #: 1 where the support follows the stretch: interior particles only (the boundary
-        #: particles have the wider one-sided support, and on the axis of the copper bar's face
-        #: the ellipse made the axis column fold and gain energy: docs/taylor_copper.md)
-        self.follows = wp.array((query.boundary.numpy() == 0).astype(np.int32), dtype=wp.int32, device=d)
+        #: 1 where the support follows the stretch: with "stretch" interior particles only (the
+        #: boundary particles have the wider one-sided support, and on the axis of the copper
+        #: bar's face the ellipse made the axis column fold and gain energy: docs/taylor_copper.md)
+        follows = query.boundary.numpy() == 0
+        if self.weights_follow:
+            # "metric": the surface too (the foot's face is stretched 5 times radially at 16
+            # cells by 22 us, and with the circle a face particle kept one motion neighbour:
+            # docs/taylor_copper.md), but not the particles on a symmetry plane or the axis,
+            # whose mirror images already complete their neighbourhood
+            follows |= query.shear_free_mask.numpy() == 0
+        self.follows = wp.array(follows.astype(np.int32), dtype=wp.int32, device=d)
         self.tracker = StretchTracking(sim, self)
 
     def build_exact(self):
