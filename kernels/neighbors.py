@@ -27,7 +27,7 @@ the previous lists as they are.
 
 import warp as wp
 
-from .cell_grid import CellGrid, query_high, query_low, row_base, row_key
+from .cell_grid import CellGrid, query_cell_count, query_cell_key, query_high, query_low
 from .guards import halted
 from .mirror import MirrorPlanes, entry_code, entry_index, is_own_image, make_entry, mirror_option, reflect_point
 
@@ -84,35 +84,26 @@ def build_neighbor_lists(
             group = query_body[i]
             lo = query_low(grid, image, radius)
             hi = query_high(grid, image, radius, lo)
-            for cz in range(lo[2], hi[2] + 1):
-                for cy in range(lo[1], hi[1] + 1):
-                    base = row_base(grid, cy, cz)
-                    for cx in range(lo[0], hi[0] + 1):
-                        key = row_key(grid, base, cx, group)
-                        for slot in range(grid.cell_start[key], grid.cell_end[key]):
-                            j = grid.sorted_ids[slot]
-                            xj = source_positions[j]
-                            d = xj - image
-                            if wp.dot(d, d) <= r2:
-                                if code == 0 or not is_own_image(xj, code, planes,
-                                                                 wp.float64(1.0e-9) * source_spacing[j]):
-                                    entry = make_entry(j, code)
-                                    if n < capacity:
-                                        # insertion into the sorted row (slot k - 1 is read
-                                        # only while k > 0)
-                                        k = n
-                                        while k > 0:
-                                            if neighbors[i, k - 1] <= entry:
-                                                break
-                                            neighbors[i, k] = neighbors[i, k - 1]
-                                            k -= 1
-                                        neighbors[i, k] = entry
-                                    n = count_one_more(n)
-    count[i] = n
-    if n > capacity:
-        # benign race: every writer stores a value > capacity, and the host only asks
-        # whether it is larger than the capacity and grows to the largest count it sees
-        wp.atomic_max(overflow, overflow_slot, n)
+            for c in range(query_cell_count(lo, hi)):
+                key = query_cell_key(grid, lo, hi, c, group)
+                for slot in range(grid.cell_start[key], grid.cell_end[key]):
+                    j = grid.sorted_ids[slot]
+                    xj = source_positions[j]
+                    d = xj - image
+                    if wp.dot(d, d) <= r2:
+                        if code == 0 or not is_own_image(xj, code, planes, wp.float64(1.0e-9) * source_spacing[j]):
+                            entry = make_entry(j, code)
+                            if n < capacity:
+                                # insertion into the sorted row (slot k - 1 is read only while k > 0)
+                                k = n
+                                while k > 0:
+                                    if neighbors[i, k - 1] <= entry:
+                                        break
+                                    neighbors[i, k] = neighbors[i, k - 1]
+                                    k -= 1
+                                neighbors[i, k] = entry
+                            n = count_one_more(n)
+    close_row(count, overflow, overflow_slot, i, n, capacity)
 
 
 @wp.kernel
@@ -245,6 +236,110 @@ def hop_is_near(x: wp.vec3d, y: wp.vec3d, code: int, planes: MirrorPlanes, reach
     return wp.dot(d, d) <= reach2
 
 
+@wp.func
+def hop_kept(hop_reach: wp.float64, x: wp.vec3d, y: wp.vec3d, code: int, planes: MirrorPlanes,
+             reach2: wp.float64) -> bool:
+    """Whether a refresh follows the hop from ``x`` to the image ``code`` of ``y``: always when
+    ``hop_reach <= 0`` (the seed's full hops), else when :func:`hop_is_near`."""
+    if hop_reach > wp.float64(0.0):
+        return hop_is_near(x, y, code, planes, reach2)
+    return True
+
+
+@wp.func
+def add_row_candidates(
+    rows: wp.array2d(dtype=wp.int32),
+    rows_count: wp.array(dtype=wp.int32),
+    b: int,
+    p: wp.vec3d,
+    radius: wp.float64,
+    options: int,
+    source_positions: wp.array(dtype=wp.vec3d),
+    source_spacing: wp.array(dtype=wp.float64),
+    planes: MirrorPlanes,
+    neighbors: wp.array2d(dtype=wp.int32),
+    i: int,
+    n: int,
+) -> int:
+    """:func:`add_candidate` for every source listed in row ``b`` of ``rows`` (its stored
+    entries); returns the count of row ``i``."""
+    stored = wp.min(rows_count[b], rows.shape[1])
+    for k in range(stored):
+        n = add_candidate(entry_index(rows[b, k]), p, radius, options, source_positions, source_spacing, planes,
+                          neighbors, i, n)
+    return n
+
+
+@wp.func
+def close_row(count: wp.array(dtype=wp.int32), overflow: wp.array(dtype=wp.int32), overflow_slot: int, i: int,
+              n: int, capacity: int):
+    """Store the true count ``n`` of row ``i``; past the capacity, raise ``overflow[overflow_slot]``
+    to it (a benign race: every writer stores a value > capacity, and the host only asks whether it
+    is larger than the capacity and grows to the largest count it sees)."""
+    count[i] = n
+    if n > capacity:
+        wp.atomic_max(overflow, overflow_slot, n)
+
+
+@wp.func
+def refresh_row(
+    i: int,
+    previous: wp.array2d(dtype=wp.int32),
+    previous_count: wp.array(dtype=wp.int32),
+    partner: wp.array2d(dtype=wp.int32),
+    partner_count: wp.array(dtype=wp.int32),
+    partner_offsets: wp.array(dtype=wp.int32),
+    partner_values: wp.array(dtype=wp.int32),
+    transposed: int,
+    query_positions: wp.array(dtype=wp.vec3d),
+    query_spacing: wp.array(dtype=wp.float64),
+    query_radius_scale: wp.array(dtype=wp.float64),
+    source_positions: wp.array(dtype=wp.vec3d),
+    source_spacing: wp.array(dtype=wp.float64),
+    planes: MirrorPlanes,
+    hop_reach: wp.float64,
+    neighbors: wp.array2d(dtype=wp.int32),
+    count: wp.array(dtype=wp.int32),
+    overflow: wp.array(dtype=wp.int32),
+    overflow_slot: int,
+    fault: wp.array(dtype=wp.int32),
+):
+    """Row ``i`` of the three-hop refresh (:func:`refresh_lists_rows`). The middle hop is
+    ``partner``/``partner_count`` (rows) when ``transposed`` is 0, the CSR transpose
+    ``partner_offsets``/``partner_values`` when it is 1; the other pair is not read."""
+    if halted(fault):
+        return
+    capacity = neighbors.shape[1]
+    p = query_positions[i]
+    radius = query_radius_scale[i] * query_spacing[i]
+    options = open_mirror_options(p, radius, planes)
+    n = int(0)
+    reach2 = hop_reach * hop_reach * query_spacing[i] * query_spacing[i]
+    n1 = wp.min(previous_count[i], previous.shape[1])
+    for k1 in range(n1):
+        a = entry_index(previous[i, k1])
+        if not hop_kept(hop_reach, p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
+            continue
+        lo = int(0)
+        hi = int(0)
+        if transposed != 0:
+            lo = partner_offsets[a]
+            hi = partner_offsets[a + 1]
+        else:
+            hi = wp.min(partner_count[a], partner.shape[1])
+        for k2 in range(lo, hi):
+            middle = int(0)
+            if transposed != 0:
+                middle = partner_values[k2]
+            else:
+                middle = partner[a, k2]
+            b = entry_index(middle)
+            if hop_kept(hop_reach, source_positions[a], query_positions[b], entry_code(middle), planes, reach2):
+                n = add_row_candidates(previous, previous_count, b, p, radius, options, source_positions,
+                                       source_spacing, planes, neighbors, i, n)
+    close_row(count, overflow, overflow_slot, i, n, capacity)
+
+
 @wp.kernel
 def refresh_lists_rows(
     previous: wp.array2d(dtype=wp.int32),
@@ -281,34 +376,10 @@ def refresh_lists_rows(
     which in 3D cuts the candidates from about 1e4-1e6 to about 1e3. ``hop_reach <= 0``: all
     three hops in full (the seed's definition).
     """
-    i = wp.tid()
-    if halted(fault):
-        return
-    capacity = neighbors.shape[1]
-    p = query_positions[i]
-    radius = query_radius_scale[i] * query_spacing[i]
-    options = open_mirror_options(p, radius, planes)
-    n = int(0)
-    reach2 = hop_reach * hop_reach * query_spacing[i] * query_spacing[i]
-    n1 = wp.min(previous_count[i], previous.shape[1])
-    for k1 in range(n1):
-        a = entry_index(previous[i, k1])
-        if hop_reach > wp.float64(0.0):
-            if not hop_is_near(p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
-                continue
-        n2 = wp.min(partner_count[a], partner.shape[1])
-        for k2 in range(n2):
-            b = entry_index(partner[a, k2])
-            if hop_reach > wp.float64(0.0):
-                if not hop_is_near(source_positions[a], query_positions[b], entry_code(partner[a, k2]), planes, reach2):
-                    continue
-            n3 = wp.min(previous_count[b], previous.shape[1])
-            for k3 in range(n3):
-                j = entry_index(previous[b, k3])
-                n = add_candidate(j, p, radius, options, source_positions, source_spacing, planes, neighbors, i, n)
-    count[i] = n
-    if n > capacity:
-        wp.atomic_max(overflow, overflow_slot, n)
+    # (the CSR arguments are not read with transposed = 0)
+    refresh_row(wp.tid(), previous, previous_count, partner, partner_count, partner_count, partner_count, 0,
+                query_positions, query_spacing, query_radius_scale, source_positions, source_spacing, planes,
+                hop_reach, neighbors, count, overflow, overflow_slot, fault)
 
 
 @wp.kernel
@@ -332,33 +403,10 @@ def refresh_lists_transposed(
 ):
     """As :func:`refresh_lists_rows`, with the middle hop the exact transpose of ``previous``
     (CSR ``partner_offsets``/``partner_values`` from :func:`transpose_offsets`)."""
-    i = wp.tid()
-    if halted(fault):
-        return
-    capacity = neighbors.shape[1]
-    p = query_positions[i]
-    radius = query_radius_scale[i] * query_spacing[i]
-    options = open_mirror_options(p, radius, planes)
-    n = int(0)
-    reach2 = hop_reach * hop_reach * query_spacing[i] * query_spacing[i]
-    n1 = wp.min(previous_count[i], previous.shape[1])
-    for k1 in range(n1):
-        a = entry_index(previous[i, k1])
-        if hop_reach > wp.float64(0.0):
-            if not hop_is_near(p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
-                continue
-        for k2 in range(partner_offsets[a], partner_offsets[a + 1]):
-            b = entry_index(partner_values[k2])
-            if hop_reach > wp.float64(0.0):
-                if not hop_is_near(source_positions[a], query_positions[b], entry_code(partner_values[k2]), planes, reach2):
-                    continue
-            n3 = wp.min(previous_count[b], previous.shape[1])
-            for k3 in range(n3):
-                j = entry_index(previous[b, k3])
-                n = add_candidate(j, p, radius, options, source_positions, source_spacing, planes, neighbors, i, n)
-    count[i] = n
-    if n > capacity:
-        wp.atomic_max(overflow, overflow_slot, n)
+    # (the rows arguments are not read with transposed = 1)
+    refresh_row(wp.tid(), previous, previous_count, previous, previous_count, partner_offsets, partner_values, 1,
+                query_positions, query_spacing, query_radius_scale, source_positions, source_spacing, planes,
+                hop_reach, neighbors, count, overflow, overflow_slot, fault)
 
 
 @wp.kernel
@@ -397,13 +445,9 @@ def refresh_add_bridged(
     n = count[i]
     for k1 in range(owner_offsets[i], owner_offsets[i + 1]):
         s = entry_index(owners[k1])
-        n2 = wp.min(bridge_count[s], bridge.shape[1])
-        for k2 in range(n2):
-            j = entry_index(bridge[s, k2])
-            n = add_candidate(j, p, radius, options, source_positions, source_spacing, planes, neighbors, i, n)
-    count[i] = n
-    if n > capacity:
-        wp.atomic_max(overflow, overflow_slot, n)
+        n = add_row_candidates(bridge, bridge_count, s, p, radius, options, source_positions, source_spacing,
+                               planes, neighbors, i, n)
+    close_row(count, overflow, overflow_slot, i, n, capacity)
 
 
 @wp.kernel

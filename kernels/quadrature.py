@@ -12,18 +12,19 @@ the gradient exact for linear fields whatever the per-motion-particle vectors ``
     r_a = F_a[sigma = -I, m = 1] = 0                             (the integration constraint)
     sum_s V_s Delta_sa (x) (y_s - x_a) = 0                       (first moments unchanged)
 
-for every motion particle a in the interior set I, and ``xi_a = 0, Xi_a = 0`` elsewhere.
-Without the second condition the smallest correction spreads over the whole body (its
-operator is of fourth order) and changes the motion particles' effective volumes, which
-spoils smooth flow (a Sod rarefaction doubled its density error); with it the correction
-stays where the spacing changes.
+for every motion particle a in the interior set I, and ``xi_a = 0, Xi_a = 0`` elsewhere. The
+second condition is optional (``IntegrationCorrection.moment_penalty`` > 0; by default ``Xi``
+stays 0 and the first moments are free): holding it did not improve a Sod rarefaction
+(docs/exactness.md).
 
 The conditions are affine in ``u = (xi, Xi)``; their linear part is
 ``<v, K u> = sum_s V_s f_s(v) . W_s (1 - P_s) f_s(u)`` (``P_s`` the weighted linear
 least-squares projector of stress particle s, hoop rate on the axis included), symmetric
 positive semi-definite, and consistent on its null space. The solve is a Jacobi-preconditioned
-conjugate gradient started from the previous step's ``u``. Dot products are two-pass
-reductions (strided partial sums, then one thread): no atomics, deterministic, capture-safe.
+conjugate gradient started from the previous step's ``u`` (the exact diagonal of K), followed
+by damped Jacobi sweeps on ``xi`` (not ``Xi``), which reduce every particle's residual relative
+to its own row. Dot products are two-pass reductions (strided partial sums, then one thread):
+no atomics, deterministic, capture-safe.
 The CG scalars live in ``cg``: 0 r.z, 1 p.Kp, 2 new r.z.
 """
 
@@ -44,18 +45,27 @@ def interior_set(
     owner_offsets: wp.array(dtype=wp.int32),
     owners: wp.array(dtype=wp.int32),
     stress_open: wp.array(dtype=wp.int32),
+    stress_closed: wp.array(dtype=wp.vec3d),
+    stress_closed_tangent: wp.array(dtype=wp.vec3d),
     motion_fixed_mask: wp.array(dtype=wp.int32),
     interior: wp.array(dtype=wp.int32),
 ):
     """interior[a] = 1 when motion particle ``a`` has no prescribed velocity and no stress
-    particle with an open (one-sided, or prescribed-velocity) neighbourhood lists it."""
+    particle with an open (one-sided, or prescribed-velocity) neighbourhood lists it. A surface
+    particle in contact (``stress_closed[s]``, the contact normal, set, and no free side:
+    ``stress_closed_tangent[s]`` zero) is closed: the contact traction replaces the missing
+    side, and its face vector carries the face's area into the constraint."""
     a = wp.tid()
     inside = 1
     if motion_fixed_mask[a] != 0:
         inside = 0
     for idx in range(owner_offsets[a], owner_offsets[a + 1]):
-        if stress_open[entry_index(owners[idx])] != 0:
-            inside = 0
+        s = entry_index(owners[idx])
+        if stress_open[s] != 0:
+            closed = wp.length_sq(stress_closed[s]) > wp.float64(0.25) \
+                and wp.length_sq(stress_closed_tangent[s]) < wp.float64(0.25)
+            if not closed:
+                inside = 0
     interior[a] = inside
 
 
@@ -93,6 +103,8 @@ def correction_moments(
     fit_wsum: wp.array(dtype=wp.float64),
     fit_e: wp.array(dtype=wp.vec3d),
     stress_fixed_mask: wp.array(dtype=wp.int32),
+    stress_constraint_normal: wp.array(dtype=wp.vec3d),
+    stress_constraint_e: wp.array(dtype=wp.vec3d),
     field: wp.array(dtype=wp.vec3d),
     field_moment: wp.array(dtype=wp.mat33d),
     field_mean: wp.array(dtype=wp.vec3d),
@@ -135,6 +147,36 @@ def correction_moments(
         on_axis = ys[0] <= wp.float64(1.0e-9) * stress_spacing[s]
         image_force = wp.vec3d(0.0, 0.0, 0.0)
         kappa_delta = delta
+        nc = stress_constraint_normal[s]
+        if wp.length_sq(nc) > wp.float64(0.25):
+            # a contact face particle (velocity prescribed along nc): the constrained branch of
+            # compatible_acceleration with sigma = -I, its face vector e' included
+            proj = wp.mat33d(0.0) - wp.outer(nc, nc)
+            for k in range(3):
+                if k < dim and (mask >> k) & 1 == 0:
+                    proj[k, k] = proj[k, k] + wp.float64(1.0)
+            ec = stress_constraint_e[s]
+            if wp.length_sq(ec) == wp.float64(0.0):
+                ec = e
+            bde = bd + phi * (ec - e)
+            pse = proj * ec
+            for alpha in range(3):
+                if alpha < dim:
+                    t = bde[alpha] - phi * pse[alpha]
+                    if n_hoop > 0:
+                        if on_axis:
+                            lead = wp.float64(0.0)
+                            if alpha == 0:
+                                lead = bde[0]
+                            t += wp.float64(n_hoop) * (lead - phi * proj[0, alpha] * ec[0])
+                        else:
+                            t += wp.float64(n_hoop) * phi * proj[0, alpha] / ys[0]
+                    image_force[alpha] = volume * t
+            if on_axis and n_hoop > 0:
+                kappa_delta[0] = kappa_delta[0] + wp.float64(n_hoop) * delta[0]
+            force += reflect_vector(image_force, code)
+            moment += reflect_tensor(wp.outer(volume * kappa_delta, -d), code)
+            continue
         for alpha in range(3):
             if alpha < dim:
                 free = (mask >> alpha) & 1 == 0
@@ -183,33 +225,55 @@ def jacobi_diagonal(
     interior: wp.array(dtype=wp.int32),
     use_moments: int,
     planes: MirrorPlanes,
-    inverse_diagonal: wp.array(dtype=wp.float64),
+    n_hoop: int,
+    inverse_diagonal: wp.array(dtype=wp.vec3d),
     inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
 ):
-    """Approximate inverse diagonal of K on the interior set (0 elsewhere), for ``xi``
-    (``sum_s V_s w (1 - leverage)``) and for column k of ``Xi`` (the same times ``d_k^2``); the
-    coupling of a particle with its own mirror image is left out. ``use_moments`` 0: the
-    ``Xi`` part is 0 (then ``Xi`` stays 0: the first moments are free)."""
+    """Inverse diagonal of K on the interior set (0 elsewhere), per component of ``xi``:
+    ``sum_s V_s [W_s (1 - P_s)]_aa`` summed over every pair of list entries of ``s`` that are
+    images of ``a`` (the coupling of a particle with its own mirror image, with the sign the
+    reflection gives the component, is part of the diagonal: leaving it out made the
+    preconditioner 1.5-1.65 times off next to a mirror plane, docs/exactness.md), and the
+    radial component of a stress particle on the axis counts ``1 + n_hoop`` times (its hoop
+    rates are ``L_00``). For column k of ``Xi``: the single-entry terms times ``d_k^2``.
+    ``use_moments`` 0: the ``Xi`` part is 0 (then ``Xi`` stays 0: the first moments are free)."""
     a = wp.tid()
-    diag = wp.float64(0.0)
+    diag = wp.vec3d(0.0, 0.0, 0.0)
     diag_moment = wp.vec3d(0.0, 0.0, 0.0)
     xa = motion_positions[a]
-    for idx in range(owner_offsets[a], owner_offsets[a + 1]):
+    ones = wp.vec3d(1.0, 1.0, 1.0)
+    axis_factor = wp.vec3d(wp.float64(1 + n_hoop), 1.0, 1.0)
+    start = owner_offsets[a]
+    stop = owner_offsets[a + 1]
+    for idx in range(start, stop):
         s = entry_index(owners[idx])
-        d = reflect_point(xa, entry_code(owners[idx]), planes) - stress_positions[s]
+        code = entry_code(owners[idx])
+        d = reflect_point(xa, code, planes) - stress_positions[s]
         w = mls_weight(d, stress_spacing[s])
         dd = d - fit_dbar[s]
+        volume = stress_mass[s] / stress_density[s]
+        kappa = ones
+        if stress_positions[s][0] <= wp.float64(1.0e-9) * stress_spacing[s]:
+            kappa = axis_factor
         leverage = w * (wp.float64(1.0) / fit_wsum[s] + wp.dot(dd, fit_minv[s] * dd))
-        term = stress_mass[s] / stress_density[s] * w * wp.max(wp.float64(1.0) - leverage, wp.float64(0.0))
-        diag += term
-        dm = wp.cw_mul(d, d)
-        diag_moment += term * dm
-    out = wp.float64(0.0)
+        term = volume * w * (wp.float64(1.0) - leverage)
+        diag += term * kappa
+        diag_moment += wp.max(term, wp.float64(0.0)) * wp.cw_mul(d, d)
+        sign = reflect_vector(ones, code)
+        # the other images of a in the same neighbourhood: -w w' (1/W + dd . M^-1 dd') M M'
+        for other in range(start, stop):
+            if other != idx and entry_index(owners[other]) == s:
+                code2 = entry_code(owners[other])
+                d2 = reflect_point(xa, code2, planes) - stress_positions[s]
+                w2 = mls_weight(d2, stress_spacing[s])
+                cross = w * w2 * (wp.float64(1.0) / fit_wsum[s] + wp.dot(dd, fit_minv[s] * (d2 - fit_dbar[s])))
+                diag -= volume * cross * wp.cw_mul(kappa, wp.cw_mul(sign, reflect_vector(ones, code2)))
+    out = wp.vec3d(0.0, 0.0, 0.0)
     out_moment = wp.vec3d(0.0, 0.0, 0.0)
     if interior[a] != 0:
-        if diag > wp.float64(0.0):
-            out = wp.float64(1.0) / diag
         for k in range(3):
+            if diag[k] > wp.float64(0.0):
+                out[k] = wp.float64(1.0) / diag[k]
             if use_moments != 0 and diag_moment[k] > wp.float64(1.0e-300):
                 out_moment[k] = wp.float64(1.0) / diag_moment[k]
     inverse_diagonal[a] = out
@@ -217,19 +281,19 @@ def jacobi_diagonal(
 
 
 @wp.func
-def precondition(r: wp.vec3d, rm: wp.mat33d, dinv: wp.float64, dinv_moment: wp.vec3d):
+def precondition(r: wp.vec3d, rm: wp.mat33d, dinv: wp.vec3d, dinv_moment: wp.vec3d):
     zm = wp.mat33d(0.0)
     for k in range(3):
         for l in range(3):
             zm[k, l] = rm[k, l] * dinv_moment[l]
-    return dinv * r, zm
+    return wp.cw_mul(dinv, r), zm
 
 
 @wp.kernel
 def start_residual(
     residual_force: wp.array(dtype=wp.vec3d),
     residual_moment: wp.array(dtype=wp.mat33d),
-    inverse_diagonal: wp.array(dtype=wp.float64),
+    inverse_diagonal: wp.array(dtype=wp.vec3d),
     inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
     residual: wp.array(dtype=wp.vec3d),
     residual_m: wp.array(dtype=wp.mat33d),
@@ -249,6 +313,18 @@ def start_residual(
     preconditioned_m[a] = zm
     direction[a] = z
     direction_m[a] = zm
+
+
+@wp.kernel
+def relax_solution(solution: wp.array(dtype=wp.vec3d), preconditioned: wp.array(dtype=wp.vec3d),
+                   weight: wp.float64):
+    """u += weight D^-1 r with r computed afresh: one damped Jacobi sweep. It reduces each
+    particle's residual relative to its own diagonal, where the conjugate gradient, a global
+    method, weighs particles by the size of their rows: in spherical geometry the rows near the
+    centre are 1e4 times smaller than the outer ones, and a few CG iterations per step left their
+    residual (and so their acceleration) 100 times above the rest (docs/exactness.md)."""
+    a = wp.tid()
+    solution[a] = solution[a] + weight * preconditioned[a]
 
 
 @wp.kernel
@@ -287,7 +363,7 @@ def step_solution(
     direction_m: wp.array(dtype=wp.mat33d),
     applied: wp.array(dtype=wp.vec3d),
     applied_m: wp.array(dtype=wp.mat33d),
-    inverse_diagonal: wp.array(dtype=wp.float64),
+    inverse_diagonal: wp.array(dtype=wp.vec3d),
     inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
     solution: wp.array(dtype=wp.vec3d),
     solution_m: wp.array(dtype=wp.mat33d),

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from wsph.analytic import peak_position, sedov_solution
+from wsph.analytic import peak_position, sedov_solution, sorted_radial_profile
 from wsph.lattice import line_lattice
 from wsph.params import Int, Real, UsageError
 from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
@@ -101,10 +101,7 @@ def blast_energy(sim, args) -> float:
 
 
 def _profile(sim):
-    s = sim.fields()["stress"]
-    r = s["positions"][:, 0]
-    o = np.argsort(r)
-    return r[o], s["density"][o], s["pressure"][o]
+    return sorted_radial_profile(sim.fields()["stress"])
 
 
 def analyse(sim, args) -> dict:
@@ -141,19 +138,17 @@ def checks(metrics, args):
 
 
 def plot(sim, args, path):
-    from wsph.io.plot import profile_plot
+    from wsph.io.plot import radial_profiles_plot
 
     r, rho, p = _profile(sim)
     t = sim.time_now()
     rr = np.linspace(0.0, args.radius, 3000)
     exact = sedov_solution(rr, t, blast_energy(sim, args), gamma=args.gamma, geometry=args.geometry)
     rs = exact["shock_radius"]
-    profile_plot(path, f"Sedov-Taylor blast, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress particles, "
-                       f"t = {t:.3g} us",
-                 [("pressure [Mbar]", r, p, rr, exact["p"]), ("density [g/cc]", r, rho, rr, exact["rho"])],
-                 xlabel="r [cm]", exact_label="exact (Sedov similarity solution)",
-                 markers=[(rs, f"exact shock {rs:.3g} cm")], xlim=(0.0, min(args.radius, 1.4 * rs)))
-
+    radial_profiles_plot(path, f"Sedov-Taylor blast, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress "
+                               f"particles, t = {t:.3g} us", r, rho, p, rr, exact,
+                         "exact (Sedov similarity solution)", f"exact shock {rs:.3g} cm", min(args.radius, 1.4 * rs),
+                         pressure_first=True)
 
 if __name__ == "__main__":
     import sys

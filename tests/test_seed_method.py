@@ -15,6 +15,9 @@ from wsph.scene import (Body, FixedVelocity, FreeSurface, HourglassControl, Idea
 from wsph.scenes import noh_1d, noh_rz, sedov_1d, taylor_impact_rz
 from wsph.simulation import Simulation
 
+#: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
+pytestmark = pytest.mark.slow
+
 #: small versions of the four seed problems (module, flags)
 SMALL = {
     "noh_1d": (noh_1d, ["--resolution", "100"]),
@@ -160,3 +163,86 @@ def test_ablation_table_tiny(tmp_path):
     assert all(r["status"] == "ok" for r in table["rows"] if "two-shell" not in r["variant"])
     text = markdown(table, "wsph ablate noh_1d --resolution 60 --t-end 0.3")
     assert text.count("\n| ") == len(labels) + 1 and "plateau (64)" in text
+
+
+def test_seed_tensor_viscosity_heats_the_noh_inflow_as_derived():
+    """The seed's per-direction tensor viscosity, eq. (4), acts on the two compressive
+    transverse rates (-1/R, in-plane tangential and hoop) of the cold RZ Noh inflow: the
+    inflow's internal energy follows methods.seed_inflow_heating (docs/seed_method.md), which
+    grows like h0^2, at two spacings (0.1 and 0.15 cm, the same particle count). The measured
+    energies sit 3-10% below the prediction (the MLS rates of the jittered lattice, and the
+    first steps of the time integration)."""
+    from wsph.methods import seed_inflow_heating
+
+    medians = []
+    for size in (1.2, 1.8):
+        args = scene_args(noh_rz, "--resolution", "12", "--size", str(size), "--t-end", "0.3")
+        scene = apply_method(noh_rz.build(args), "seed")
+        sim = Simulation(scene, neighbor_search="hash_grid", capture=False)
+        sim.run()
+        s = sim.fields()["stress"]
+        radius = np.linalg.norm(s["positions"][:, :2], axis=1)
+        h0, t = size / 12, sim.time_now()
+        # interior particles ahead of the shock (t / 3) that started inside the held outer faces
+        ahead = (s["boundary"] == 0) & (radius > t / 3 + 3 * h0) & (radius + t < size - 1.5 * h0)
+        assert ahead.sum() >= 10
+        predicted = np.array([seed_inflow_heating(r, r + t, h0, *SEED_VISCOSITY["noh_rz"]) for r in radius[ahead]])
+        ratio = s["energy"][ahead] / predicted
+        assert 0.85 < ratio.min() and ratio.max() < 1.05, (size, ratio.min(), ratio.max())
+        medians.append(np.median(ratio))
+    assert abs(medians[0] - medians[1]) < 0.05  # the same fraction of the prediction: e ~ h0^2
+    # the closure's limits: no heating gives Noh's 64; the heating lowers the plateau
+    from wsph.methods import seed_noh_plateau
+
+    assert abs(seed_noh_plateau(0.5, 0.0, 1.0, 0.75) - 64.0) < 1e-9
+    assert seed_noh_plateau(0.5, 0.1, 1.0, 0.75) < seed_noh_plateau(0.5, 0.05, 1.0, 0.75) < 64.0
+
+
+def test_seed_scalar_viscosity_leaves_the_1d_inflow_cold():
+    """The 1D standard scalar form is switched on by the radial rate alone, which the uniform
+    Noh inflow does not have: its inflow stays at zero internal energy (its plateau deficit
+    comes from the shock, docs/seed_method.md), unlike the multi-dimensional tensor form."""
+    _, scene = seed_scene("noh_1d")
+    sim = Simulation(scene, capture=False)
+    sim.advance(200)
+    s = sim.fields()["stress"]
+    r = s["positions"][:, 0]
+    ahead = r > sim.time_now() / 3 + 5 * (1.0 / 99)
+    assert ahead.sum() > 20 and np.abs(s["energy"][ahead]).max() < 1e-12
+
+
+def test_ablation_runs_on_the_requested_device(tmp_path, capsys):
+    """``wsph ablate SCENE --device D`` hands D to every row: with CUDA present a tiny table is
+    written for cuda:0 and says so; without it the command stops with an error naming the
+    device (exit status 2), not a traceback."""
+    import json
+
+    import warp as wp
+
+    from wsph.cli import main
+
+    argv = ["ablate", "noh_1d", "--resolution", "20", "--t-end", "0.02", "--device", "cuda:0", "--output",
+            str(tmp_path), "--skip", "two-shell", "eq. (1)", "hoop", "cell-grid"]
+    status = main(argv)
+    if wp.get_cuda_device_count() > 0:
+        assert status == 0
+        table = json.load(open(tmp_path / "ablation_noh_1d.json"))
+        assert table["device"] == "cuda:0" and all(r["status"] in ("ok", "not run (--skip)") for r in table["rows"])
+        assert "device cuda:0" in (tmp_path / "ablation_noh_1d.md").read_text()
+    else:
+        assert status == 2 and "device" in capsys.readouterr().err
+
+
+def test_seed_1d_noh_plateau_deficit_is_first_order_in_the_spacing():
+    """The isotropic 1D q heats the hoop directions inside the shock, by a share (shock width) /
+    r_s: the plateau deficit of the seed preset is first order in the spacing (docs/seed_method.md:
+    26.3% at 100 stress particles, 14.4% at 200, 7.4% at the seed's 400). Doubling the resolution
+    must halve it to within 20%; a second-order error would quarter it."""
+    deficits = []
+    for n in (100, 200):
+        args = scene_args(noh_1d, "--resolution", str(n))
+        sim = Simulation(apply_method(noh_1d.build(args), "seed"), capture=False)
+        sim.run()
+        deficits.append(1.0 - noh_1d.analyse(sim, args)["post_shock_density_mean"] / 64.0)
+    assert deficits[0] > 0.1
+    assert 0.8 * 2 < deficits[0] / deficits[1] < 1.2 * 2, deficits

@@ -270,9 +270,10 @@ class FreeSurface:
                                               "(build it with wsph.lattice.grid_lattice)")
 
 
-def _contact_bodies(listed, name: str, bodies: list[Body], conditions, what: str) -> list[int]:
+def _contact_bodies(listed, name: str, bodies: list[Body], conditions, what: str, allow_3d: bool = False) -> list[int]:
     """The body indices of a contact condition (``Contact``, ``RigidWall``), checked: integers
-    naming existing 2D bodies with surface loops, each with a :class:`FreeSurface`."""
+    naming existing 2D bodies with surface loops (or, with ``allow_3d``, 3D bodies), each with a
+    :class:`FreeSurface`."""
     try:
         listed = list(listed)
     except TypeError:
@@ -285,7 +286,9 @@ def _contact_bodies(listed, name: str, bodies: list[Body], conditions, what: str
         if not 0 <= b < len(bodies):
             raise SceneError(name, f"no body {b} (scene has {len(bodies)})")
         lat = bodies[b].lattice
-        if lat.dim != 2 or not lat.boundary_loops:
+        if allow_3d and lat.dim == 3:
+            pass
+        elif lat.dim != 2 or not lat.boundary_loops:
             raise SceneError(name, f"body {b}: {what} needs a 2D lattice with boundary_loops "
                                    "(build it with wsph.lattice.grid_lattice)")
         if b not in free:
@@ -296,17 +299,22 @@ def _contact_bodies(listed, name: str, bodies: list[Body], conditions, what: str
 
 @dataclass
 class Contact:
-    """Frictionless contact between the surfaces of two or more bodies (2D: planar or RZ).
+    """Frictionless contact between the surfaces of two or more bodies (2D: planar or RZ; 3D
+    planar with meshless normals, :func:`wsph.kernels.contact.contact_detect_3d`).
 
     Surface stress particles of each listed body are matched every step with the nearest
     surface segment of another listed body (:mod:`wsph.kernels.contact`); where the gap is
     closed (or closes within the step) and the acoustic Riemann normal stress
     ``s* = (z_B s_A + z_A s_B + z_A z_B (u_B - u_A)) / (z_A + z_B)`` (``z = rho c``) is
     compressive, the particle's normal velocity is set to
-    ``u* = (z_A u_A + z_B u_B + s_B - s_A) / (z_A + z_B)`` (plus the gap correction that closes
-    a remaining gap at the end of the step) and its normal traction to ``s*``, with zero
-    shear traction. Elsewhere, and as soon as ``s*`` would be tensile, the free surface holds.
-    Every listed body needs a :class:`FreeSurface`.
+    ``u* = (z_A u_A + z_B u_B + beta (s_B - s_A)) / (z_A + z_B)`` (the stress term relaxed,
+    ``beta <= 1``; plus the gap correction that closes a remaining gap at the end of the step)
+    and its normal traction to ``s*``, with zero shear traction. Elsewhere, and as soon as
+    ``s*`` would be tensile, the free surface holds. After each step's drift a keep-out puts
+    every particle (motion or stress) found inside another listed body back onto its surface,
+    with an inelastic, momentum-conserving normal impulse between a pushed motion particle and
+    the other body's nearest one; the kinetic energy it takes is the energy budget's
+    ``contact_absorbed``. Every listed body needs a :class:`FreeSurface`.
 
     Attributes:
         bodies: indices of the bodies that may touch (at least two).
@@ -319,7 +327,7 @@ class Contact:
     search_scale: float = 2.0
 
     def validate(self, where: str, bodies: list[Body], conditions=()):
-        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "contact")
+        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "contact", allow_3d=True)
         if len(set(ids)) < 2:
             raise SceneError(f"{where}.bodies", f"needs at least two different bodies (got {list(self.bodies)})")
         if not 0 < _positive(self.tolerance, f"{where}.tolerance") < 1:
@@ -331,7 +339,7 @@ class Contact:
 @dataclass
 class RigidWall:
     """Rigid frictionless wall ``x[axis] = position`` that the surfaces of the listed bodies may
-    touch and leave again (2D: planar or RZ), such as the anvil of a Taylor test.
+    touch and leave again (2D: planar or RZ; 3D planar), such as the anvil of a Taylor test.
 
     A particle carries one contact condition per step: at the corner of two walls (or of a wall
     and another body) the first found holds, and the particle may pass the other until the
@@ -348,7 +356,7 @@ class RigidWall:
     needs a :class:`FreeSurface`.
 
     Attributes:
-        axis: 0 or 1, the coordinate the wall is normal to.
+        axis: the coordinate the wall is normal to (0 or 1 in 2D, 0, 1 or 2 in 3D).
         position: the wall's coordinate [cm].
         bodies: indices of the bodies that may touch it.
         tolerance: gap [spacings] below which a surface counts as touching, measured as for
@@ -368,8 +376,10 @@ class RigidWall:
         return 1 if float(np.mean(y)) > float(self.position) else -1
 
     def validate(self, where: str, bodies: list[Body], conditions=()):
-        if isinstance(self.axis, bool) or not isinstance(self.axis, (int, np.integer)) or self.axis not in (0, 1):
-            raise SceneError(f"{where}.axis", f"must be the integer 0 or 1 (a 2D wall; got {self.axis!r})")
+        dim = bodies[0].lattice.dim
+        if isinstance(self.axis, bool) or not isinstance(self.axis, (int, np.integer)) or not 0 <= self.axis < dim:
+            raise SceneError(f"{where}.axis", f"must be an integer axis 0..{dim - 1} of the {dim}D bodies "
+                                              f"(got {self.axis!r})")
         try:
             position = float(self.position)
         except (TypeError, ValueError):
@@ -378,7 +388,7 @@ class RigidWall:
             raise SceneError(f"{where}.position", f"must be finite (got {self.position!r})")
         if not 0 < _positive(self.tolerance, f"{where}.tolerance") < 1:
             raise SceneError(f"{where}.tolerance", f"must be in (0, 1) spacings (got {self.tolerance})")
-        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "a rigid wall")
+        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "a rigid wall", allow_3d=True)
         if not ids or len(set(ids)) != len(ids):
             raise SceneError(f"{where}.bodies", f"must list each body once, at least one (got {list(self.bodies)})")
         for b in ids:
@@ -582,8 +592,9 @@ class Scene:
             ``"compatible"`` (compatible momentum only): the internal energy takes the stress work
             of each kick with the time-centred velocity ``(v^{n-1/2} + v^{n+1/2})/2``, exactly minus
             the work of the compatible force, so kinetic plus internal energy is conserved to
-            round-off at any CFL (the energy is then carried at half steps; the pressure uses a
-            predicted whole-step energy). Measurements of both: docs/exactness.md.
+            round-off at any CFL (the energy is then carried at half steps, and with the
+            gradient density so is the specific volume, with the same gradients; pressure and
+            density use predicted whole-step values). Measurements of both: docs/exactness.md.
     """
 
     name: str

@@ -354,8 +354,8 @@ class FitGeometry(Stage):
 class IntegrationCorrection(Stage):
     """Correction ``(xi, Xi)`` of the compatible gradient that makes the discrete divergence
     theorem hold (:mod:`wsph.kernels.quadrature`): ``iterations`` preconditioned CG
-    iterations per step from the previous step's solution; :meth:`solve` converges it fully
-    (at the start)."""
+    iterations per step from the previous step's solution, then ``sweeps`` damped Jacobi
+    sweeps on ``xi``; :meth:`solve` converges it fully (at the start)."""
 
     name = "integration correction"
     #: > 0: the first moments (effective volumes of the motion particles) are held too, and may
@@ -363,6 +363,11 @@ class IntegrationCorrection(Stage):
     #: (measured in docs/exactness.md: holding the first moments did not help the Sod rarefaction
     #: and slowed the solve)
     moment_penalty = 0.0
+    #: damped Jacobi sweeps on ``xi`` after the CG iterations of each step, and their weight
+    #: (below 2 / the largest eigenvalue of D^-1 K, about 2.7 in 1D: 0.5 leaves room): the CG
+    #: takes out the smooth error, the sweeps each particle's own residual
+    sweeps = 4
+    relaxation = 0.5
     chunk = 256
     max_partials = 1024
 
@@ -387,7 +392,7 @@ class IntegrationCorrection(Stage):
         self.applied, self.applied_m = pair(nm)
         self.mean, self.slope = pair(ns)
         self.direction_mean, self.direction_slope = pair(ns)
-        self.inverse_diagonal = wp.zeros(nm, dtype=wp.float64, device=d)
+        self.inverse_diagonal = wp.zeros(nm, dtype=wp.vec3d, device=d)
         self.inverse_diagonal_m = wp.zeros(nm, dtype=wp.vec3d, device=d)
         self.interior = wp.zeros(nm, dtype=wp.int32, device=d)
         self.cg = wp.zeros(k.CG_SIZE, dtype=wp.float64, device=d)
@@ -395,6 +400,15 @@ class IntegrationCorrection(Stage):
                                 dtype=wp.float64, device=d)
         self.stress_open = wp.array(open_stress_particles(sim.scene, sim.stress.fixed_mask.numpy()),
                                     dtype=wp.int32, device=d)
+        # contact faces (the contact stage's normal and corner tangent; zero without contact)
+        self.no_contact = wp.zeros(ns, dtype=wp.vec3d, device=d)
+
+    def _contact_arrays(self):
+        """(normal, tangent, face vector) of the contact faces, read by the constraint."""
+        contact = self.sim.contact
+        if contact is None:
+            return self.no_contact, self.no_contact, self.no_contact
+        return contact.normal, contact.tangent, contact.face_e
 
     def arrays(self):
         """What the momentum and deformation sweeps take: xi, Xi, their fit (mean, slope), on."""
@@ -423,19 +437,21 @@ class IntegrationCorrection(Stage):
         wp.launch(self.k.correction_moments, dim=m.count, device=sim.device,
                   inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
                           s.density, s.mass] + self.fit.arrays()
-                  + [s.fixed_mask, field, field_m, mean, slope, float(base), self.interior, self.inverse_diagonal_m,
+                  + [s.fixed_mask, self._contact_arrays()[0], self._contact_arrays()[2], field, field_m, mean, slope,
+                     float(base), self.interior, self.inverse_diagonal_m,
                      float(self.moment_penalty), sim.planes, sim.scene.dim, sim.scene.n_hoop, self.applied,
                      self.applied_m])
 
     def _start(self):
         sim, m, s, k = self.sim, self.sim.motion, self.sim.stress, self.k
         wp.launch(k.interior_set, dim=m.count, device=sim.device,
-                  inputs=[self.transpose.offsets, self.transpose.values, self.stress_open, m.fixed_mask,
-                          self.interior])
+                  inputs=[self.transpose.offsets, self.transpose.values, self.stress_open,
+                          self._contact_arrays()[0], self._contact_arrays()[1], m.fixed_mask, self.interior])
         wp.launch(k.jacobi_diagonal, dim=m.count, device=sim.device,
                   inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
                           s.density, s.mass, self.fit.minv, self.fit.dbar, self.fit.wsum, self.interior,
-                          int(self.moment_penalty > 0.0), sim.planes, self.inverse_diagonal, self.inverse_diagonal_m])
+                          int(self.moment_penalty > 0.0), sim.planes, sim.scene.n_hoop, self.inverse_diagonal,
+                          self.inverse_diagonal_m])
         self._fit(self.xi, self.xi_m, self.mean, self.slope)
         self._moments(self.xi, self.xi_m, self.mean, self.slope, 1.0)
         wp.launch(k.start_residual, dim=m.count, device=sim.device,
@@ -462,6 +478,10 @@ class IntegrationCorrection(Stage):
         self._start()
         for _ in range(self.iterations):
             self._iterate()
+        for _ in range(self.sweeps):
+            self._start()
+            wp.launch(self.k.relax_solution, dim=self.sim.motion.count, device=self.sim.device,
+                      inputs=[self.xi, self.preconditioned, float(self.relaxation)])
         self._fit(self.xi, self.xi_m, self.mean, self.slope)
 
     def residual_norm(self) -> float:
@@ -658,6 +678,13 @@ class StressPowerHeating(Stage):
         self.name = "stress work (v^{n-1/2})" if old else "stress work (v^{n+1/2})"
         self.kernels = (k.stress_power_heating,) + ((k.stress_velocity_gradient,) if old else ())
         self.sim, self.lists, self.fit = sim, lists, fit
+        from .kernels import continuity
+        from .state import carries_volume
+
+        #: the carried half-step volume takes the same two halves as the energy (gradient density)
+        self.continuity = continuity if carries_volume(sim.scene) else None
+        if self.continuity is not None:
+            self.kernels += (continuity.carried_volume_increment,)
         self.correction = correction_arrays(sim, correction)
         if old:
             self.velocity = wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
@@ -676,6 +703,9 @@ class StressPowerHeating(Stage):
         wp.launch(self.k.stress_power_heating, dim=s.count, device=sim.device,
                   inputs=[sim.clock, lg, s.stress, s.viscous_stress, s.density, s.mass, s.energy,
                           sim.budget.stress_heat])
+        if self.continuity is not None:
+            wp.launch(self.continuity.carried_volume_increment, dim=s.count, device=sim.device,
+                      inputs=[sim.clock, lg, s.density, s.carried_volume])
 
 
 class ScalarViscosityStage(Stage):
@@ -713,6 +743,12 @@ class Continuity(Stage):
         if self.lattice is not None:
             self.kernels = (k.stress_lattice_gradient, k.continuity_lattice_and_drift)
             self.lattice_gradient = wp.zeros(sim.stress.count, dtype=wp.mat33d, device=sim.device)
+        from .state import carries_volume
+
+        #: compatible energy scheme: the density is predicted from the carried half-step volume
+        self.carried = carries_volume(sim.scene)
+        if self.carried:
+            self.kernels = (k.continuity_carried_and_drift,)
 
     def launch(self):
         sim, s = self.sim, self.sim.stress
@@ -723,6 +759,11 @@ class Continuity(Stage):
             wp.launch(self.k.continuity_lattice_and_drift, dim=s.count, device=sim.device,
                       inputs=[sim.clock, s.velocity, s.velocity_gradient, self.lattice_gradient, sim.scene.dim,
                               s.density, s.density_old, s.spacing, s.positions])
+            return
+        if self.carried:
+            wp.launch(self.k.continuity_carried_and_drift, dim=s.count, device=sim.device,
+                      inputs=[sim.clock, s.velocity, s.velocity_gradient, s.carried_volume, sim.scene.dim, s.density,
+                              s.density_old, s.spacing, s.positions])
             return
         wp.launch(self.k.continuity_and_drift, dim=s.count, device=sim.device,
                   inputs=[sim.clock, s.velocity, s.velocity_gradient, sim.scene.dim, s.density, s.density_old,
@@ -736,9 +777,9 @@ class IdealGasStage(Stage):
         from .kernels import eos_ideal_gas as k
 
         self.k = k
-        self.update = k.ideal_gas_update_gradient_volume if sim.scene.density_update == "stress_lattice" \
-            else k.ideal_gas_update
-        self.kernels = (self.update, k.ideal_gas_state)
+        # the energy's volume change from the velocity gradient where the density is not L's
+        self.gradient_volume = int(sim.scene.density_update == "stress_lattice")
+        self.kernels = (k.ideal_gas_update, k.ideal_gas_state)
         self.sim = sim
         self.body = body
         self.name = f"eos[{sim.scene.bodies[body].name}]"
@@ -758,10 +799,11 @@ class IdealGasStage(Stage):
 
     def launch(self):
         v, sim = self.views, self.sim
-        wp.launch(self.update, dim=self.n, device=sim.device,
+        wp.launch(self.k.ideal_gas_update, dim=self.n, device=sim.device,
                   inputs=[sim.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"],
                           self.gamma, float(sim.scene.energy_floor), float(sim.scene.sound_speed_floor),
-                          int(sim.staggered_energy), v["energy"], v["pressure"], v["sound_speed"], v["stress"]])
+                          int(sim.staggered_energy), self.gradient_volume, v["energy"], v["pressure"],
+                          v["sound_speed"], v["stress"]])
 
 
 class Drift(Stage):
@@ -940,8 +982,10 @@ class ContactStage(Stage):
         paired = {int(i) for c in pairs for i in c.bodies}
         rings = {}  # body -> indices of its surface (loop) particles in the packed stress set
         for b in sorted({int(i) for c in conditions for i in c.bodies}):
-            start, _ = s.ranges[b]
+            start, end = s.ranges[b]
             parts = []
+            if scene.dim == 3:  # no polylines: the body's free-surface particles
+                parts.append(start + np.flatnonzero(s.free_surface.numpy()[start:end]))
             for loop in scene.bodies[b].lattice.boundary_loops:
                 ring = start + np.asarray(loop, dtype=np.int64)
                 nxt[ring] = np.roll(ring, -1)
@@ -982,18 +1026,26 @@ class ContactStage(Stage):
             self.cell = float(self.search_scale * s.spacing.numpy().max())
             self.grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.cell, n, len(scene.bodies), d,
                                                     sim.fault)
-            self.kernels = (k.contact_detect,) + self.kernels + self.grid.kernels
+            detect = k.contact_detect_3d if scene.dim == 3 else k.contact_detect
+            self.kernels = (detect,) + self.kernels + self.grid.kernels
         self.surface_stage = None  # set by the simulation: its unprojected stresses feed the search
 
     def checkpoint_arrays(self):
         return {"normal": self.normal, "face_e": self.face_e}
 
-    def launch(self):
+    def launch(self, detect_only: bool = False):
         sim, s = self.sim, self.sim.stress
         surf = self.surface_stage
         outputs = [self.normal, self.speed, self.tangent, self.partner, self.partner_t, self.normal_velocities,
                    self.gap]
-        if self.grid is not None:
+        if self.grid is not None and sim.scene.dim == 3:
+            self.grid.build(s.positions, s.body)
+            wp.launch(self.k.contact_detect_3d, dim=s.count, device=sim.device,
+                      inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
+                              s.shear_free_mask, s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density,
+                              s.sound_speed, self.fit.dbar, float(self.search_scale), float(self.tolerance)]
+                      + outputs + [self.face_e])
+        elif self.grid is not None:
             self.grid.build(s.positions, s.body)
             wp.launch(self.k.contact_detect, dim=s.count, device=sim.device,
                       inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
@@ -1008,10 +1060,30 @@ class ContactStage(Stage):
                       inputs=[sim.clock, s.positions, s.spacing, side, axis, position, self.loop_prev,
                               self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask, s.velocity,
                               surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, s.mass,
-                              tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs + [self.face_e])
+                              self.fit.dbar, tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs
+                      + [self.face_e])
+        if detect_only:
+            return
         wp.launch(self.k.contact_velocity, dim=s.count, device=sim.device,
                   inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, self.face_e, sim.scene.dim,
                           sim.scene.n_hoop, s.velocity, s.velocity_gradient])
+
+    def initialise(self):
+        """The contact state of t = 0 (after the initial free-surface projection): normals, face
+        vectors and the contact stress on the faces that touch at the start, so the first
+        momentum sweep sees them. Without it the first sweep took a touching face for a free
+        surface (zero normal stress), and two gas blocks at rest in contact reached 16% of
+        the sound speed in one step (``tests/test_contact_rest.py``)."""
+        surf = self.surface_stage
+        if surf is None:
+            return
+        self.launch(detect_only=True)
+        # nothing has moved yet: the traction is the static part of the Riemann stress (the
+        # impedance-weighted mean of the two faces' stresses; against a wall, the face's own);
+        # the velocity jump acts from the first step on, as before (the seed Taylor rods, which
+        # touch at t = 0 unstressed, start as they did)
+        self.normal_velocities.zero_()
+        self.launch_stress(surf.raw_stress, surf.raw_viscous_stress)
 
     def launch_stress(self, raw_stress, raw_viscous_stress):
         sim, s = self.sim, self.sim.stress
@@ -1058,6 +1130,147 @@ class WallKeepOut(Stage):
                       inputs=[motion_side, axis, position, m.mass, 1, m.positions, m.velocity, self.absorbed])
             wp.launch(self.k.wall_keep_out, dim=s.count, device=sim.device,
                       inputs=[stress_side, axis, position, s.mass, 0, s.positions, s.velocity, self.unused])
+
+
+class BodyKeepOut(Stage):
+    """After the drift: no particle (motion or stress) of a :class:`wsph.scene.Contact`'s bodies
+    ends a step inside another of them (:mod:`wsph.kernels.contact`, keep-out between bodies):
+    a symmetric closure of the overlap of the surfaces, a projection of every particle still
+    inside onto the other surface, and an inelastic normal impulse between a pushed motion
+    particle and its nearest motion particle of the other body (momentum conserved to
+    round-off). ``absorbed`` [Mbar cm^3] per motion particle: the kinetic energy that exchange
+    took, the energy budget's ``contact_absorbed``."""
+
+    name = "body keep-out"
+
+    #: search radius [largest spacing] for surface segments and partner motion particles
+    RADIUS_SCALE = 3.0
+    #: deepest penetration [own spacing] taken for one: deeper, the nearest segment's side is
+    #: not trusted (a folded surface), see :func:`wsph.kernels.contact.push_out`
+    MAX_DEPTH = 0.5
+    #: projection sweeps of the stress particles per step
+    SWEEPS = 3
+
+    def __init__(self, sim, contact: "ContactStage"):
+        from .kernels import contact as k
+        from .scene import Contact
+
+        self.k = k
+        self.sim = sim
+        self.contact = contact
+        scene, m, s, d = sim.scene, sim.motion, sim.stress, sim.device
+        paired = sorted({int(i) for c in scene.boundary_conditions if isinstance(c, Contact) for i in c.bodies})
+        flags = []
+        for particles in (m, s):
+            flag = np.zeros(particles.count, dtype=np.int32)
+            for b in paired:
+                start, end = particles.ranges[b]
+                flag[start:end] = 1
+            flags.append(wp.array(flag, dtype=wp.int32, device=d))
+        self.motion_flag, self.stress_flag = flags
+        h_max = max(float(m.spacing.numpy().max()), float(s.spacing.numpy().max()))
+        self.radius = self.RADIUS_SCALE * h_max
+        groups = len(scene.bodies)
+        self.stress_grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.radius, s.count, groups, d, sim.fault)
+        self.motion_grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.radius, m.count, groups, d, sim.fault)
+        self.closed = wp.zeros(s.count, dtype=wp.vec3d, device=d)
+        self.push = wp.zeros(m.count, dtype=wp.vec3d, device=d)
+        self.impulse = wp.zeros(m.count, dtype=wp.vec3d, device=d)
+        self.partner = wp.zeros(m.count, dtype=wp.int32, device=d)
+        self.absorbed = wp.zeros(m.count, dtype=wp.float64, device=d)
+        self.kernels = ((k.keep_out_surface_closure, k.keep_out_stress, k.keep_out_motion_push,
+                         k.keep_out_motion_apply) + self.stress_grid.kernels)
+
+    def checkpoint_arrays(self):
+        return {"absorbed": self.absorbed}
+
+    def launch(self):
+        sim, m, s, k = self.sim, self.sim.motion, self.sim.stress, self.k
+        dim, c = sim.scene.dim, self.contact
+        self.stress_grid.build(s.positions, s.body)
+        self.motion_grid.build(m.positions, m.body)
+        sg, mg = self.stress_grid.grid, self.motion_grid.grid
+        wp.launch(k.keep_out_surface_closure, dim=s.count, device=sim.device,
+                  inputs=[sg, s.positions, s.body, c.contact_surface, s.surface_prev, s.surface_next,
+                          s.shear_free_mask, s.spacing, self.radius, self.MAX_DEPTH, dim, self.closed])
+        for sweep in range(self.SWEEPS):
+            # a particle put onto the other surface can find itself inside again where that
+            # surface moved in the same sweep (two corners caught in each other): the later
+            # sweeps move the bodies of one parity at a time against surfaces that hold still
+            if sweep > 0:
+                wp.copy(self.closed, s.positions)
+            movers = -1 if sweep == 0 else (sweep - 1) % 2
+            wp.launch(k.keep_out_stress, dim=s.count, device=sim.device,
+                      inputs=[sg, self.closed, s.body, self.stress_flag, c.contact_surface, s.surface_prev,
+                              s.surface_next, s.shear_free_mask, s.spacing, self.radius, self.MAX_DEPTH, dim,
+                              movers, s.positions])
+        wp.launch(k.keep_out_motion_push, dim=m.count, device=sim.device,
+                  inputs=[sg, mg, s.positions, s.body, c.contact_surface, s.surface_prev, s.surface_next,
+                          m.positions, m.velocity, m.mass, m.body, self.motion_flag, m.fixed_mask, m.spacing, self.radius,
+                          self.MAX_DEPTH, dim,
+                          self.push, self.impulse, self.partner])
+        wp.launch(k.keep_out_motion_apply, dim=m.count, device=sim.device,
+                  inputs=[mg, self.push, self.impulse, self.partner, m.mass, m.body, self.radius, m.positions,
+                          m.velocity, self.absorbed])
+
+    def overlap(self) -> float:
+        """Host diagnostic [cm]: the deepest any motion or stress particle of a contact body lies
+        inside another contact body's surface polygon (its boundary loops; 0 when none is)."""
+        return body_overlap(self.sim)
+
+
+def _inside_polygon(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Even-odd test of 2D ``points`` (N, 2) against the closed polygon ``poly`` (K, 2)."""
+    x, y = points[:, 0][:, None], points[:, 1][:, None]
+    xa, ya = poly[:, 0][None, :], poly[:, 1][None, :]
+    xb, yb = np.roll(poly[:, 0], -1)[None, :], np.roll(poly[:, 1], -1)[None, :]
+    crosses = (ya > y) != (yb > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_cross = xa + (y - ya) * (xb - xa) / (yb - ya)
+    return (np.sum(crosses & (x < x_cross), axis=1) % 2) == 1
+
+
+def _distance_to_polygon(points: np.ndarray, poly: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """Distance of ``points`` (N, 2) to the edges ``poly[k] -> poly[k+1]`` with ``edges[k]`` True."""
+    a, b = poly[edges], np.roll(poly, -1, axis=0)[edges]
+    if len(a) == 0:
+        return np.full(len(points), np.inf)
+    t = b - a
+    tt = np.maximum(np.sum(t * t, axis=1), 1e-300)
+    u = np.clip(np.einsum("nkd,kd->nk", points[:, None, :] - a[None], t) / tt[None], 0.0, 1.0)
+    q = a[None] + u[..., None] * t[None]
+    return np.sqrt(np.min(np.sum((points[:, None, :] - q) ** 2, axis=2), axis=1))
+
+
+def body_overlap(sim, bodies=None) -> float:
+    """Deepest penetration [cm] of any particle (motion or stress) of one of ``bodies`` (default:
+    the bodies of the scene's :class:`wsph.scene.Contact` conditions) into another of them:
+    inside that body's surface polygon (boundary loops of its stress particles, even-odd),
+    measured as the distance to its free surface segments (segments on reflecting planes, such as
+    the RZ axis, are not surface). 2D only; 0 when no particle is inside."""
+    from .scene import Contact
+
+    scene = sim.scene
+    if bodies is None:
+        bodies = sorted({int(i) for c in scene.boundary_conditions if isinstance(c, Contact) for i in c.bodies})
+    ys = sim.stress.positions.numpy()[:, :2]
+    ym = sim.motion.positions.numpy()[:, :2]
+    nxt = sim.stress.surface_next.numpy()
+    deepest = 0.0
+    for b in bodies:
+        start, _ = sim.stress.ranges[b]
+        for loop in scene.bodies[b].lattice.boundary_loops:
+            ring = start + np.asarray(loop, dtype=np.int64)
+            poly = ys[ring]
+            edges = nxt[ring] == np.roll(ring, -1)
+            for o in bodies:
+                if o == b:
+                    continue
+                pts = np.concatenate([ym[slice(*sim.motion.ranges[o])], ys[slice(*sim.stress.ranges[o])]])
+                inside = _inside_polygon(pts, poly)
+                if inside.any():
+                    deepest = max(deepest, float(_distance_to_polygon(pts[inside], poly, edges).max()))
+    return deepest
 
 
 class PairQuery:
@@ -1186,8 +1399,7 @@ class MieGruneisenStage(Stage):
         material = sim.scene.bodies[body].material
         self.k = k
         self.with_strength = material.strength is not None
-        self.kernels = (k.mie_gruneisen_update_solid if self.with_strength else k.mie_gruneisen_update,
-                        k.mie_gruneisen_state)
+        self.kernels = (k.mie_gruneisen_update, k.mie_gruneisen_state)
         self.sim = sim
         self.body = body
         self.name = f"eos[{sim.scene.bodies[body].name}]"
@@ -1213,14 +1425,13 @@ class MieGruneisenStage(Stage):
         v, sim = self.views, self.sim
         head = [sim.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"]]
         tail = [v["energy"], v["pressure"], v["sound_speed"], v["stress"]]
-        if self.with_strength:
-            wp.launch(self.k.mie_gruneisen_update_solid, dim=self.n, device=sim.device,
-                      inputs=head + [v["deviatoric_stress"], v["deviatoric_work"]] + self.eos_params
-                      + [self.shear_modulus, float(sim.scene.sound_speed_floor), int(sim.staggered_energy)] + tail)
-        else:
-            wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=sim.device,
-                      inputs=head + self.eos_params + [float(sim.scene.sound_speed_floor), int(sim.staggered_energy)]
-                      + tail)
+        # without strength the deviator arrays are not read (stand-ins of the right types) and
+        # the signal speed is the bulk one
+        dev = [v["deviatoric_stress"], v["deviatoric_work"]] if self.with_strength else [v["stress"], v["energy"]]
+        shear = self.shear_modulus if self.with_strength else 0.0
+        wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=sim.device,
+                  inputs=head + dev + [int(self.with_strength)] + self.eos_params
+                  + [shear, float(sim.scene.sound_speed_floor), int(sim.staggered_energy)] + tail)
 
 
 def solid_stages(sim, body: int) -> list:
