@@ -174,6 +174,35 @@ def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, 
 STRESS_RELAXATION = wp.constant(wp.float64(0.5))
 
 
+@wp.func
+def nearest_other_surface(grid: CellGrid, yi: wp.vec3d, radius: wp.float64, own_body: int,
+                          body: wp.array(dtype=wp.int32), contact_surface: wp.array(dtype=wp.int32),
+                          positions: wp.array(dtype=wp.vec3d)) -> int:
+    """The nearest contact-surface stress particle of a body other than ``own_body`` within
+    ``radius`` [cm] of ``yi`` (-1: none). The grid is grouped by body, so only the other bodies'
+    groups are visited; ties go to the smaller index (independent of the grid)."""
+    best = int(-1)
+    best_d2 = radius * radius
+    cell_lo = query_low(grid, yi, radius)
+    cell_hi = query_high(grid, yi, radius, cell_lo)
+    for group in range(grid.groups):
+        if group != own_body:
+            for cz in range(cell_lo[2], cell_hi[2] + 1):
+                for cy in range(cell_lo[1], cell_hi[1] + 1):
+                    base = row_base(grid, cy, cz)
+                    for cx in range(cell_lo[0], cell_hi[0] + 1):
+                        key = row_key(grid, base, cx, group)
+                        for slot in range(grid.cell_start[key], grid.cell_end[key]):
+                            j = grid.sorted_ids[slot]
+                            if contact_surface[j] != 0 and body[j] != own_body:
+                                d = positions[j] - yi
+                                d2 = wp.dot(d, d)
+                                if d2 < best_d2 or (d2 == best_d2 and best >= 0 and j < best):
+                                    best = j
+                                    best_d2 = d2
+    return best
+
+
 @wp.kernel
 def contact_detect(
     grid: CellGrid,
@@ -223,27 +252,7 @@ def contact_detect(
     yi = positions[i]
     hi = spacing[i]
     radius = search_scale * hi
-    best = int(-1)
-    best_d2 = radius * radius
-    cell_lo = query_low(grid, yi, radius)
-    cell_hi = query_high(grid, yi, radius, cell_lo)
-    # the grid is grouped by body: visit the other bodies' particles only
-    for group in range(grid.groups):
-        if group != body[i]:
-            for cz in range(cell_lo[2], cell_hi[2] + 1):
-                for cy in range(cell_lo[1], cell_hi[1] + 1):
-                    base = row_base(grid, cy, cz)
-                    for cx in range(cell_lo[0], cell_hi[0] + 1):
-                        key = row_key(grid, base, cx, group)
-                        for slot in range(grid.cell_start[key], grid.cell_end[key]):
-                            j = grid.sorted_ids[slot]
-                            if contact_surface[j] != 0 and body[j] != body[i]:
-                                d = positions[j] - yi
-                                d2 = wp.dot(d, d)
-                                # nearest; ties go to the smaller index (independent of the grid)
-                                if d2 < best_d2 or (d2 == best_d2 and best >= 0 and j < best):
-                                    best = j
-                                    best_d2 = d2
+    best = nearest_other_surface(grid, yi, radius, body[i], body, contact_surface, positions)
     if best < 0:
         return
     # the nearer of the two segments of B's polyline at the nearest particle
@@ -853,25 +862,7 @@ def contact_detect_3d(
     yi = positions[i]
     hi = spacing[i]
     radius = search_scale * hi
-    best = int(-1)
-    best_d2 = radius * radius
-    cell_lo = query_low(grid, yi, radius)
-    cell_hi = query_high(grid, yi, radius, cell_lo)
-    for group in range(grid.groups):
-        if group != body[i]:
-            for cz in range(cell_lo[2], cell_hi[2] + 1):
-                for cy in range(cell_lo[1], cell_hi[1] + 1):
-                    base = row_base(grid, cy, cz)
-                    for cx in range(cell_lo[0], cell_hi[0] + 1):
-                        key = row_key(grid, base, cx, group)
-                        for slot in range(grid.cell_start[key], grid.cell_end[key]):
-                            j = grid.sorted_ids[slot]
-                            if contact_surface[j] != 0 and body[j] != body[i]:
-                                d = positions[j] - yi
-                                d2 = wp.dot(d, d)
-                                if d2 < best_d2 or (d2 == best_d2 and best >= 0 and j < best):
-                                    best = j
-                                    best_d2 = d2
+    best = nearest_other_surface(grid, yi, radius, body[i], body, contact_surface, positions)
     if best < 0:
         return
     mask = shear_free_mask[i]
