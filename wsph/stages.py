@@ -33,44 +33,44 @@ class TimeStep(Stage):
     #: for the single thread that reduces them
     max_partials = 2048
 
-    def __init__(self, sim, chunk: int = 256):
+    def __init__(self, ctx, chunk: int = 256):
         from .kernels import timestep as k
 
         self.k = k
         self.kernels = (k.stable_step_partial, k.acceleration_step_partial, k.choose_step)
-        self.sim = sim
-        n = sim.stress.count
+        self.ctx = ctx
+        n = ctx.stress.count
         # one partial per `chunk` particles, capped
         self.partial = wp.zeros(max(1, min(self.max_partials, (n + chunk - 1) // chunk)), dtype=wp.float64,
-                                device=sim.device)
-        nm = sim.motion.count
+                                device=ctx.device)
+        nm = ctx.motion.count
         self.partial_motion = wp.full(max(1, min(self.max_partials, (nm + chunk - 1) // chunk)), 1.0e300,
-                                      dtype=wp.float64, device=sim.device)
-        c_a = sim.scene.acceleration_cfl
-        self.acceleration_cfl = float(sim.scene.cfl if c_a is None else c_a)
-        visc = sim.scene.viscosity
+                                      dtype=wp.float64, device=ctx.device)
+        c_a = ctx.scene.acceleration_cfl
+        self.acceleration_cfl = float(ctx.scene.cfl if c_a is None else c_a)
+        visc = ctx.scene.viscosity
         self.c1 = float(visc.c_linear) if visc is not None else 0.0
         self.c2 = float(visc.c_quadratic) if visc is not None else 0.0
 
     def launch(self):
-        sim, s = self.sim, self.sim.stress
+        ctx, s = self.ctx, self.ctx.stress
         # the smallest principal spacing of each neighbourhood (from the last fit): under
         # anisotropic compression it is far below the isotropic spacing
-        wp.launch(self.k.stable_step_partial, dim=self.partial.shape[0], device=sim.device,
-                  inputs=[sim.fit.min_spacing, s.sound_speed, s.velocity, s.velocity_gradient, sim.scene.dim,
-                          float(sim.scene.cfl), self.c1, self.c2, float(sim.scene.max_volume_change), self.partial])
+        wp.launch(self.k.stable_step_partial, dim=self.partial.shape[0], device=ctx.device,
+                  inputs=[ctx.fit.min_spacing, s.sound_speed, s.velocity, s.velocity_gradient, ctx.scene.dim,
+                          float(ctx.scene.cfl), self.c1, self.c2, float(ctx.scene.max_volume_change), self.partial])
         if self.acceleration_cfl > 0.0:
             # the acceleration of the last force evaluation (on the first step, the initial state's)
-            m = sim.motion
-            wp.launch(self.k.acceleration_step_partial, dim=self.partial_motion.shape[0], device=sim.device,
-                      inputs=[m.spacing, m.acceleration, m.fixed_mask, sim.scene.dim, self.acceleration_cfl,
+            m = ctx.motion
+            wp.launch(self.k.acceleration_step_partial, dim=self.partial_motion.shape[0], device=ctx.device,
+                      inputs=[m.spacing, m.acceleration, m.fixed_mask, ctx.scene.dim, self.acceleration_cfl,
                               self.partial_motion])
         # fixed_dt <= 0 means "adaptive" inside the kernel
-        fixed = float(sim.scene.fixed_dt) if sim.scene.fixed_dt is not None else 0.0
-        wp.launch(self.k.choose_step, dim=1, device=sim.device,
-                  inputs=[self.partial, self.partial_motion, fixed, float(sim.scene.dt_growth),
-                          float(sim.scene.dt_max), float(sim.scene.dt_collapse), sim.clock, sim.fault, sim.overflow,
-                          sim.steps, sim.fault_time])
+        fixed = float(ctx.scene.fixed_dt) if ctx.scene.fixed_dt is not None else 0.0
+        wp.launch(self.k.choose_step, dim=1, device=ctx.device,
+                  inputs=[self.partial, self.partial_motion, fixed, float(ctx.scene.dt_growth),
+                          float(ctx.scene.dt_max), float(ctx.scene.dt_collapse), ctx.clock, ctx.fault, ctx.overflow,
+                          ctx.steps, ctx.fault_time])
 
 
 class CellGridBuilder:
@@ -139,29 +139,29 @@ class CellGridBuilder:
 class NeighborSearch(Stage):
     """Cell-grid candidates -> sorted fixed-capacity lists of ``source`` neighbours of ``query``."""
 
-    def __init__(self, sim, name: str, query, source, capacity: int, overflow_slot: int):
+    def __init__(self, ctx, name: str, query, source, capacity: int, overflow_slot: int):
         from .kernels import neighbors as k
 
         self.k = k
         self.kernels = (k.build_neighbor_lists,)
         self.name = name
-        self.sim = sim
+        self.ctx = ctx
         self.query = query
         self.source = source
         # cells as wide as the largest initial search radius; the grid wraps beyond its dims,
         # which only adds candidates (the distance test is exact), never loses them
         scale = max(float(query.radius_scale.numpy().max()), 1.0)
         self.cell = float(scale * max(query.spacing.numpy().max(), source.spacing.numpy().max()))
-        self.grid = CellGridBuilder.over_domain(sim.domain, sim.scene.dim, self.cell, source.count,
-                                                len(sim.scene.bodies), sim.device, sim.fault)
+        self.grid = CellGridBuilder.over_domain(ctx.domain, ctx.scene.dim, self.cell, source.count,
+                                                len(ctx.scene.bodies), ctx.device, ctx.fault)
         self.kernels = self.kernels + self.grid.kernels
         self.overflow_slot = overflow_slot
-        self.count = wp.zeros(query.count, dtype=wp.int32, device=sim.device)
+        self.count = wp.zeros(query.count, dtype=wp.int32, device=ctx.device)
         self.allocate(capacity)
 
     def allocate(self, capacity: int):
         self.capacity = int(capacity)
-        self.neighbors = wp.zeros((self.query.count, self.capacity), dtype=wp.int32, device=self.sim.device)
+        self.neighbors = wp.zeros((self.query.count, self.capacity), dtype=wp.int32, device=self.ctx.device)
 
     def launch(self):
         self.build_exact()
@@ -169,10 +169,10 @@ class NeighborSearch(Stage):
     def build_exact(self):
         """Lists from a fresh cell-grid query at the current positions (every step, here)."""
         self.grid.build(self.source.positions, self.source.body)
-        wp.launch(self.k.build_neighbor_lists, dim=self.query.count, device=self.sim.device,
+        wp.launch(self.k.build_neighbor_lists, dim=self.query.count, device=self.ctx.device,
                   inputs=[self.grid.grid, self.query.positions, self.query.spacing, self.query.radius_scale,
-                          self.query.body, self.source.positions, self.source.spacing, self.sim.planes,
-                          self.neighbors, self.count, self.sim.overflow, self.overflow_slot])
+                          self.query.body, self.source.positions, self.source.spacing, self.ctx.planes,
+                          self.neighbors, self.count, self.ctx.overflow, self.overflow_slot])
 
 
 class NeighborRefresh(NeighborSearch):
@@ -197,16 +197,16 @@ class NeighborRefresh(NeighborSearch):
     #: full three hops; see :func:`wsph.kernels.neighbors.refresh_lists_rows`)
     hop_reach = 1.5
 
-    def __init__(self, sim, name: str, query, source, capacity: int, overflow_slot: int, partner=None,
+    def __init__(self, ctx, name: str, query, source, capacity: int, overflow_slot: int, partner=None,
                  bridge=None):
         self.partner = partner
         #: (transpose of the stress->motion lists, the stress->motion lists) for motion->motion
         #: pairs: candidates through a shared stress particle are added to the three hops
         self.bridge = bridge
-        super().__init__(sim, name, query, source, capacity, overflow_slot)
+        super().__init__(ctx, name, query, source, capacity, overflow_slot)
         from .methods import get_method
 
-        reach = get_method(sim.scene.method).hop_reach
+        reach = get_method(ctx.scene.method).hop_reach
         if reach is not None:  # the method preset's hop reach (the seed's: all three hops)
             self.hop_reach = float(reach)
         self.kernels = (self.k.build_neighbor_lists, self.k.refresh_lists_rows, self.k.refresh_lists_transposed,
@@ -226,53 +226,53 @@ class NeighborRefresh(NeighborSearch):
         """Enqueue the refresh of ``previous``/``previous_count`` into ``neighbors``/``count``
         (distinct arrays of this relation's shapes), through this stage's partner."""
         common = [self.query.positions, self.query.spacing, self.query.radius_scale, self.source.positions,
-                  self.source.spacing, self.sim.planes, float(self.hop_reach), neighbors, count,
-                  self.sim.overflow, self.overflow_slot, self.sim.fault]
+                  self.source.spacing, self.ctx.planes, float(self.hop_reach), neighbors, count,
+                  self.ctx.overflow, self.overflow_slot, self.ctx.fault]
         if isinstance(self.partner, TransposeLists):
-            wp.launch(self.k.refresh_lists_transposed, dim=self.query.count, device=self.sim.device,
+            wp.launch(self.k.refresh_lists_transposed, dim=self.query.count, device=self.ctx.device,
                       inputs=[previous, previous_count, self.partner.offsets, self.partner.values] + common)
         else:
             rows, rows_count = (previous, previous_count) if self.partner is None else \
                 (self.partner.neighbors, self.partner.count)
-            wp.launch(self.k.refresh_lists_rows, dim=self.query.count, device=self.sim.device,
+            wp.launch(self.k.refresh_lists_rows, dim=self.query.count, device=self.ctx.device,
                       inputs=[previous, previous_count, rows, rows_count] + common)
         if self.bridge is not None:
             transpose, stress_lists = self.bridge
-            wp.launch(self.k.refresh_add_bridged, dim=self.query.count, device=self.sim.device,
+            wp.launch(self.k.refresh_add_bridged, dim=self.query.count, device=self.ctx.device,
                       inputs=[transpose.offsets, transpose.values, stress_lists.neighbors, stress_lists.count,
                               self.query.positions, self.query.spacing, self.query.radius_scale,
-                              self.source.positions, self.source.spacing, self.sim.planes, neighbors, count,
-                              self.sim.overflow, self.overflow_slot, self.sim.fault])
+                              self.source.positions, self.source.spacing, self.ctx.planes, neighbors, count,
+                              self.ctx.overflow, self.overflow_slot, self.ctx.fault])
 
 
 NEIGHBOR_SEARCHES = {"hash_grid": NeighborSearch, "refresh": NeighborRefresh}
 
 
-def refresh_partner(sim, lists):
-    """The middle hop of a refresh of ``lists`` (one of ``sim``'s relations): the transpose of
+def refresh_partner(ctx, lists):
+    """The middle hop of a refresh of ``lists`` (one of ``ctx``'s relations): the transpose of
     the stress->motion lists when the simulation builds one, else the opposite relation's
     lists; None (the lists themselves) for motion->motion pairs."""
-    if lists is sim.stress_lists:
-        return sim.transpose if sim.transpose is not None else sim.motion_lists
-    if lists is sim.motion_lists:
-        return sim.stress_lists
+    if lists is ctx.stress_lists:
+        return ctx.transpose if ctx.transpose is not None else ctx.motion_lists
+    if lists is ctx.motion_lists:
+        return ctx.stress_lists
     return None
 
 
-def refresh_bridge(sim, lists):
+def refresh_bridge(ctx, lists):
     """For the motion->motion pairs: (transpose, stress->motion lists), the stress particles
     that connect motion particles (see :func:`wsph.kernels.neighbors.refresh_add_bridged`)."""
-    if lists is sim.pair_lists and sim.transpose is not None:
-        return (sim.transpose, sim.stress_lists)
+    if lists is ctx.pair_lists and ctx.transpose is not None:
+        return (ctx.transpose, ctx.stress_lists)
     return None
 
 
-def link_refresh_partners(sim):
-    """Give every :class:`NeighborRefresh` of ``sim`` its middle hop (:func:`refresh_partner`)."""
-    for lists in (sim.stress_lists, sim.motion_lists, sim.pair_lists):
+def link_refresh_partners(ctx):
+    """Give every :class:`NeighborRefresh` of ``ctx`` its middle hop (:func:`refresh_partner`)."""
+    for lists in (ctx.stress_lists, ctx.motion_lists, ctx.pair_lists):
         if isinstance(lists, NeighborRefresh):
-            lists.partner = refresh_partner(sim, lists)
-            lists.bridge = refresh_bridge(sim, lists)
+            lists.partner = refresh_partner(ctx, lists)
+            lists.bridge = refresh_bridge(ctx, lists)
 
 
 class TransposeLists(Stage):
@@ -283,31 +283,31 @@ class TransposeLists(Stage):
     pairs and a binary search for the row offsets: no atomics, deterministic.
     """
 
-    def __init__(self, sim, name: str, lists: NeighborSearch, n_targets: int):
+    def __init__(self, ctx, name: str, lists: NeighborSearch, n_targets: int):
         from .kernels import neighbors as k
 
         self.k = k
         self.kernels = (k.transpose_keys, k.transpose_offsets)
         self.name = name
-        self.sim = sim
+        self.ctx = ctx
         self.lists = lists
         self.n_targets = int(n_targets)
-        self.offsets = wp.zeros(self.n_targets + 1, dtype=wp.int32, device=sim.device)
+        self.offsets = wp.zeros(self.n_targets + 1, dtype=wp.int32, device=ctx.device)
         self.end_bit = max(int(self.n_targets).bit_length(), 1)
         self.resize()
 
     def resize(self):
         """(Re)allocate for the lists' current capacity (call before capturing)."""
         self.n_pairs = self.lists.query.count * self.lists.capacity
-        self.keys = wp.zeros(2 * self.n_pairs, dtype=wp.int32, device=self.sim.device)
-        self.values = wp.zeros(2 * self.n_pairs, dtype=wp.int32, device=self.sim.device)
+        self.keys = wp.zeros(2 * self.n_pairs, dtype=wp.int32, device=self.ctx.device)
+        self.values = wp.zeros(2 * self.n_pairs, dtype=wp.int32, device=self.ctx.device)
 
     def launch(self):
         lists = self.lists
-        wp.launch(self.k.transpose_keys, dim=(lists.query.count, lists.capacity), device=self.sim.device,
+        wp.launch(self.k.transpose_keys, dim=(lists.query.count, lists.capacity), device=self.ctx.device,
                   inputs=[lists.neighbors, lists.count, self.n_targets, self.keys, self.values])
         wp.utils.radix_sort_pairs(self.keys, self.values, self.n_pairs, 0, self.end_bit)
-        wp.launch(self.k.transpose_offsets, dim=self.n_targets + 1, device=self.sim.device,
+        wp.launch(self.k.transpose_offsets, dim=self.n_targets + 1, device=self.ctx.device,
                   inputs=[self.keys, self.n_pairs, self.offsets])
 
 
@@ -316,21 +316,21 @@ class FitGeometry(Stage):
 
     name = "fit geometry"
 
-    def __init__(self, sim, lists: NeighborSearch):
+    def __init__(self, ctx, lists: NeighborSearch):
         from .kernels import deformation as k
 
         self.k = k
         self.kernels = (k.stress_fit_geometry,)
-        self.sim = sim
+        self.ctx = ctx
         self.lists = lists
-        n, d = sim.stress.count, sim.device
+        n, d = ctx.stress.count, ctx.device
         self.b = wp.zeros(n, dtype=wp.mat33d, device=d)
         self.minv = wp.zeros(n, dtype=wp.mat33d, device=d)
         self.dbar = wp.zeros(n, dtype=wp.vec3d, device=d)
         self.wsum = wp.zeros(n, dtype=wp.float64, device=d)
         self.e = wp.zeros(n, dtype=wp.vec3d, device=d)
         #: smallest principal spacing of the neighbourhood [cm] (the time step's length)
-        self.min_spacing = wp.array(sim.stress.spacing.numpy(), dtype=wp.float64, device=d)
+        self.min_spacing = wp.array(ctx.stress.spacing.numpy(), dtype=wp.float64, device=d)
         #: per stress particle, the map applied to an offset before its MLS weight: the lists'
         #: own (the support that follows the stretch, wsph/support.py) or the identity
         self.weight_map = getattr(lists, "weight_map", None)
@@ -345,10 +345,10 @@ class FitGeometry(Stage):
         return {"min_spacing": self.min_spacing}
 
     def launch(self):
-        sim, s, m = self.sim, self.sim.stress, self.sim.motion
-        wp.launch(self.k.stress_fit_geometry, dim=s.count, device=sim.device,
+        ctx, s, m = self.ctx, self.ctx.stress, self.ctx.motion
+        wp.launch(self.k.stress_fit_geometry, dim=s.count, device=ctx.device,
                   inputs=[s.positions, s.spacing, self.weight_map, self.lists.neighbors, self.lists.count,
-                          m.positions, sim.planes, sim.scene.dim] + self.arrays() + [self.min_spacing])
+                          m.positions, ctx.planes, ctx.scene.dim] + self.arrays() + [self.min_spacing])
 
 
 class IntegrationCorrection(Stage):
@@ -371,16 +371,16 @@ class IntegrationCorrection(Stage):
     chunk = 256
     max_partials = 1024
 
-    def __init__(self, sim, lists: NeighborSearch, transpose: TransposeLists, fit: FitGeometry, iterations: int):
+    def __init__(self, ctx, lists: NeighborSearch, transpose: TransposeLists, fit: FitGeometry, iterations: int):
         from .kernels import deformation as kd
         from .kernels import quadrature as k
 
         self.k, self.kd = k, kd
         self.kernels = (k.interior_set, k.jacobi_diagonal, k.correction_moments, k.start_residual, k.partial_dot,
                         k.finish_dot, k.step_solution, k.step_direction, k.shift_scalars, kd.correction_fit)
-        self.sim, self.lists, self.transpose, self.fit = sim, lists, transpose, fit
+        self.ctx, self.lists, self.transpose, self.fit = ctx, lists, transpose, fit
         self.iterations = int(iterations)
-        d, nm, ns = sim.device, sim.motion.count, sim.stress.count
+        d, nm, ns = ctx.device, ctx.motion.count, ctx.stress.count
 
         def pair(n):
             return wp.zeros(n, dtype=wp.vec3d, device=d), wp.zeros(n, dtype=wp.mat33d, device=d)
@@ -398,14 +398,14 @@ class IntegrationCorrection(Stage):
         self.cg = wp.zeros(k.CG_SIZE, dtype=wp.float64, device=d)
         self.partial = wp.zeros(max(1, min(self.max_partials, (nm + self.chunk - 1) // self.chunk)),
                                 dtype=wp.float64, device=d)
-        self.stress_open = wp.array(open_stress_particles(sim.scene, sim.stress.fixed_mask.numpy()),
+        self.stress_open = wp.array(open_stress_particles(ctx.scene, ctx.stress.fixed_mask.numpy()),
                                     dtype=wp.int32, device=d)
         # contact faces (the contact stage's normal and corner tangent; zero without contact)
         self.no_contact = wp.zeros(ns, dtype=wp.vec3d, device=d)
 
     def _contact_arrays(self):
         """(normal, tangent, face vector) of the contact faces, read by the constraint."""
-        contact = self.sim.contact
+        contact = self.ctx.contact
         if contact is None:
             return self.no_contact, self.no_contact, self.no_contact
         return contact.normal, contact.tangent, contact.face_e
@@ -421,58 +421,58 @@ class IntegrationCorrection(Stage):
         return [self.xi, self.xi_m]
 
     def _dot(self, x, xm, y, ym, slot):
-        wp.launch(self.k.partial_dot, dim=self.partial.shape[0], device=self.sim.device,
+        wp.launch(self.k.partial_dot, dim=self.partial.shape[0], device=self.ctx.device,
                   inputs=[x, xm, y, ym, self.partial])
-        wp.launch(self.k.finish_dot, dim=1, device=self.sim.device, inputs=[self.partial, slot, self.cg])
+        wp.launch(self.k.finish_dot, dim=1, device=self.ctx.device, inputs=[self.partial, slot, self.cg])
 
     def _fit(self, field, field_m, mean, slope):
-        sim, s, m = self.sim, self.sim.stress, self.sim.motion
-        wp.launch(self.kd.correction_fit, dim=s.count, device=sim.device,
+        ctx, s, m = self.ctx, self.ctx.stress, self.ctx.motion
+        wp.launch(self.kd.correction_fit, dim=s.count, device=ctx.device,
                   inputs=[s.positions, s.spacing, self.lists.neighbors, self.lists.count, m.positions, field, field_m,
-                          sim.planes, self.fit.minv, self.fit.dbar, self.fit.wsum, mean, slope])
+                          ctx.planes, self.fit.minv, self.fit.dbar, self.fit.wsum, mean, slope])
 
     def _moments(self, field, field_m, mean, slope, base):
         """The conditions (base 1) or their linear part (base 0) into applied/applied_m."""
-        sim, m, s = self.sim, self.sim.motion, self.sim.stress
-        wp.launch(self.k.correction_moments, dim=m.count, device=sim.device,
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        wp.launch(self.k.correction_moments, dim=m.count, device=ctx.device,
                   inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
                           s.density, s.mass] + self.fit.arrays()
                   + [s.fixed_mask, self._contact_arrays()[0], self._contact_arrays()[2], field, field_m, mean, slope,
                      float(base), self.interior, self.inverse_diagonal_m,
-                     float(self.moment_penalty), sim.planes, sim.scene.dim, sim.scene.n_hoop, self.applied,
+                     float(self.moment_penalty), ctx.planes, ctx.scene.dim, ctx.scene.n_hoop, self.applied,
                      self.applied_m])
 
     def _start(self):
-        sim, m, s, k = self.sim, self.sim.motion, self.sim.stress, self.k
-        wp.launch(k.interior_set, dim=m.count, device=sim.device,
+        ctx, m, s, k = self.ctx, self.ctx.motion, self.ctx.stress, self.k
+        wp.launch(k.interior_set, dim=m.count, device=ctx.device,
                   inputs=[self.transpose.offsets, self.transpose.values, self.stress_open,
                           self._contact_arrays()[0], self._contact_arrays()[1], m.fixed_mask, self.interior])
-        wp.launch(k.jacobi_diagonal, dim=m.count, device=sim.device,
+        wp.launch(k.jacobi_diagonal, dim=m.count, device=ctx.device,
                   inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
                           s.density, s.mass, self.fit.minv, self.fit.dbar, self.fit.wsum, self.interior,
-                          int(self.moment_penalty > 0.0), sim.planes, sim.scene.n_hoop, self.inverse_diagonal,
+                          int(self.moment_penalty > 0.0), ctx.planes, ctx.scene.n_hoop, self.inverse_diagonal,
                           self.inverse_diagonal_m])
         self._fit(self.xi, self.xi_m, self.mean, self.slope)
         self._moments(self.xi, self.xi_m, self.mean, self.slope, 1.0)
-        wp.launch(k.start_residual, dim=m.count, device=sim.device,
+        wp.launch(k.start_residual, dim=m.count, device=ctx.device,
                   inputs=[self.applied, self.applied_m, self.inverse_diagonal, self.inverse_diagonal_m, self.residual,
                           self.residual_m, self.preconditioned, self.preconditioned_m, self.direction,
                           self.direction_m])
         self._dot(self.residual, self.residual_m, self.preconditioned, self.preconditioned_m, k.RZ)
 
     def _iterate(self):
-        sim, m, k = self.sim, self.sim.motion, self.k
+        ctx, m, k = self.ctx, self.ctx.motion, self.k
         self._fit(self.direction, self.direction_m, self.direction_mean, self.direction_slope)
         self._moments(self.direction, self.direction_m, self.direction_mean, self.direction_slope, 0.0)
         self._dot(self.direction, self.direction_m, self.applied, self.applied_m, k.PKP)
-        wp.launch(k.step_solution, dim=m.count, device=sim.device,
+        wp.launch(k.step_solution, dim=m.count, device=ctx.device,
                   inputs=[self.cg, self.direction, self.direction_m, self.applied, self.applied_m,
                           self.inverse_diagonal, self.inverse_diagonal_m, self.xi, self.xi_m, self.residual,
                           self.residual_m, self.preconditioned, self.preconditioned_m])
         self._dot(self.residual, self.residual_m, self.preconditioned, self.preconditioned_m, k.RZ_NEW)
-        wp.launch(k.step_direction, dim=m.count, device=sim.device,
+        wp.launch(k.step_direction, dim=m.count, device=ctx.device,
                   inputs=[self.cg, self.preconditioned, self.preconditioned_m, self.direction, self.direction_m])
-        wp.launch(k.shift_scalars, dim=1, device=sim.device, inputs=[self.cg])
+        wp.launch(k.shift_scalars, dim=1, device=ctx.device, inputs=[self.cg])
 
     def launch(self):
         self._start()
@@ -480,13 +480,13 @@ class IntegrationCorrection(Stage):
             self._iterate()
         for _ in range(self.sweeps):
             self._start()
-            wp.launch(self.k.relax_solution, dim=self.sim.motion.count, device=self.sim.device,
+            wp.launch(self.k.relax_solution, dim=self.ctx.motion.count, device=self.ctx.device,
                       inputs=[self.xi, self.preconditioned, float(self.relaxation)])
         self._fit(self.xi, self.xi_m, self.mean, self.slope)
 
     def residual_norm(self) -> float:
         """Largest |r_a| of the integration constraint on the interior set (host read)."""
-        return float(np.abs(self.residual.numpy()).max()) if self.sim.motion.count else 0.0
+        return float(np.abs(self.residual.numpy()).max()) if self.ctx.motion.count else 0.0
 
     def solve(self, tolerance: float = 1.0e-14, max_iterations: int = 50000, check: int = 50) -> dict:
         """Converge the correction at the current positions (host loop; outside the captured step).
@@ -495,7 +495,7 @@ class IntegrationCorrection(Stage):
         ``tolerance`` times the area scale ``max_s V_s / h_s`` (or ``max_iterations``),
         restarting twice from the solution so the residual it reports is computed afresh.
         Returns {"iterations", "residual", "scale"}."""
-        s = self.sim.stress
+        s = self.ctx.stress
         scale = float(np.max(s.mass.numpy() / s.density.numpy() / s.spacing.numpy())) if s.count else 1.0
         done = 0
         for _ in range(3):
@@ -535,38 +535,38 @@ class CompatibleMomentum(Stage):
 
     name = "momentum (compatible)"
 
-    def __init__(self, sim, transpose: TransposeLists, fit: FitGeometry, constraint_normal=None, constraint_e=None,
+    def __init__(self, ctx, transpose: TransposeLists, fit: FitGeometry, constraint_normal=None, constraint_e=None,
                  correction=None):
         from .kernels import momentum as k
 
         self.k = k
         self.kernels = (k.compatible_acceleration,)
-        self.sim = sim
+        self.ctx = ctx
         self.transpose = transpose
         self.fit = fit
         # velocities prescribed along a normal (contact); zero when the scene has no contact
         self.constraint_normal = constraint_normal if constraint_normal is not None else \
-            wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
-        self.correction = correction_arrays(sim, correction)
+            wp.zeros(ctx.stress.count, dtype=wp.vec3d, device=ctx.device)
+        self.correction = correction_arrays(ctx, correction)
         # and the face vector that replaces the fit's e there (kernels.contact.face_gradient_vector)
         self.constraint_e = constraint_e if constraint_e is not None else \
-            wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
+            wp.zeros(ctx.stress.count, dtype=wp.vec3d, device=ctx.device)
 
     def launch(self):
-        sim, m, s = self.sim, self.sim.motion, self.sim.stress
-        wp.launch(self.k.compatible_acceleration, dim=m.count, device=sim.device,
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        wp.launch(self.k.compatible_acceleration, dim=m.count, device=ctx.device,
                   inputs=[m.positions, m.mass, self.transpose.offsets, self.transpose.values, s.positions,
                           s.spacing, self.fit.weight_map, s.stress, s.viscous_stress, s.density, s.mass]
                   + self.fit.arrays()
-                  + [s.fixed_mask, self.constraint_normal, self.constraint_e] + self.correction + [1.0, sim.planes, sim.scene.dim,
-                                                                                sim.scene.n_hoop, m.acceleration])
+                  + [s.fixed_mask, self.constraint_normal, self.constraint_e] + self.correction + [1.0, ctx.planes, ctx.scene.dim,
+                                                                                ctx.scene.n_hoop, m.acceleration])
 
 
-def correction_arrays(sim, correction) -> list:
+def correction_arrays(ctx, correction) -> list:
     """The (xi, Xi, mean, slope, on) arguments of the corrected sweeps; placeholders when off."""
     if correction is not None:
         return correction.arrays()
-    d = sim.device
+    d = ctx.device
     return [wp.zeros(1, dtype=wp.vec3d, device=d), wp.zeros(1, dtype=wp.mat33d, device=d),
             wp.zeros(1, dtype=wp.vec3d, device=d), wp.zeros(1, dtype=wp.mat33d, device=d), 0]
 
@@ -581,20 +581,20 @@ class DirectMomentum(Stage):
 
     name = "momentum (direct MLS divergence)"
 
-    def __init__(self, sim, transpose: "TransposeLists"):
+    def __init__(self, ctx, transpose: "TransposeLists"):
         from .kernels import momentum as k
 
         self.k = k
         self.kernels = (k.direct_acceleration,)
-        self.sim = sim
+        self.ctx = ctx
         self.transpose = transpose
 
     def launch(self):
-        sim, m, s = self.sim, self.sim.motion, self.sim.stress
-        wp.launch(self.k.direct_acceleration, dim=m.count, device=sim.device,
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        wp.launch(self.k.direct_acceleration, dim=m.count, device=ctx.device,
                   inputs=[m.positions, m.spacing, self.transpose.offsets, self.transpose.values, s.positions,
-                          s.stress, s.viscous_stress, s.density, s.spacing, sim.planes, sim.scene.dim,
-                          sim.scene.n_hoop, m.acceleration, m.density, m.spacing])
+                          s.stress, s.viscous_stress, s.density, s.spacing, ctx.planes, ctx.scene.dim,
+                          ctx.scene.n_hoop, m.acceleration, m.density, m.spacing])
 
 
 class Kick(Stage):
@@ -602,18 +602,18 @@ class Kick(Stage):
 
     name = "kick"
 
-    def __init__(self, sim):
+    def __init__(self, ctx):
         from .kernels import integrate as k
 
         self.k = k
         self.kernels = (k.kick,)
-        self.sim = sim
+        self.ctx = ctx
 
     def launch(self):
-        sim, m = self.sim, self.sim.motion
-        wp.launch(self.k.kick, dim=m.count, device=sim.device,
-                  inputs=[sim.clock, m.acceleration, m.fixed_mask, m.fixed_velocity, m.mass, sim.scene.dim, m.velocity,
-                          sim.budget.force_work, sim.budget.constraint_work])
+        ctx, m = self.ctx, self.ctx.motion
+        wp.launch(self.k.kick, dim=m.count, device=ctx.device,
+                  inputs=[ctx.clock, m.acceleration, m.fixed_mask, m.fixed_velocity, m.mass, ctx.scene.dim, m.velocity,
+                          ctx.budget.force_work, ctx.budget.constraint_work])
 
 
 class Deformation(Stage):
@@ -621,22 +621,22 @@ class Deformation(Stage):
 
     name = "deformation"
 
-    def __init__(self, sim, lists: NeighborSearch, fit: FitGeometry, correction=None):
+    def __init__(self, ctx, lists: NeighborSearch, fit: FitGeometry, correction=None):
         from .kernels import deformation as k
 
         self.k = k
         self.kernels = (k.stress_velocity_gradient,)
-        self.sim = sim
+        self.ctx = ctx
         self.lists = lists
         self.fit = fit
-        self.correction = correction_arrays(sim, correction)
+        self.correction = correction_arrays(ctx, correction)
 
     def launch(self):
-        sim, m, s = self.sim, self.sim.motion, self.sim.stress
-        wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=sim.device,
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=ctx.device,
                   inputs=[s.positions, s.spacing, self.fit.weight_map, self.lists.neighbors, self.lists.count,
-                          m.positions, m.velocity, sim.planes] + self.fit.arrays()
-                  + [s.fixed_mask, s.fixed_velocity] + self.correction + [sim.scene.dim, sim.scene.n_hoop,
+                          m.positions, m.velocity, ctx.planes] + self.fit.arrays()
+                  + [s.fixed_mask, s.fixed_velocity] + self.correction + [ctx.scene.dim, ctx.scene.n_hoop,
                                                                           s.velocity, s.velocity_gradient])
 
 
@@ -647,20 +647,20 @@ class HourglassHeating(Stage):
 
     name = "hourglass heat"
 
-    def __init__(self, sim, hourglass):
+    def __init__(self, ctx, hourglass):
         from .kernels import integrate as k
 
         self.k = k
         self.kernels = (k.centred_dissipation, hourglass.k.hourglass_heating)
-        self.sim, self.hourglass = sim, hourglass
+        self.ctx, self.hourglass = ctx, hourglass
 
     def launch(self):
-        sim, m, s, hg = self.sim, self.sim.motion, self.sim.stress, self.hourglass
-        wp.launch(self.k.centred_dissipation, dim=m.count, device=sim.device,
+        ctx, m, s, hg = self.ctx, self.ctx.motion, self.ctx.stress, self.hourglass
+        wp.launch(self.k.centred_dissipation, dim=m.count, device=ctx.device,
                   inputs=[hg.acceleration_before, m.acceleration, m.mass, m.velocity, hg.dissipation])
-        wp.launch(hg.k.hourglass_heating, dim=s.count, device=sim.device,
-                  inputs=[sim.clock, s.positions, s.spacing, s.mass, hg.stress_lists.neighbors,
-                          hg.stress_lists.count, m.positions, sim.planes, hg.dissipation, hg.owner_weight,
+        wp.launch(hg.k.hourglass_heating, dim=s.count, device=ctx.device,
+                  inputs=[ctx.clock, s.positions, s.spacing, s.mass, hg.stress_lists.neighbors,
+                          hg.stress_lists.count, m.positions, ctx.planes, hg.dissipation, hg.owner_weight,
                           s.energy])
 
 
@@ -670,42 +670,42 @@ class StressPowerHeating(Stage):
     the gradient of ``v^{n-1/2}`` at the current positions (computed here into scratch arrays);
     otherwise after the deformation (and contact) stage, with the gradient of ``v^{n+1/2}``."""
 
-    def __init__(self, sim, lists: NeighborSearch, fit: FitGeometry, correction=None, old: bool = False):
+    def __init__(self, ctx, lists: NeighborSearch, fit: FitGeometry, correction=None, old: bool = False):
         from .kernels import deformation as k
 
         self.k = k
         self.old = old
         self.name = "stress work (v^{n-1/2})" if old else "stress work (v^{n+1/2})"
         self.kernels = (k.stress_power_heating,) + ((k.stress_velocity_gradient,) if old else ())
-        self.sim, self.lists, self.fit = sim, lists, fit
+        self.ctx, self.lists, self.fit = ctx, lists, fit
         from .kernels import continuity
         from .state import carries_volume
 
         #: the carried half-step volume takes the same two halves as the energy (gradient density)
-        self.continuity = continuity if carries_volume(sim.scene) else None
+        self.continuity = continuity if carries_volume(ctx.scene) else None
         if self.continuity is not None:
             self.kernels += (continuity.carried_volume_increment,)
-        self.correction = correction_arrays(sim, correction)
+        self.correction = correction_arrays(ctx, correction)
         if old:
-            self.velocity = wp.zeros(sim.stress.count, dtype=wp.vec3d, device=sim.device)
-            self.velocity_gradient = wp.zeros(sim.stress.count, dtype=wp.mat33d, device=sim.device)
+            self.velocity = wp.zeros(ctx.stress.count, dtype=wp.vec3d, device=ctx.device)
+            self.velocity_gradient = wp.zeros(ctx.stress.count, dtype=wp.mat33d, device=ctx.device)
 
     def launch(self):
-        sim, m, s = self.sim, self.sim.motion, self.sim.stress
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
         lg = s.velocity_gradient
         if self.old:
             lg = self.velocity_gradient
-            wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=sim.device,
+            wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=ctx.device,
                       inputs=[s.positions, s.spacing, self.fit.weight_map, self.lists.neighbors,
-                              self.lists.count, m.positions, m.velocity, sim.planes] + self.fit.arrays()
-                      + [s.fixed_mask, s.fixed_velocity] + self.correction + [sim.scene.dim, sim.scene.n_hoop,
+                              self.lists.count, m.positions, m.velocity, ctx.planes] + self.fit.arrays()
+                      + [s.fixed_mask, s.fixed_velocity] + self.correction + [ctx.scene.dim, ctx.scene.n_hoop,
                                                                               self.velocity, lg])
-        wp.launch(self.k.stress_power_heating, dim=s.count, device=sim.device,
-                  inputs=[sim.clock, lg, s.stress, s.viscous_stress, s.density, s.mass, s.energy,
-                          sim.budget.stress_heat])
+        wp.launch(self.k.stress_power_heating, dim=s.count, device=ctx.device,
+                  inputs=[ctx.clock, lg, s.stress, s.viscous_stress, s.density, s.mass, s.energy,
+                          ctx.budget.stress_heat])
         if self.continuity is not None:
-            wp.launch(self.continuity.carried_volume_increment, dim=s.count, device=sim.device,
-                      inputs=[sim.clock, lg, s.density, s.carried_volume])
+            wp.launch(self.continuity.carried_volume_increment, dim=s.count, device=ctx.device,
+                      inputs=[ctx.clock, lg, s.density, s.carried_volume])
 
 
 class ScalarViscosityStage(Stage):
@@ -713,16 +713,16 @@ class ScalarViscosityStage(Stage):
 
     name = "viscosity"
 
-    def __init__(self, sim):
+    def __init__(self, ctx):
         from .kernels import viscosity as k
 
         self.k = k
         self.kernels = (k.scalar_viscosity,)
-        self.sim = sim
+        self.ctx = ctx
 
     def launch(self):
-        sim, s, v = self.sim, self.sim.stress, self.sim.scene.viscosity
-        wp.launch(self.k.scalar_viscosity, dim=s.count, device=sim.device,
+        ctx, s, v = self.ctx, self.ctx.stress, self.ctx.scene.viscosity
+        wp.launch(self.k.scalar_viscosity, dim=s.count, device=ctx.device,
                   inputs=[s.velocity_gradient, s.density, s.sound_speed, s.spacing, float(v.c_linear),
                           float(v.c_quadratic), float(v.hoop_factor), s.viscous_stress])
 
@@ -732,93 +732,93 @@ class Continuity(Stage):
 
     name = "continuity"
 
-    def __init__(self, sim):
+    def __init__(self, ctx):
         from .kernels import continuity as k
 
         self.k = k
         self.kernels = (k.continuity_and_drift,)
-        self.sim = sim
+        self.ctx = ctx
         #: stress->stress lists when the density follows the stress particles' own motion
-        self.lattice = getattr(sim, "stress_stress_lists", None)
+        self.lattice = getattr(ctx, "stress_stress_lists", None)
         if self.lattice is not None:
             self.kernels = (k.stress_lattice_gradient, k.continuity_lattice_and_drift)
-            self.lattice_gradient = wp.zeros(sim.stress.count, dtype=wp.mat33d, device=sim.device)
+            self.lattice_gradient = wp.zeros(ctx.stress.count, dtype=wp.mat33d, device=ctx.device)
         from .state import carries_volume
 
         #: compatible energy scheme: the density is predicted from the carried half-step volume
-        self.carried = carries_volume(sim.scene)
+        self.carried = carries_volume(ctx.scene)
         if self.carried:
             self.kernels = (k.continuity_carried_and_drift,)
 
     def launch(self):
-        sim, s = self.sim, self.sim.stress
+        ctx, s = self.ctx, self.ctx.stress
         if self.lattice is not None:
-            wp.launch(self.k.stress_lattice_gradient, dim=s.count, device=sim.device,
+            wp.launch(self.k.stress_lattice_gradient, dim=s.count, device=ctx.device,
                       inputs=[s.positions, s.spacing, self.lattice.neighbors, self.lattice.count, s.velocity,
-                              sim.planes, sim.scene.dim, sim.scene.n_hoop, self.lattice_gradient])
-            wp.launch(self.k.continuity_lattice_and_drift, dim=s.count, device=sim.device,
-                      inputs=[sim.clock, s.velocity, s.velocity_gradient, self.lattice_gradient, sim.scene.dim,
+                              ctx.planes, ctx.scene.dim, ctx.scene.n_hoop, self.lattice_gradient])
+            wp.launch(self.k.continuity_lattice_and_drift, dim=s.count, device=ctx.device,
+                      inputs=[ctx.clock, s.velocity, s.velocity_gradient, self.lattice_gradient, ctx.scene.dim,
                               s.density, s.density_old, s.spacing, s.positions])
             return
         if self.carried:
-            wp.launch(self.k.continuity_carried_and_drift, dim=s.count, device=sim.device,
-                      inputs=[sim.clock, s.velocity, s.velocity_gradient, s.carried_volume, sim.scene.dim, s.density,
+            wp.launch(self.k.continuity_carried_and_drift, dim=s.count, device=ctx.device,
+                      inputs=[ctx.clock, s.velocity, s.velocity_gradient, s.carried_volume, ctx.scene.dim, s.density,
                               s.density_old, s.spacing, s.positions])
             return
-        wp.launch(self.k.continuity_and_drift, dim=s.count, device=sim.device,
-                  inputs=[sim.clock, s.velocity, s.velocity_gradient, sim.scene.dim, s.density, s.density_old,
+        wp.launch(self.k.continuity_and_drift, dim=s.count, device=ctx.device,
+                  inputs=[ctx.clock, s.velocity, s.velocity_gradient, ctx.scene.dim, s.density, s.density_old,
                           s.spacing, s.positions])
 
 
 class IdealGasStage(Stage):
     """Energy update and ideal-gas pressure on one body's stress particles."""
 
-    def __init__(self, sim, body: int):
+    def __init__(self, ctx, body: int):
         from .kernels import eos_ideal_gas as k
 
         self.k = k
         # the energy's volume change from the velocity gradient where the density is not L's
-        self.gradient_volume = int(sim.scene.density_update == "stress_lattice")
+        self.gradient_volume = int(ctx.scene.density_update == "stress_lattice")
         self.kernels = (k.ideal_gas_update, k.ideal_gas_state)
-        self.sim = sim
+        self.ctx = ctx
         self.body = body
-        self.name = f"eos[{sim.scene.bodies[body].name}]"
-        a, b = sim.stress.ranges[body]
-        s = sim.stress
+        self.name = f"eos[{ctx.scene.bodies[body].name}]"
+        a, b = ctx.stress.ranges[body]
+        s = ctx.stress
         # views of this body's slice: each body may have its own material
         self.views = {f: getattr(s, f)[a:b] for f in ("velocity_gradient", "viscous_stress", "density",
                                                       "density_old", "energy", "pressure", "sound_speed", "stress")}
         self.n = b - a
-        self.gamma = float(sim.scene.bodies[body].material.gamma)
+        self.gamma = float(ctx.scene.bodies[body].material.gamma)
 
     def initialise(self):
-        v, sim = self.views, self.sim
-        wp.launch(self.k.ideal_gas_state, dim=self.n, device=sim.device,
-                  inputs=[v["density"], v["energy"], self.gamma, float(sim.scene.sound_speed_floor),
+        v, ctx = self.views, self.ctx
+        wp.launch(self.k.ideal_gas_state, dim=self.n, device=ctx.device,
+                  inputs=[v["density"], v["energy"], self.gamma, float(ctx.scene.sound_speed_floor),
                           v["pressure"], v["sound_speed"], v["stress"]])
 
     def launch(self):
-        v, sim = self.views, self.sim
-        wp.launch(self.k.ideal_gas_update, dim=self.n, device=sim.device,
-                  inputs=[sim.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"],
-                          self.gamma, float(sim.scene.energy_floor), float(sim.scene.sound_speed_floor),
-                          int(sim.staggered_energy), self.gradient_volume, v["energy"], v["pressure"],
+        v, ctx = self.views, self.ctx
+        wp.launch(self.k.ideal_gas_update, dim=self.n, device=ctx.device,
+                  inputs=[ctx.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"],
+                          self.gamma, float(ctx.scene.energy_floor), float(ctx.scene.sound_speed_floor),
+                          int(ctx.staggered_energy), self.gradient_volume, v["energy"], v["pressure"],
                           v["sound_speed"], v["stress"]])
 
 
 class Drift(Stage):
     name = "drift"
 
-    def __init__(self, sim):
+    def __init__(self, ctx):
         from .kernels import integrate as k
 
         self.k = k
         self.kernels = (k.drift,)
-        self.sim = sim
+        self.ctx = ctx
 
     def launch(self):
-        sim, m = self.sim, self.sim.motion
-        wp.launch(self.k.drift, dim=m.count, device=sim.device, inputs=[sim.clock, sim.planes, m.velocity, m.positions])
+        ctx, m = self.ctx, self.ctx.motion
+        wp.launch(self.k.drift, dim=m.count, device=ctx.device, inputs=[ctx.clock, ctx.planes, m.velocity, m.positions])
 
 
 class Guards(Stage):
@@ -826,26 +826,26 @@ class Guards(Stage):
 
     name = "guards"
 
-    def __init__(self, sim):
+    def __init__(self, ctx):
         from .kernels import guards as k
         from .kernels import timestep as t
 
         self.k = k
         self.t = t
         self.kernels = (k.check_stress_particles, k.check_motion_particles, t.advance_clock)
-        self.sim = sim
-        lo, hi = sim.domain
+        self.ctx = ctx
+        lo, hi = ctx.domain
         self.lo = wp.vec3d(*lo)
         self.hi = wp.vec3d(*hi)
 
     def launch(self):
-        sim, m, s = self.sim, self.sim.motion, self.sim.stress
-        wp.launch(self.k.check_stress_particles, dim=s.count, device=sim.device,
-                  inputs=[sim.clock, sim.steps, s.positions, s.density, s.energy, s.pressure, self.lo, self.hi,
-                          sim.fault, sim.fault_time])
-        wp.launch(self.k.check_motion_particles, dim=m.count, device=sim.device,
-                  inputs=[sim.clock, sim.steps, m.positions, m.velocity, self.lo, self.hi, sim.fault, sim.fault_time])
-        wp.launch(self.t.advance_clock, dim=1, device=sim.device, inputs=[sim.clock, sim.steps])
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        wp.launch(self.k.check_stress_particles, dim=s.count, device=ctx.device,
+                  inputs=[ctx.clock, ctx.steps, s.positions, s.density, s.energy, s.pressure, self.lo, self.hi,
+                          ctx.fault, ctx.fault_time])
+        wp.launch(self.k.check_motion_particles, dim=m.count, device=ctx.device,
+                  inputs=[ctx.clock, ctx.steps, m.positions, m.velocity, self.lo, self.hi, ctx.fault, ctx.fault_time])
+        wp.launch(self.t.advance_clock, dim=1, device=ctx.device, inputs=[ctx.clock, ctx.steps])
 
 
 class TensorViscosityStage(Stage):
@@ -853,23 +853,23 @@ class TensorViscosityStage(Stage):
 
     name = "viscosity (tensor)"
 
-    def __init__(self, sim):
+    def __init__(self, ctx):
         from .kernels import viscosity_tensor as k
 
         self.k = k
-        self.sim = sim
-        self.shock_normal = sim.scene.viscosity.transverse_factor is not None
+        self.ctx = ctx
+        self.shock_normal = ctx.scene.viscosity.transverse_factor is not None
         self.kernels = (k.shock_normal_viscosity,) if self.shock_normal else (k.tensor_viscosity,)
 
     def launch(self):
-        sim, s, v = self.sim, self.sim.stress, self.sim.scene.viscosity
+        ctx, s, v = self.ctx, self.ctx.stress, self.ctx.scene.viscosity
         if self.shock_normal:
-            wp.launch(self.k.shock_normal_viscosity, dim=s.count, device=sim.device,
+            wp.launch(self.k.shock_normal_viscosity, dim=s.count, device=ctx.device,
                       inputs=[s.velocity_gradient, s.density, s.sound_speed, s.spacing, float(v.c_linear),
-                              float(v.c_quadratic), float(v.transverse_factor), sim.scene.dim + sim.scene.n_hoop,
+                              float(v.c_quadratic), float(v.transverse_factor), ctx.scene.dim + ctx.scene.n_hoop,
                               s.viscous_stress])
         else:
-            wp.launch(self.k.tensor_viscosity, dim=s.count, device=sim.device,
+            wp.launch(self.k.tensor_viscosity, dim=s.count, device=ctx.device,
                       inputs=[s.velocity_gradient, s.density, s.sound_speed, s.spacing, float(v.c_linear),
                               float(v.c_quadratic), s.viscous_stress])
 
@@ -882,7 +882,7 @@ class SurfaceStress(Stage):
 
     name = "surface stress"
 
-    def __init__(self, sim, fit: FitGeometry, contact=None):
+    def __init__(self, ctx, fit: FitGeometry, contact=None):
         from .kernels import boundary as k
         from .kernels import eos_mie_gruneisen as mg
         from .scene import FreeSurface
@@ -890,23 +890,23 @@ class SurfaceStress(Stage):
         self.k = k
         self.mg = mg
         self.kernels = (k.surface_normals, k.project_surface_stress, k.surface_work_correction)
-        self.sim = sim
+        self.ctx = ctx
         self.fit = fit
         #: a :class:`ContactStage` whose stress condition replaces the free one where bodies touch
         self.contact = contact
-        n, d = sim.stress.count, sim.device
+        n, d = ctx.stress.count, ctx.device
         self.raw_stress = wp.zeros(n, dtype=wp.mat33d, device=d)
         self.raw_viscous_stress = wp.zeros(n, dtype=wp.mat33d, device=d)
         #: projected minus unprojected stress of the last step [Mbar] (for the work correction)
         self.stress_change = wp.zeros(n, dtype=wp.mat33d, device=d)
         #: bodies with strength whose free-surface particles are in plane stress: (range, EOS params)
         self.plane_stress = []
-        plane = {int(c.body) for c in sim.scene.boundary_conditions if isinstance(c, FreeSurface) and c.plane_stress}
-        for b, body in enumerate(sim.scene.bodies):
+        plane = {int(c.body) for c in ctx.scene.boundary_conditions if isinstance(c, FreeSurface) and c.plane_stress}
+        for b, body in enumerate(ctx.scene.bodies):
             material = body.material
             if b in plane and getattr(material, "strength", None) is not None:
-                self.plane_stress.append((sim.stress.ranges[b], mie_gruneisen_params(material.eos)
-                                          + [float(material.shear_modulus), float(sim.scene.sound_speed_floor)]))
+                self.plane_stress.append((ctx.stress.ranges[b], mie_gruneisen_params(material.eos)
+                                          + [float(material.shear_modulus), float(ctx.scene.sound_speed_floor)]))
         self.updated_stress = self.raw_stress  # the same array unless plane stress changes the pressure
         if self.plane_stress:
             self.kernels = self.kernels + (mg.mie_gruneisen_plane_stress_surface,)
@@ -919,10 +919,10 @@ class SurfaceStress(Stage):
                 "raw_viscous_stress": self.raw_viscous_stress}
 
     def launch(self):
-        sim, s = self.sim, self.sim.stress
-        wp.launch(self.k.surface_normals, dim=s.count, device=sim.device,
+        ctx, s = self.ctx, self.ctx.stress
+        wp.launch(self.k.surface_normals, dim=s.count, device=ctx.device,
                   inputs=[s.positions, self.fit.dbar, s.free_surface, s.surface_prev, s.surface_next,
-                          s.shear_free_mask, sim.scene.dim, s.normal])
+                          s.shear_free_mask, ctx.scene.dim, s.normal])
         if self.plane_stress:
             # the stress the constitutive update did its work with, before plane stress changes
             # the pressure (the work correction counts that change too)
@@ -932,20 +932,20 @@ class SurfaceStress(Stage):
             else:
                 contact_normal = contact_tangent = self.no_contact
             for (a, b), params in self.plane_stress:
-                wp.launch(self.mg.mie_gruneisen_plane_stress_surface, dim=b - a, device=sim.device,
+                wp.launch(self.mg.mie_gruneisen_plane_stress_surface, dim=b - a, device=ctx.device,
                           inputs=[s.normal[a:b], s.free_surface[a:b], contact_normal[a:b], contact_tangent[a:b],
                                   s.deviatoric_stress[a:b], s.energy[a:b]] + params
                           + [s.density[a:b], s.pressure[a:b], s.sound_speed[a:b], s.stress[a:b]])
         wp.copy(self.raw_stress, s.stress)
         wp.copy(self.raw_viscous_stress, s.viscous_stress)
-        wp.launch(self.k.project_surface_stress, dim=s.count, device=sim.device,
+        wp.launch(self.k.project_surface_stress, dim=s.count, device=ctx.device,
                   inputs=[s.normal, s.free_surface, s.shear_free_mask, s.stress, s.viscous_stress])
         if self.contact is not None:
             self.contact.launch_stress(self.raw_stress, self.raw_viscous_stress)
-        if sim.staggered_energy:
+        if ctx.staggered_energy:
             return  # the stress work is taken with the projected stress the force used
-        wp.launch(self.k.surface_work_correction, dim=s.count, device=sim.device,
-                  inputs=[sim.clock, s.free_surface, s.shear_free_mask, s.velocity_gradient, s.density,
+        wp.launch(self.k.surface_work_correction, dim=s.count, device=ctx.device,
+                  inputs=[ctx.clock, s.free_surface, s.shear_free_mask, s.velocity_gradient, s.density,
                           s.density_old, self.updated_stress, self.raw_viscous_stress, s.stress, s.viscous_stress,
                           self.stress_change, s.energy])
 
@@ -964,14 +964,14 @@ class ContactStage(Stage):
 
     name = "contact"
 
-    def __init__(self, sim, fit: FitGeometry, conditions):
+    def __init__(self, ctx, fit: FitGeometry, conditions):
         from .kernels import contact as k
         from .scene import Contact, RigidWall
 
         self.k = k
-        self.sim = sim
+        self.ctx = ctx
         self.fit = fit
-        scene, s, d = sim.scene, sim.stress, sim.device
+        scene, s, d = ctx.scene, ctx.stress, ctx.device
         n = s.count
         pairs = [c for c in conditions if isinstance(c, Contact)]
         walls = [c for c in conditions if isinstance(c, RigidWall)]
@@ -1024,8 +1024,8 @@ class ContactStage(Stage):
             self.tolerance = min(float(c.tolerance) for c in pairs)
             self.search_scale = max(float(c.search_scale) for c in pairs)
             self.cell = float(self.search_scale * s.spacing.numpy().max())
-            self.grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.cell, n, len(scene.bodies), d,
-                                                    sim.fault)
+            self.grid = CellGridBuilder.over_domain(ctx.domain, scene.dim, self.cell, n, len(scene.bodies), d,
+                                                    ctx.fault)
             detect = k.contact_detect_3d if scene.dim == 3 else k.contact_detect
             self.kernels = (detect,) + self.kernels + self.grid.kernels
         self.surface_stage = None  # set by the simulation: its unprojected stresses feed the search
@@ -1034,39 +1034,39 @@ class ContactStage(Stage):
         return {"normal": self.normal, "face_e": self.face_e}
 
     def launch(self, detect_only: bool = False):
-        sim, s = self.sim, self.sim.stress
+        ctx, s = self.ctx, self.ctx.stress
         surf = self.surface_stage
         outputs = [self.normal, self.speed, self.tangent, self.partner, self.partner_t, self.normal_velocities,
                    self.gap]
-        if self.grid is not None and sim.scene.dim == 3:
+        if self.grid is not None and ctx.scene.dim == 3:
             self.grid.build(s.positions, s.body)
-            wp.launch(self.k.contact_detect_3d, dim=s.count, device=sim.device,
-                      inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
+            wp.launch(self.k.contact_detect_3d, dim=s.count, device=ctx.device,
+                      inputs=[self.grid.grid, ctx.clock, s.positions, s.spacing, s.body, self.contact_surface,
                               s.shear_free_mask, s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density,
                               s.sound_speed, self.fit.dbar, float(self.search_scale), float(self.tolerance)]
                       + outputs + [self.face_e])
         elif self.grid is not None:
             self.grid.build(s.positions, s.body)
-            wp.launch(self.k.contact_detect, dim=s.count, device=sim.device,
-                      inputs=[self.grid.grid, sim.clock, s.positions, s.spacing, s.body, self.contact_surface,
+            wp.launch(self.k.contact_detect, dim=s.count, device=ctx.device,
+                      inputs=[self.grid.grid, ctx.clock, s.positions, s.spacing, s.body, self.contact_surface,
                               self.loop_prev, self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask,
                               s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed,
-                              s.mass, float(self.search_scale), float(self.tolerance), sim.scene.dim,
-                              sim.scene.n_hoop] + outputs + [self.face_e])
+                              s.mass, float(self.search_scale), float(self.tolerance), ctx.scene.dim,
+                              ctx.scene.n_hoop] + outputs + [self.face_e])
         for w, (side, axis, position, tolerance) in enumerate(self.walls):
             # the first launch of the step resets the outputs; later ones leave contacts found
             after = 1 if (self.grid is not None or w > 0) else 0
-            wp.launch(self.k.rigid_wall_detect, dim=s.count, device=sim.device,
-                      inputs=[sim.clock, s.positions, s.spacing, side, axis, position, self.loop_prev,
+            wp.launch(self.k.rigid_wall_detect, dim=s.count, device=ctx.device,
+                      inputs=[ctx.clock, s.positions, s.spacing, side, axis, position, self.loop_prev,
                               self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask, s.velocity,
                               surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, s.mass,
-                              self.fit.dbar, tolerance, sim.scene.dim, sim.scene.n_hoop, after] + outputs
+                              self.fit.dbar, tolerance, ctx.scene.dim, ctx.scene.n_hoop, after] + outputs
                       + [self.face_e])
         if detect_only:
             return
-        wp.launch(self.k.contact_velocity, dim=s.count, device=sim.device,
-                  inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, self.face_e, sim.scene.dim,
-                          sim.scene.n_hoop, s.velocity, s.velocity_gradient])
+        wp.launch(self.k.contact_velocity, dim=s.count, device=ctx.device,
+                  inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, self.face_e, ctx.scene.dim,
+                          ctx.scene.n_hoop, s.velocity, s.velocity_gradient])
 
     def initialise(self):
         """The contact state of t = 0 (after the initial free-surface projection): normals, face
@@ -1086,8 +1086,8 @@ class ContactStage(Stage):
         self.launch_stress(surf.raw_stress, surf.raw_viscous_stress)
 
     def launch_stress(self, raw_stress, raw_viscous_stress):
-        sim, s = self.sim, self.sim.stress
-        wp.launch(self.k.contact_stress, dim=s.count, device=sim.device,
+        ctx, s = self.ctx, self.ctx.stress
+        wp.launch(self.k.contact_stress, dim=s.count, device=ctx.device,
                   inputs=[self.normal, self.tangent, self.partner, self.partner_t, self.normal_velocities, raw_stress,
                           raw_viscous_stress, s.density, s.sound_speed, s.stress, s.viscous_stress,
                           self.traction])
@@ -1100,13 +1100,13 @@ class WallKeepOut(Stage):
 
     name = "wall keep-out"
 
-    def __init__(self, sim, walls):
+    def __init__(self, ctx, walls):
         from .kernels import contact as k
 
         self.k = k
         self.kernels = (k.wall_keep_out,)
-        self.sim = sim
-        scene, m, s, d = sim.scene, sim.motion, sim.stress, sim.device
+        self.ctx = ctx
+        scene, m, s, d = ctx.scene, ctx.motion, ctx.stress, ctx.device
         self.walls = []
         for wall in walls:
             sides = []
@@ -1124,11 +1124,11 @@ class WallKeepOut(Stage):
         return {"absorbed": self.absorbed}
 
     def launch(self):
-        sim, m, s = self.sim, self.sim.motion, self.sim.stress
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
         for motion_side, stress_side, axis, position in self.walls:
-            wp.launch(self.k.wall_keep_out, dim=m.count, device=sim.device,
+            wp.launch(self.k.wall_keep_out, dim=m.count, device=ctx.device,
                       inputs=[motion_side, axis, position, m.mass, 1, m.positions, m.velocity, self.absorbed])
-            wp.launch(self.k.wall_keep_out, dim=s.count, device=sim.device,
+            wp.launch(self.k.wall_keep_out, dim=s.count, device=ctx.device,
                       inputs=[stress_side, axis, position, s.mass, 0, s.positions, s.velocity, self.unused])
 
 
@@ -1151,14 +1151,14 @@ class BodyKeepOut(Stage):
     #: projection sweeps of the stress particles per step
     SWEEPS = 3
 
-    def __init__(self, sim, contact: "ContactStage"):
+    def __init__(self, ctx, contact: "ContactStage"):
         from .kernels import contact as k
         from .scene import Contact
 
         self.k = k
-        self.sim = sim
+        self.ctx = ctx
         self.contact = contact
-        scene, m, s, d = sim.scene, sim.motion, sim.stress, sim.device
+        scene, m, s, d = ctx.scene, ctx.motion, ctx.stress, ctx.device
         paired = sorted({int(i) for c in scene.boundary_conditions if isinstance(c, Contact) for i in c.bodies})
         flags = []
         for particles in (m, s):
@@ -1171,8 +1171,8 @@ class BodyKeepOut(Stage):
         h_max = max(float(m.spacing.numpy().max()), float(s.spacing.numpy().max()))
         self.radius = self.RADIUS_SCALE * h_max
         groups = len(scene.bodies)
-        self.stress_grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.radius, s.count, groups, d, sim.fault)
-        self.motion_grid = CellGridBuilder.over_domain(sim.domain, scene.dim, self.radius, m.count, groups, d, sim.fault)
+        self.stress_grid = CellGridBuilder.over_domain(ctx.domain, scene.dim, self.radius, s.count, groups, d, ctx.fault)
+        self.motion_grid = CellGridBuilder.over_domain(ctx.domain, scene.dim, self.radius, m.count, groups, d, ctx.fault)
         self.closed = wp.zeros(s.count, dtype=wp.vec3d, device=d)
         self.push = wp.zeros(m.count, dtype=wp.vec3d, device=d)
         self.impulse = wp.zeros(m.count, dtype=wp.vec3d, device=d)
@@ -1185,12 +1185,12 @@ class BodyKeepOut(Stage):
         return {"absorbed": self.absorbed}
 
     def launch(self):
-        sim, m, s, k = self.sim, self.sim.motion, self.sim.stress, self.k
-        dim, c = sim.scene.dim, self.contact
+        ctx, m, s, k = self.ctx, self.ctx.motion, self.ctx.stress, self.k
+        dim, c = ctx.scene.dim, self.contact
         self.stress_grid.build(s.positions, s.body)
         self.motion_grid.build(m.positions, m.body)
         sg, mg = self.stress_grid.grid, self.motion_grid.grid
-        wp.launch(k.keep_out_surface_closure, dim=s.count, device=sim.device,
+        wp.launch(k.keep_out_surface_closure, dim=s.count, device=ctx.device,
                   inputs=[sg, s.positions, s.body, c.contact_surface, s.surface_prev, s.surface_next,
                           s.shear_free_mask, s.spacing, self.radius, self.MAX_DEPTH, dim, self.closed])
         for sweep in range(self.SWEEPS):
@@ -1200,23 +1200,23 @@ class BodyKeepOut(Stage):
             if sweep > 0:
                 wp.copy(self.closed, s.positions)
             movers = -1 if sweep == 0 else (sweep - 1) % 2
-            wp.launch(k.keep_out_stress, dim=s.count, device=sim.device,
+            wp.launch(k.keep_out_stress, dim=s.count, device=ctx.device,
                       inputs=[sg, self.closed, s.body, self.stress_flag, c.contact_surface, s.surface_prev,
                               s.surface_next, s.shear_free_mask, s.spacing, self.radius, self.MAX_DEPTH, dim,
                               movers, s.positions])
-        wp.launch(k.keep_out_motion_push, dim=m.count, device=sim.device,
+        wp.launch(k.keep_out_motion_push, dim=m.count, device=ctx.device,
                   inputs=[sg, mg, s.positions, s.body, c.contact_surface, s.surface_prev, s.surface_next,
                           m.positions, m.velocity, m.mass, m.body, self.motion_flag, m.fixed_mask, m.spacing, self.radius,
                           self.MAX_DEPTH, dim,
                           self.push, self.impulse, self.partner])
-        wp.launch(k.keep_out_motion_apply, dim=m.count, device=sim.device,
+        wp.launch(k.keep_out_motion_apply, dim=m.count, device=ctx.device,
                   inputs=[mg, self.push, self.impulse, self.partner, m.mass, m.body, self.radius, m.positions,
                           m.velocity, self.absorbed])
 
     def overlap(self) -> float:
         """Host diagnostic [cm]: the deepest any motion or stress particle of a contact body lies
         inside another contact body's surface polygon (its boundary loops; 0 when none is)."""
-        return body_overlap(self.sim)
+        return body_overlap(self.ctx)
 
 
 def _inside_polygon(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
@@ -1242,7 +1242,7 @@ def _distance_to_polygon(points: np.ndarray, poly: np.ndarray, edges: np.ndarray
     return np.sqrt(np.min(np.sum((points[:, None, :] - q) ** 2, axis=2), axis=1))
 
 
-def body_overlap(sim, bodies=None) -> float:
+def body_overlap(ctx, bodies=None) -> float:
     """Deepest penetration [cm] of any particle (motion or stress) of one of ``bodies`` (default:
     the bodies of the scene's :class:`wsph.scene.Contact` conditions) into another of them:
     inside that body's surface polygon (boundary loops of its stress particles, even-odd),
@@ -1250,15 +1250,15 @@ def body_overlap(sim, bodies=None) -> float:
     the RZ axis, are not surface). 2D only; 0 when no particle is inside."""
     from .scene import Contact
 
-    scene = sim.scene
+    scene = ctx.scene
     if bodies is None:
         bodies = sorted({int(i) for c in scene.boundary_conditions if isinstance(c, Contact) for i in c.bodies})
-    ys = sim.stress.positions.numpy()[:, :2]
-    ym = sim.motion.positions.numpy()[:, :2]
-    nxt = sim.stress.surface_next.numpy()
+    ys = ctx.stress.positions.numpy()[:, :2]
+    ym = ctx.motion.positions.numpy()[:, :2]
+    nxt = ctx.stress.surface_next.numpy()
     deepest = 0.0
     for b in bodies:
-        start, _ = sim.stress.ranges[b]
+        start, _ = ctx.stress.ranges[b]
         for loop in scene.bodies[b].lattice.boundary_loops:
             ring = start + np.asarray(loop, dtype=np.int64)
             poly = ys[ring]
@@ -1266,7 +1266,7 @@ def body_overlap(sim, bodies=None) -> float:
             for o in bodies:
                 if o == b:
                     continue
-                pts = np.concatenate([ym[slice(*sim.motion.ranges[o])], ys[slice(*sim.stress.ranges[o])]])
+                pts = np.concatenate([ym[slice(*ctx.motion.ranges[o])], ys[slice(*ctx.stress.ranges[o])]])
                 inside = _inside_polygon(pts, poly)
                 if inside.any():
                     deepest = max(deepest, float(_distance_to_polygon(pts[inside], poly, edges).max()))
@@ -1290,42 +1290,42 @@ class Hourglass(Stage):
 
     name = "hourglass"
 
-    def __init__(self, sim, transpose: TransposeLists, pairs: NeighborSearch, stress_lists: NeighborSearch):
+    def __init__(self, ctx, transpose: TransposeLists, pairs: NeighborSearch, stress_lists: NeighborSearch):
         from .kernels import hourglass as k
 
         self.k = k
         self.kernels = (k.motion_velocity_gradient, k.hourglass_acceleration, k.hourglass_heating)
-        self.sim = sim
+        self.ctx = ctx
         self.transpose = transpose
         self.pairs = pairs
         self.stress_lists = stress_lists
-        n = sim.motion.count
-        self.velocity_gradient = wp.zeros(n, dtype=wp.mat33d, device=sim.device)
-        self.sound_speed = wp.zeros(n, dtype=wp.float64, device=sim.device)
-        self.owner_weight = wp.zeros(n, dtype=wp.float64, device=sim.device)
-        self.dissipation = wp.zeros(n, dtype=wp.float64, device=sim.device)
+        n = ctx.motion.count
+        self.velocity_gradient = wp.zeros(n, dtype=wp.mat33d, device=ctx.device)
+        self.sound_speed = wp.zeros(n, dtype=wp.float64, device=ctx.device)
+        self.owner_weight = wp.zeros(n, dtype=wp.float64, device=ctx.device)
+        self.dissipation = wp.zeros(n, dtype=wp.float64, device=ctx.device)
         # compatible energy scheme: the heat is taken after the kick (HourglassHeating)
-        self.acceleration_before = wp.zeros(n, dtype=wp.vec3d, device=sim.device) if sim.staggered_energy else None
+        self.acceleration_before = wp.zeros(n, dtype=wp.vec3d, device=ctx.device) if ctx.staggered_energy else None
 
     def launch(self):
-        sim, m, s = self.sim, self.sim.motion, self.sim.stress
-        wp.launch(self.k.motion_velocity_gradient, dim=m.count, device=sim.device,
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        wp.launch(self.k.motion_velocity_gradient, dim=m.count, device=ctx.device,
                   inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
-                          s.velocity_gradient, s.sound_speed, sim.planes, self.velocity_gradient, self.sound_speed,
+                          s.velocity_gradient, s.sound_speed, ctx.planes, self.velocity_gradient, self.sound_speed,
                           m.spacing, self.owner_weight])
         if self.acceleration_before is not None:
             wp.copy(self.acceleration_before, m.acceleration)
-        wp.launch(self.k.hourglass_acceleration, dim=m.count, device=sim.device,
+        wp.launch(self.k.hourglass_acceleration, dim=m.count, device=ctx.device,
                   inputs=[m.positions, m.velocity, m.mass, m.spacing, self.velocity_gradient, self.sound_speed,
-                          self.pairs.neighbors, self.pairs.count, sim.planes, float(sim.scene.hourglass.coefficient),
-                          1.0 if sim.scene.hourglass.quadratic else 0.0, sim.scene.dim, m.acceleration,
+                          self.pairs.neighbors, self.pairs.count, ctx.planes, float(ctx.scene.hourglass.coefficient),
+                          1.0 if ctx.scene.hourglass.quadratic else 0.0, ctx.scene.dim, m.acceleration,
                           self.dissipation])
         if self.acceleration_before is not None:
             return
         # the removed kinetic energy becomes heat of the stress particles (before their EOS update)
-        wp.launch(self.k.hourglass_heating, dim=s.count, device=sim.device,
-                  inputs=[sim.clock, s.positions, s.spacing, s.mass, self.stress_lists.neighbors,
-                          self.stress_lists.count, m.positions, sim.planes, self.dissipation, self.owner_weight,
+        wp.launch(self.k.hourglass_heating, dim=s.count, device=ctx.device,
+                  inputs=[ctx.clock, s.positions, s.spacing, s.mass, self.stress_lists.neighbors,
+                          self.stress_lists.count, m.positions, ctx.planes, self.dissipation, self.owner_weight,
                           s.energy])
 
 
@@ -1335,10 +1335,10 @@ def mie_gruneisen_params(eos) -> list:
     return [float(eos.rho0), float(eos.c0), float(eos.s), float(eos.gamma0)]
 
 
-def _body_views(sim, body: int, names) -> dict:
+def _body_views(ctx, body: int, names) -> dict:
     """Views of one body's slice of stress-particle arrays (each body has its own material)."""
-    a, b = sim.stress.ranges[body]
-    return {f: getattr(sim.stress, f)[a:b] for f in names}
+    a, b = ctx.stress.ranges[body]
+    return {f: getattr(ctx.stress, f)[a:b] for f in names}
 
 
 class StrengthStage(Stage):
@@ -1348,20 +1348,20 @@ class StrengthStage(Stage):
     the deviatoric work it leaves in ``deviatoric_work`` and assembles ``-p I + S``.
     """
 
-    def __init__(self, sim, body: int):
+    def __init__(self, ctx, body: int):
         from .kernels import strength as k
         from .materials import ElasticPerfectlyPlastic, JohnsonCook, LinearHardening, PowerLawHardening
 
         self.k = k
         self.kernels = (k.strength_update,)
-        self.sim = sim
+        self.ctx = ctx
         self.body = body
-        self.name = f"strength[{sim.scene.bodies[body].name}]"
-        self.views = _body_views(sim, body, ("velocity_gradient", "density", "density_old", "deviatoric_stress",
+        self.name = f"strength[{ctx.scene.bodies[body].name}]"
+        self.views = _body_views(ctx, body, ("velocity_gradient", "density", "density_old", "deviatoric_stress",
                                              "plastic_strain", "plastic_work", "deviatoric_work"))
-        a, b = sim.stress.ranges[body]
+        a, b = ctx.stress.ranges[body]
         self.n = b - a
-        model = sim.scene.bodies[body].material.strength
+        model = ctx.scene.bodies[body].material.strength
         if isinstance(model, JohnsonCook):
             self.params = [model.A, model.B, model.n, model.C, model.m, model.T_room, model.T_melt,
                            model.eps_dot_ref, model.taylor_quinney / model.specific_heat]
@@ -1384,61 +1384,61 @@ class StrengthStage(Stage):
         pass  # S, eps_p and W_p start at zero (allocated so)
 
     def launch(self):
-        v, sim = self.views, self.sim
-        wp.launch(self.k.strength_update, dim=self.n, device=sim.device,
-                  inputs=[sim.clock, v["velocity_gradient"], v["density"], v["density_old"]] + self.params
+        v, ctx = self.views, self.ctx
+        wp.launch(self.k.strength_update, dim=self.n, device=ctx.device,
+                  inputs=[ctx.clock, v["velocity_gradient"], v["density"], v["density_old"]] + self.params
                   + [v["deviatoric_stress"], v["plastic_strain"], v["plastic_work"], v["deviatoric_work"]])
 
 
 class MieGruneisenStage(Stage):
     """Energy update, Mie-Grueneisen pressure and signal speed of one body (with or without strength)."""
 
-    def __init__(self, sim, body: int):
+    def __init__(self, ctx, body: int):
         from .kernels import eos_mie_gruneisen as k
 
-        material = sim.scene.bodies[body].material
+        material = ctx.scene.bodies[body].material
         self.k = k
         self.with_strength = material.strength is not None
         self.kernels = (k.mie_gruneisen_update, k.mie_gruneisen_state)
-        self.sim = sim
+        self.ctx = ctx
         self.body = body
-        self.name = f"eos[{sim.scene.bodies[body].name}]"
+        self.name = f"eos[{ctx.scene.bodies[body].name}]"
         names = ["velocity_gradient", "viscous_stress", "density", "density_old", "energy", "pressure",
                  "sound_speed", "stress"]
         if self.with_strength:
             names += ["deviatoric_stress", "deviatoric_work"]
-        self.views = _body_views(sim, body, names)
-        a, b = sim.stress.ranges[body]
+        self.views = _body_views(ctx, body, names)
+        a, b = ctx.stress.ranges[body]
         self.n = b - a
         self.eos_params = mie_gruneisen_params(material.eos)
         self.shear_modulus = float(material.shear_modulus)
 
     def initialise(self):
-        v, sim = self.views, self.sim
+        v, ctx = self.views, self.ctx
         dev = v["deviatoric_stress"] if self.with_strength else v["stress"]  # read only if has_deviator
-        wp.launch(self.k.mie_gruneisen_state, dim=self.n, device=sim.device,
+        wp.launch(self.k.mie_gruneisen_state, dim=self.n, device=ctx.device,
                   inputs=[v["density"], v["energy"], dev, int(self.with_strength)] + self.eos_params
-                  + [self.shear_modulus, float(sim.scene.sound_speed_floor), v["pressure"], v["sound_speed"],
+                  + [self.shear_modulus, float(ctx.scene.sound_speed_floor), v["pressure"], v["sound_speed"],
                      v["stress"]])
 
     def launch(self):
-        v, sim = self.views, self.sim
-        head = [sim.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"]]
+        v, ctx = self.views, self.ctx
+        head = [ctx.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"]]
         tail = [v["energy"], v["pressure"], v["sound_speed"], v["stress"]]
         # without strength the deviator arrays are not read (stand-ins of the right types) and
         # the signal speed is the bulk one
         dev = [v["deviatoric_stress"], v["deviatoric_work"]] if self.with_strength else [v["stress"], v["energy"]]
         shear = self.shear_modulus if self.with_strength else 0.0
-        wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=sim.device,
+        wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=ctx.device,
                   inputs=head + dev + [int(self.with_strength)] + self.eos_params
-                  + [shear, float(sim.scene.sound_speed_floor), int(sim.staggered_energy)] + tail)
+                  + [shear, float(ctx.scene.sound_speed_floor), int(ctx.staggered_energy)] + tail)
 
 
-def solid_stages(sim, body: int) -> list:
+def solid_stages(ctx, body: int) -> list:
     """The stages of a :class:`wsph.materials.Solid` body, in step order: strength (if any), EOS."""
-    material = sim.scene.bodies[body].material
-    out = [StrengthStage(sim, body)] if material.strength is not None else []
-    return out + [MieGruneisenStage(sim, body)]
+    material = ctx.scene.bodies[body].material
+    out = [StrengthStage(ctx, body)] if material.strength is not None else []
+    return out + [MieGruneisenStage(ctx, body)]
 
 
 # ------------------------------------------------------------------------- switched viscosity
@@ -1447,21 +1447,21 @@ class SwitchedTensorViscosityStage(Stage):
 
     name = "viscosity (switched tensor)"
 
-    def __init__(self, sim):
+    def __init__(self, ctx):
         from .kernels import viscosity_solid as k
 
         self.k = k
         self.kernels = (k.switched_tensor_viscosity,)
-        self.sim = sim
-        n, d = sim.stress.count, sim.device
+        self.ctx = ctx
+        n, d = ctx.stress.count, ctx.device
         # this step's contact state (the contact stage runs before): zero without contact
-        contact = sim.contact
+        contact = ctx.contact
         self.contact_normal = contact.normal if contact is not None else wp.zeros(n, dtype=wp.vec3d, device=d)
         self.contact_tangent = contact.tangent if contact is not None else wp.zeros(n, dtype=wp.vec3d, device=d)
 
     def launch(self):
-        sim, s, v = self.sim, self.sim.stress, self.sim.scene.viscosity
-        wp.launch(self.k.switched_tensor_viscosity, dim=s.count, device=sim.device,
+        ctx, s, v = self.ctx, self.ctx.stress, self.ctx.scene.viscosity
+        wp.launch(self.k.switched_tensor_viscosity, dim=s.count, device=ctx.device,
                   inputs=[s.velocity_gradient, s.density, s.sound_speed, s.spacing, float(v.c_linear),
                           float(v.c_quadratic), int(bool(v.switch_linear)), int(bool(v.switch_quadratic)),
                           float(v.floor), s.free_surface, self.contact_normal, self.contact_tangent,

@@ -20,11 +20,11 @@ from .stages import NeighborSearch, Stage
 class StretchedNeighborSearch(NeighborSearch):
     """Stress->motion lists with the deformation-following support (hash-grid candidates)."""
 
-    def __init__(self, sim, name: str, query, source, capacity: int, overflow_slot: int):
+    def __init__(self, ctx, name: str, query, source, capacity: int, overflow_slot: int):
         from .kernels import support as ks
 
         self.ks = ks
-        n, d = query.count, sim.device
+        n, d = query.count, ctx.device
         eye = np.tile(np.eye(3), (n, 1, 1))
         #: in-plane left Cauchy-Green tensor ``B = F F^T`` of each stress particle (1 at start)
         self.left_stretch = wp.array(eye, dtype=wp.mat33d, device=d)
@@ -35,9 +35,9 @@ class StretchedNeighborSearch(NeighborSearch):
         #: ``support="metric"``: the map the MLS weight applies to an offset, ``Bhat^-1/2``
         #: (identity at the start, and always with ``support="stretch"``); read by the fit, the
         #: deformation and the compatible force alike, so the force stays the exact adjoint
-        self.weights_follow = sim.scene.support == "metric"
+        self.weights_follow = ctx.scene.support == "metric"
         self.weight_map = wp.array(eye, dtype=wp.mat33d, device=d)
-        super().__init__(sim, name, query, source, capacity, overflow_slot)
+        super().__init__(ctx, name, query, source, capacity, overflow_slot)
         self.kernels = (ks.build_neighbor_lists_stretched,) + self.grid.kernels
         #: 1 where the support follows the stretch: with "stretch" interior particles only (the
         #: boundary particles have the wider one-sided support, and on the axis of the copper
@@ -50,14 +50,14 @@ class StretchedNeighborSearch(NeighborSearch):
             # whose mirror images already complete their neighbourhood
             follows |= query.shear_free_mask.numpy() == 0
         self.follows = wp.array(follows.astype(np.int32), dtype=wp.int32, device=d)
-        self.tracker = StretchTracking(sim, self)
+        self.tracker = StretchTracking(ctx, self)
 
     def build_exact(self):
         self.grid.build(self.source.positions, self.source.body)
-        wp.launch(self.ks.build_neighbor_lists_stretched, dim=self.query.count, device=self.sim.device,
+        wp.launch(self.ks.build_neighbor_lists_stretched, dim=self.query.count, device=self.ctx.device,
                   inputs=[self.grid.grid, self.query.positions, self.query.spacing, self.query.radius_scale,
                           self.unit_metric, self.reach, self.query.body, self.source.positions,
-                          self.source.spacing, self.sim.planes, self.neighbors, self.count, self.sim.overflow,
+                          self.source.spacing, self.ctx.planes, self.neighbors, self.count, self.ctx.overflow,
                           self.overflow_slot])
 
 
@@ -66,8 +66,8 @@ class StretchTracking(Stage):
 
     name = "support[stretch]"
 
-    def __init__(self, sim, search: StretchedNeighborSearch):
-        self.sim = sim
+    def __init__(self, ctx, search: StretchedNeighborSearch):
+        self.ctx = ctx
         self.search = search
         self.ks = search.ks
         self.kernels = (self.ks.follow_stretch,)
@@ -80,8 +80,8 @@ class StretchTracking(Stage):
         return out
 
     def launch(self):
-        sim, s = self.sim, self.search
-        wp.launch(self.ks.follow_stretch, dim=sim.stress.count, device=sim.device,
-                  inputs=[sim.clock, sim.stress.velocity_gradient, sim.scene.dim,
-                          float(sim.scene.support_stretch_limit), s.follows, int(s.weights_follow),
+        ctx, s = self.ctx, self.search
+        wp.launch(self.ks.follow_stretch, dim=ctx.stress.count, device=ctx.device,
+                  inputs=[ctx.clock, ctx.stress.velocity_gradient, ctx.scene.dim,
+                          float(ctx.scene.support_stretch_limit), s.follows, int(s.weights_follow),
                           s.left_stretch, s.unit_metric, s.reach, s.weight_map])
