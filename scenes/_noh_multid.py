@@ -11,73 +11,88 @@ from the centre.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import ClassVar
+
 import numpy as np
 
 from wsph.analytic import l1_error, mean_in_window, noh_post_shock_density, noh_solution, shock_position
 from wsph.lattice import grid_lattice
-from wsph.params import Int, Real
+from wsph.params import Params as BaseParams
+from wsph.params import param
 from wsph.scene import (Body, FixedVelocity, HourglassControl, IdealGas, ReflectingPlane, ScalarViscosity, Scene,
                         TensorViscosity)
-
-
-#: ``--transverse-factor`` value: a number in [-0.4, 1], or ``none`` for the seed's per-direction form
-transverse_factor = Real(ge=-0.4, le=1.0, allow=("none",))
 
 
 #: transverse factor of the shock-normal tensor viscosity in the gas-dynamics scenes: the
 #: same value as the 1D hoop factor (ScalarViscosity.hoop_factor), for the same reason
 TRANSVERSE_FACTOR = ScalarViscosity.hoop_factor
 
-
-def add_viscosity_form(parser):
-    parser.add_argument("--transverse-factor", type=transverse_factor, default=TRANSVERSE_FACTOR,
-                        help="tensor viscosity: shock-normal form with this factor on the transverse directions "
-                             f"(default {TRANSVERSE_FACTOR:g}, as the 1D hoop factor); 'none': the seed's "
-                             "per-direction form")
-
-
 #: the density of the multi-dimensional gas scenes: the stress particles' own motion (see
 #: ``Scene.density_update``; the motion is the same either way, only the density field differs)
 DENSITY_UPDATE = "stress_lattice"
 
 
-def add_density_update(parser, default: str = DENSITY_UPDATE):
-    parser.add_argument("--density-update", default=default, choices=("stress_lattice", "gradient"),
-                        help=f"stress_lattice (density from the divergence of the stress particles' own "
-                             f"velocity over their stress neighbours) | gradient (from the MLS velocity gradient "
-                             f"of the motion particles, docs/method.md's continuity); the motion is the same; "
-                             f"default {default}")
+def density_update_param(default: str = DENSITY_UPDATE):
+    """The ``--density-update`` field with ``default``."""
+    return param(default, choices=("stress_lattice", "gradient"),
+                 help="stress_lattice (density from the divergence of the stress particles' own velocity over "
+                      "their stress neighbours) | gradient (from the MLS velocity gradient of the motion "
+                      "particles, docs/method.md's continuity); the motion is the same")
 
 
-def add_common(parser, cells: int, size: float, t_end: float, jitter: float, c1: float, c2: float):
-    parser.add_argument("--resolution", type=Int(min=2), default=cells, help=f"cells per side (default {cells})")
-    parser.add_argument("--size", type=Real(gt=0.0), default=size, help=f"domain side L [cm] (default {size})")
-    parser.add_argument("--gamma", type=Real(gt=1.0), default=5.0 / 3.0, help="ratio of specific heats")
-    parser.add_argument("--jitter", type=Real(ge=0.0, lt=0.25), default=jitter,
-                        help=f"interior jitter [spacings] (default {jitter:g})")
-    parser.add_argument("--seed", type=Int(min=0), default=0, help="jitter random seed")
-    parser.add_argument("--c1", type=Real(ge=0.0), default=c1, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=Real(ge=0.0), default=c2, help="quadratic viscosity coefficient")
-    parser.add_argument("--hourglass", type=Real(ge=0.0), default=0.1, help="hourglass coefficient (0: off)")
-    parser.add_argument("--hourglass-quadratic", action="store_true",
-                        help="hourglass velocity scale c + |delta| (the earlier form) instead of c plus the "
-                             "part of delta that does not close the pair")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
-    parser.add_argument("--momentum", default="compatible", choices=("compatible", "direct"),
-                        help="compatible (default) | direct")
-    add_viscosity_form(parser)
-    add_density_update(parser)
-    parser.set_defaults(scene_t_end=t_end)
+@dataclass
+class GasForm(BaseParams):
+    """The viscosity form and the density update of the multi-dimensional gas scenes."""
+
+    transverse_factor: float | None = param(TRANSVERSE_FACTOR, ge=-0.4, le=1.0, allow=("none",),
+                                            help="tensor viscosity: shock-normal form with this factor on the "
+                                                 "transverse directions (default "
+                                                 f"{TRANSVERSE_FACTOR:g}, as the 1D hoop factor); 'none': the "
+                                                 "seed's per-direction form")
+    density_update: str = density_update_param()
 
 
-def particle_counts(dim: int, args) -> tuple[int, int]:
+def cells_param(default: int):
+    return param(default, min=2, help="cells per side")
+
+
+def size_param(default: float):
+    return param(default, gt=0.0, unit="cm", help="domain side L")
+
+
+def jitter_param(default: float):
+    return param(default, ge=0.0, lt=0.25, unit="spacings", help="interior jitter")
+
+
+@dataclass
+class NohParams(GasForm):
+    """The multi-dimensional Noh problem (the 2D planar scene's defaults; each scene's
+    ``Params`` changes the ones that differ)."""
+
+    T_END: ClassVar[float] = 0.6  # us
+    resolution: int = cells_param(100)
+    size: float = size_param(1.0)
+    gamma: float = param(5.0 / 3.0, gt=1.0, help="ratio of specific heats")
+    jitter: float = jitter_param(0.0)
+    seed: int = param(0, min=0, help="jitter random seed")
+    c1: float = param(1.0, ge=0.0, help="linear viscosity coefficient")
+    c2: float = param(0.75, ge=0.0, help="quadratic viscosity coefficient")
+    hourglass: float = param(0.1, ge=0.0, help="hourglass coefficient (0: off)")
+    hourglass_quadratic: bool = param(False, help="hourglass velocity scale c + |delta| (the earlier form) instead "
+                                                  "of c plus the part of delta that does not close the pair")
+    cfl: float = param(0.5, gt=0.0, le=1.0, help="Courant number")
+    momentum: str = param("compatible", choices=("compatible", "direct"), help="compatible (default) | direct")
+
+
+def particle_counts(dim: int, params) -> tuple[int, int]:
     """(motion, stress): N^dim cell centres and (N + 1)^dim nodes of the N-cell grid."""
-    return args.resolution ** dim, (args.resolution + 1) ** dim
+    return params.resolution ** dim, (params.resolution + 1) ** dim
 
 
-def build(name: str, dim: int, geometry: str, args) -> Scene:
-    h = args.size / args.resolution
-    lattice = grid_lattice([0.0] * dim, [args.size] * dim, h, geometry, jitter=args.jitter, seed=args.seed)
+def build(name: str, dim: int, geometry: str, params) -> Scene:
+    h = params.size / params.resolution
+    lattice = grid_lattice([0.0] * dim, [params.size] * dim, h, geometry, jitter=params.jitter, seed=params.seed)
 
     def inflow(x):
         r = np.linalg.norm(x[:, :dim], axis=1, keepdims=True)
@@ -85,20 +100,20 @@ def build(name: str, dim: int, geometry: str, args) -> Scene:
         v[:, :dim] = -x[:, :dim] / np.maximum(r, 1e-300)
         return v
 
-    gas = Body("gas", lattice, IdealGas(args.gamma), density=1.0, energy=0.0, velocity=inflow)
+    gas = Body("gas", lattice, IdealGas(params.gamma), density=1.0, energy=0.0, velocity=inflow)
     y = lattice.stress_positions
-    outer = np.flatnonzero((np.abs(y[:, :dim] - args.size) <= 1e-9 * h).any(axis=1))
+    outer = np.flatnonzero((np.abs(y[:, :dim] - params.size) <= 1e-9 * h).any(axis=1))
     conditions = [ReflectingPlane(axis=k, position=0.0) for k in range(dim)]
     conditions.append(FixedVelocity(0, "stress", outer, inflow, "xyz"[:dim]))
     return Scene(
         name=name, geometry=geometry, bodies=[gas],
-        t_end=args.t_end if args.t_end is not None else args.scene_t_end,
+        t_end=params.end_time(),
         boundary_conditions=conditions,
-        viscosity=TensorViscosity(args.c1, args.c2, transverse_factor=args.transverse_factor),
-        hourglass=HourglassControl(args.hourglass, quadratic=args.hourglass_quadratic) if args.hourglass > 0 else None,
-        cfl=args.cfl,
-        momentum=args.momentum,
-        density_update=args.density_update,
+        viscosity=TensorViscosity(params.c1, params.c2, transverse_factor=params.transverse_factor),
+        hourglass=HourglassControl(params.hourglass, quadratic=params.hourglass_quadratic) if params.hourglass > 0 else None,
+        cfl=params.cfl,
+        momentum=params.momentum,
+        density_update=params.density_update,
     )
 
 
@@ -202,21 +217,21 @@ def add_closest_pairs(out: dict, fields: dict, h0: float):
             out.setdefault("notes", {})[f"min_{name}_distance"] = NO_SCIPY
 
 
-def analyse(sim, args, dim: int, geometry: str, window=(0.2, 0.8)) -> dict:
+def analyse(sim, params, dim: int, geometry: str, window=(0.2, 0.8)) -> dict:
     fields = sim.fields()
     s = fields["stress"]
     t = sim.time_now()
     conv = convergence(dim, geometry)
-    rho_post = noh_post_shock_density(args.gamma, conv)
-    exact_rs = noh_solution(np.array([1.0]), t, gamma=args.gamma, geometry=conv)["shock_radius"]
-    h0 = args.size / args.resolution
+    rho_post = noh_post_shock_density(params.gamma, conv)
+    exact_rs = noh_solution(np.array([1.0]), t, gamma=params.gamma, geometry=conv)["shock_radius"]
+    h0 = params.size / params.resolution
     out = {"shock_radius_exact": exact_rs, "post_shock_density_exact": rho_post, "spacing": h0}
     lo, hi = window[0] * exact_rs, window[1] * exact_rs
     errors = []
     geo = geometric_density(s["positions"], s["mass"], geometry, 1.2 * hi) if dim == 2 else None
     for label, u in rays(dim).items():
         r, rho = ray_profile(s["positions"], s["density"], u, 0.5 * h0)
-        exact = noh_solution(r, t, gamma=args.gamma, geometry=conv)["rho"]
+        exact = noh_solution(r, t, gamma=params.gamma, geometry=conv)["rho"]
         out[f"density_mean_{label}"] = mean_in_window(r, rho, lo, hi)
         out[f"density_rel_error_{label}"] = out[f"density_mean_{label}"] / rho_post - 1.0
         if geo is not None and np.isfinite(geo).any():
@@ -236,18 +251,18 @@ def analyse(sim, args, dim: int, geometry: str, window=(0.2, 0.8)) -> dict:
     return out
 
 
-def plot(sim, args, path, dim: int, geometry: str, title: str):
+def plot(sim, params, path, dim: int, geometry: str, title: str):
     from wsph.io.plot import particles_and_rays_plot
 
     s = sim.fields()["stress"]
     t = sim.time_now()
     conv = convergence(dim, geometry)
-    h0 = args.size / args.resolution
+    h0 = params.size / params.resolution
     names = RAY_NAMES[(dim, geometry)]
     profiles = [(names[label], *ray_profile(s["positions"], s["density"], u, 0.5 * h0), u)
                 for label, u in rays(dim).items()]
-    rr = np.linspace(1e-6, args.size, 2000)
-    solution = noh_solution(rr, t, gamma=args.gamma, geometry=conv)
+    rr = np.linspace(1e-6, params.size, 2000)
+    solution = noh_solution(rr, t, gamma=params.gamma, geometry=conv)
     exact = solution["rho"]
     pts = s["positions"]
     if dim == 3:  # a slab around the z = 0 plane
@@ -261,5 +276,5 @@ def plot(sim, args, path, dim: int, geometry: str, title: str):
                             f"t = {t:.3g} us{slab}", pts, rho, profiles, rr, exact,
                             xlabel=("r [cm]" if geometry == "rz" else "x [cm]"),
                             ylabel=("z [cm]" if geometry == "rz" else "y [cm]"),
-                            shock_radius=solution["shock_radius"], density_post=noh_post_shock_density(args.gamma, conv),
-                            exact_label=f"exact (Noh 1987, {conv}, gamma {args.gamma:.3g})")
+                            shock_radius=solution["shock_radius"], density_post=noh_post_shock_density(params.gamma, conv),
+                            exact_label=f"exact (Noh 1987, {conv}, gamma {params.gamma:.3g})")

@@ -7,38 +7,50 @@ Used by ``scenes/taylor_impact_rz.py`` (Armco iron, the seed's problem) and
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from wsph.lattice import grid_lattice
-from wsph.params import Real, UsageError
+from wsph.params import Params as BaseParams
+from wsph.params import UsageError, param
 from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene,
                         SwitchedTensorViscosity, SymmetryAxis, TensorViscosity)
 
 
-def add_method_arguments(parser):
-    """The flags of the method that both Taylor scenes take (viscosity, hourglass, CFL, surfaces)."""
-    parser.add_argument("--c1", type=Real(ge=0.0), default=0.3, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=Real(ge=0.0), default=0.25, help="quadratic viscosity coefficient")
-    parser.add_argument("--viscosity", choices=("tensor", "switched", "switched-linear"), default="switched",
-                        help="switched (default): the tensor viscosity with both terms scaled by the compression "
-                             "switch (the fraction of the compression that changes the volume: 1 in a shock, 0 in "
-                             "isochoric plastic flow); tensor: the seed's tensor viscosity on every compressed "
-                             "principal direction; switched-linear: the linear term only switched")
-    parser.add_argument("--switch-floor", type=Real(ge=0.0, le=1.0), default=0.0,
-                        help="switched viscosity: the fraction kept in isochoric flow (0: none, 1: the tensor viscosity)")
-    parser.add_argument("--surface-floor", type=Real(ge=0.0, le=1.0), default=None,
-                        help="switched viscosity: the floor on free-surface particles (default: --switch-floor)")
-    parser.add_argument("--hourglass", type=Real(ge=0.0), default=0.1, help="hourglass coefficient (0: off)")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
-    parser.add_argument("--support", choices=("isotropic", "stretch", "metric"), default="isotropic",
-                        help="stress particles' neighbour support: isotropic (a circle of 2 spacings), stretch "
-                             "(also the deformed reference circle, which follows the principal stretches) or "
-                             "metric (that support, with the MLS weights taken in the deformed metric)")
-    parser.add_argument("--stretch-limit", type=Real(ge=1.0), default=4.0,
-                        help="--support stretch: the longest semi-axis of the ellipse, in support radii")
-    parser.add_argument("--no-plane-stress", action="store_true",
-                        help="surface particles take their pressure from the continuity density (the projection "
-                             "alone removes the normal stress) instead of being in plane stress")
+@dataclass
+class TaylorMethod(BaseParams):
+    """The parameters of the method that both Taylor scenes take (viscosity, hourglass, CFL,
+    support, surfaces); each scene's ``Params`` adds its rod and wall."""
+
+    c1: float = param(0.3, ge=0.0, help="linear viscosity coefficient")
+    c2: float = param(0.25, ge=0.0, help="quadratic viscosity coefficient")
+    viscosity: str = param("switched", choices=("tensor", "switched", "switched-linear"),
+                           help="switched (default): the tensor viscosity with both terms scaled by the compression "
+                                "switch (the fraction of the compression that changes the volume: 1 in a shock, 0 "
+                                "in isochoric plastic flow); tensor: the seed's tensor viscosity on every compressed "
+                                "principal direction; switched-linear: the linear term only switched")
+    switch_floor: float = param(0.0, ge=0.0, le=1.0,
+                                help="switched viscosity: the fraction kept in isochoric flow (0: none, 1: the "
+                                     "tensor viscosity)")
+    surface_floor: float | None = param(None, ge=0.0, le=1.0,
+                                        help="switched viscosity: the floor on free-surface particles "
+                                             "(default: --switch-floor)")
+    hourglass: float = param(0.1, ge=0.0, help="hourglass coefficient (0: off)")
+    cfl: float = param(0.5, gt=0.0, le=1.0, help="Courant number")
+    support: str = param("isotropic", choices=("isotropic", "stretch", "metric"),
+                         help="stress particles' neighbour support: isotropic (a circle of 2 spacings), stretch "
+                              "(also the deformed reference circle, which follows the principal stretches) or "
+                              "metric (that support, with the MLS weights taken in the deformed metric)")
+    stretch_limit: float = param(4.0, ge=1.0, help="--support stretch: the longest semi-axis of the ellipse, in "
+                                                   "support radii")
+    no_plane_stress: bool = param(False, help="surface particles take their pressure from the continuity density "
+                                              "(the projection alone removes the normal stress) instead of being "
+                                              "in plane stress")
+
+    def method_values(self) -> dict:
+        """``{field: value}`` of the method fields alone (to give another Taylor scene the same method)."""
+        return {f.name: getattr(self, f.name) for f in TaylorMethod.declared()}
 
 
 def check_cells(radius: float, length: float, h: float) -> tuple[int, int]:
@@ -84,55 +96,55 @@ def cylinder_lattice(radius: float, length: float, spacing: float, z0: float, di
     return lat, face
 
 
-def viscosity(args):
+def viscosity(params):
     """The artificial viscosity of ``--viscosity`` with ``--c1``, ``--c2``."""
-    kind = getattr(args, "viscosity", "tensor")
+    kind = getattr(params, "viscosity", "tensor")
     if kind == "tensor":
-        return TensorViscosity(args.c1, args.c2)
-    return SwitchedTensorViscosity(args.c1, args.c2, switch_linear=True, switch_quadratic=(kind == "switched"),
-                                   floor=float(getattr(args, "switch_floor", 0.0)),
-                                   surface_floor=getattr(args, "surface_floor", None))
+        return TensorViscosity(params.c1, params.c2)
+    return SwitchedTensorViscosity(params.c1, params.c2, switch_linear=True, switch_quadratic=(kind == "switched"),
+                                   floor=float(getattr(params, "switch_floor", 0.0)),
+                                   surface_floor=getattr(params, "surface_floor", None))
 
 
-def rod_scene(args, make_material, name: str, *, mirror: bool, rigid: bool, rod_names=("cylinder", "cylinder (lower)"),
+def rod_scene(params, make_material, name: str, *, mirror: bool, rigid: bool, rod_names=("cylinder", "cylinder (lower)"),
               gap: float = 0.0) -> Scene:
-    """One rod (``args.radius``, ``args.length``, spacing ``args.spacing``) moving down at
-    ``args.speed`` onto z = 0: a mirror plane (``mirror``), a rigid wall that only pushes
+    """One rod (``params.radius``, ``params.length``, spacing ``params.spacing``) moving down at
+    ``params.speed`` onto z = 0: a mirror plane (``mirror``), a rigid wall that only pushes
     (``rigid``), or (neither) a second rod moving up at the same speed, joined by contact.
-    ``make_material(args)`` gives a fresh material per rod."""
+    ``make_material(params)`` gives a fresh material per rod."""
     if mirror and rigid:
         raise ValueError("wall: the mirror plane and the rigid wall exclude each other")
-    h = float(args.spacing)
-    solid = make_material(args)
+    h = float(params.spacing)
+    solid = make_material(params)
     rho0 = solid.eos.rho0
     bodies, conditions = [], [SymmetryAxis()]
-    top, _ = cylinder_lattice(args.radius, args.length, h, 0.5 * gap, +1)
-    bodies.append(Body(rod_names[0], top, solid, density=rho0, velocity=(0.0, -args.speed, 0.0)))
+    top, _ = cylinder_lattice(params.radius, params.length, h, 0.5 * gap, +1)
+    bodies.append(Body(rod_names[0], top, solid, density=rho0, velocity=(0.0, -params.speed, 0.0)))
     single = mirror or rigid
     if mirror:
         conditions.append(ReflectingPlane(axis=1, position=0.0))
     elif rigid:
         conditions.append(RigidWall(axis=1, position=0.0, bodies=(0,)))
     else:
-        bottom, _ = cylinder_lattice(args.radius, args.length, h, -0.5 * gap, -1)
-        bodies.append(Body(rod_names[1], bottom, make_material(args), density=rho0, velocity=(0.0, args.speed, 0.0)))
-    plane_stress = not getattr(args, "no_plane_stress", False)
+        bottom, _ = cylinder_lattice(params.radius, params.length, h, -0.5 * gap, -1)
+        bodies.append(Body(rod_names[1], bottom, make_material(params), density=rho0, velocity=(0.0, params.speed, 0.0)))
+    plane_stress = not getattr(params, "no_plane_stress", False)
     conditions += [FreeSurface(b, plane_stress=plane_stress) for b in range(len(bodies))]
     if not single:
         from wsph.scene import Contact
 
         conditions.append(Contact(bodies=(0, 1)))
     # room for the mushroomed face (about twice the radius) and a rebound
-    z_lo = 0.0 if single else -args.length - 0.5 * gap
-    domain = ((-0.5 * args.radius, z_lo - 0.5 * args.length, -1.0),
-              (4.0 * args.radius, args.length + 0.5 * gap + 0.5 * args.length, 1.0))
+    z_lo = 0.0 if single else -params.length - 0.5 * gap
+    domain = ((-0.5 * params.radius, z_lo - 0.5 * params.length, -1.0),
+              (4.0 * params.radius, params.length + 0.5 * gap + 0.5 * params.length, 1.0))
     return Scene(
         name=name, geometry="rz", bodies=bodies, boundary_conditions=conditions,
-        t_end=args.t_end if args.t_end is not None else args.scene_t_end,
-        viscosity=viscosity(args),
-        hourglass=HourglassControl(args.hourglass) if args.hourglass > 0 else None,
-        cfl=args.cfl, domain=domain,
-        support=getattr(args, "support", "isotropic"), support_stretch_limit=getattr(args, "stretch_limit", 4.0),
+        t_end=params.end_time(),
+        viscosity=viscosity(params),
+        hourglass=HourglassControl(params.hourglass) if params.hourglass > 0 else None,
+        cfl=params.cfl, domain=domain,
+        support=getattr(params, "support", "isotropic"), support_stretch_limit=getattr(params, "stretch_limit", 4.0),
     )
 
 

@@ -39,10 +39,13 @@ then rings, with a 30% overshoot at mid-bar).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from wsph.lattice import line_lattice
-from wsph.params import Int, Real
+from wsph.params import Params as BaseParams
+from wsph.params import param
 from wsph.materials import ElasticPerfectlyPlastic, MieGruneisen, Solid
 from wsph.scene import Body, FixedVelocity, ScalarViscosity, Scene
 
@@ -51,37 +54,45 @@ DESCRIPTION = "Elastic bar on a rigid wall (= two bars head-on), 1D strain: stre
 #: what the headline error of ``wsph study`` is (the study plot's y axis)
 ERROR_LABEL = '|wall plateau stress / (rho0 c_L v/2) - 1|'
 
-def add_arguments(parser):
-    parser.add_argument("--resolution", type=Int(min=3), default=200, help="stress particles along the bar (default 200)")
-    parser.add_argument("--length", type=Real(gt=0.0), default=1.0, help="bar length L [cm]")
-    parser.add_argument("--speed", type=Real(gt=0.0), default=0.001,
-                        help="relative impact speed v [cm/us] (the bar moves at v/2; default 0.001 = 10 m/s)")
-    parser.add_argument("--shear-modulus", type=Real(gt=0.0), default=0.80, help="G [Mbar]")
-    parser.add_argument("--yield-stress", type=Real(gt=0.0), default=0.01, help="von Mises yield stress [Mbar]")
-    parser.add_argument("--c1", type=Real(ge=0.0), default=0.3, help="linear viscosity coefficient (0 with --c2 0: none)")
-    parser.add_argument("--c2", type=Real(ge=0.0), default=0.25, help="quadratic viscosity coefficient")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
-    parser.add_argument("--periods", type=Real(gt=0.0), default=1.5, help="run time in units of the pulse 2L/c_L")
+@dataclass
+class Params(BaseParams):
+    """An elastic bar striking a rigid wall in 1D strain (an iron-like solid at 10 m/s)."""
+
+    resolution: int = param(200, min=3, help="stress particles along the bar")
+    length: float = param(1.0, gt=0.0, unit="cm", help="bar length L")
+    speed: float = param(0.001, gt=0.0, unit="cm/us",
+                         help="relative impact speed v (the bar moves at v/2; default 0.001 = 10 m/s)")
+    shear_modulus: float = param(0.80, gt=0.0, unit="Mbar", help="shear modulus G")
+    yield_stress: float = param(0.01, gt=0.0, unit="Mbar", help="von Mises yield stress")
+    c1: float = param(0.3, ge=0.0, help="linear viscosity coefficient (0 with --c2 0: none)")
+    c2: float = param(0.25, ge=0.0, help="quadratic viscosity coefficient")
+    cfl: float = param(0.5, gt=0.0, le=1.0, help="Courant number")
+    periods: float = param(1.5, gt=0.0, help="run time in units of the pulse 2L/c_L")
+
+    def end_time(self) -> float:
+        """``t_end`` when given, else ``periods`` pulse durations [us]."""
+        t_end = getattr(self, "t_end", None)
+        return float(t_end) if t_end is not None else self.periods * exact_pulse(self)["duration"]
 
 
-def particle_counts(args) -> tuple[int, int]:
-    return args.resolution - 1, args.resolution
+def particle_counts(params) -> tuple[int, int]:
+    return params.resolution - 1, params.resolution
 
 
-def material(args) -> Solid:
+def material(params) -> Solid:
     eos = MieGruneisen(rho0=7.85, c0=0.4569, s=1.49, gamma0=2.17, name="iron-like")
-    return Solid(eos, ElasticPerfectlyPlastic(args.shear_modulus, args.yield_stress), name="iron-like elastic")
+    return Solid(eos, ElasticPerfectlyPlastic(params.shear_modulus, params.yield_stress), name="iron-like elastic")
 
 
-def exact_pulse(args) -> dict:
+def exact_pulse(params) -> dict:
     """Plateau stress [Mbar] (compression positive) and duration [us] of linear 1D-strain elasticity."""
-    solid = material(args)
+    solid = material(params)
     c_l = solid.longitudinal_speed()
-    return {"stress": solid.eos.rho0 * c_l * 0.5 * args.speed, "duration": 2.0 * args.length / c_l,
+    return {"stress": solid.eos.rho0 * c_l * 0.5 * params.speed, "duration": 2.0 * params.length / c_l,
             "longitudinal_speed": c_l}
 
 
-def exact_stress(x, t, args):
+def exact_stress(x, t, params):
     """Compression ``-sigma_xx`` [Mbar] of linear 1D-strain elasticity at x [cm], times t [us],
     for the bar held at the wall (x = 0 fixed, x = L free, initially moving at -v/2).
 
@@ -89,8 +100,8 @@ def exact_stress(x, t, args):
     (m = 0, 1, ...); after each one the state steps through compression ``+S``, rest-free
     ``0``, tension ``-S`` (the held wall pulls), ``0``, with ``S = rho0 c_L v/2``.
     """
-    ex = exact_pulse(args)
-    c, length = ex["longitudinal_speed"], args.length
+    ex = exact_pulse(params)
+    c, length = ex["longitudinal_speed"], params.length
     t = np.asarray(t, dtype=np.float64)
     periods = int(np.ceil(t.max() * c / (2 * length))) + 1
     m = np.arange(periods)
@@ -99,24 +110,23 @@ def exact_stress(x, t, args):
     return ex["stress"] * np.array([0.0, 1.0, 0.0, -1.0])[np.mod(fronts, 4)]
 
 
-def build(args) -> Scene:
-    solid = material(args)
-    lattice = line_lattice(args.length, args.resolution, "planar")
-    bar = Body("bar", lattice, solid, density=solid.eos.rho0, energy=0.0, velocity=(-0.5 * args.speed, 0.0, 0.0))
-    exact = exact_pulse(args)
-    viscosity = None if args.c1 == 0 and args.c2 == 0 else ScalarViscosity(args.c1, args.c2)
+def build(params) -> Scene:
+    solid = material(params)
+    lattice = line_lattice(params.length, params.resolution, "planar")
+    bar = Body("bar", lattice, solid, density=solid.eos.rho0, energy=0.0, velocity=(-0.5 * params.speed, 0.0, 0.0))
+    viscosity = None if params.c1 == 0 and params.c2 == 0 else ScalarViscosity(params.c1, params.c2)
     return Scene(
         name="elastic_bars",
         geometry="planar",
         bodies=[bar],
-        t_end=args.t_end if args.t_end is not None else args.periods * exact["duration"],
+        t_end=params.end_time(),
         boundary_conditions=[FixedVelocity(0, "stress", [0], (0.0, 0.0, 0.0), "x")],  # the rigid wall
         viscosity=viscosity,
-        cfl=args.cfl,
+        cfl=params.cfl,
     )
 
 
-def wall_history(args, device=None):
+def wall_history(params, device=None):
     """Every step: time [us], wall traction [Mbar] and ``-sigma_xx`` [Mbar] of the middle stress
     particle, from a fresh run of the scene.
 
@@ -128,7 +138,8 @@ def wall_history(args, device=None):
     """
     from wsph.simulation import Simulation
 
-    sim = Simulation(build(args), device=device or args.device, capture=not args.no_capture)
+    sim = Simulation(build(params), device=device or getattr(params, "device", "cpu"),
+                     capture=not getattr(params, "no_capture", False))
     middle = sim.stress.count // 2
     mass = sim.motion.mass.numpy()
 
@@ -172,14 +183,14 @@ def pulse_metrics(times, stress, plateau_window, stress_exact, duration_exact) -
     }
 
 
-def analyse(sim, args) -> dict:
-    exact = exact_pulse(args)
-    history = wall_history(args, device=str(sim.device))
+def analyse(sim, params) -> dict:
+    exact = exact_pulse(params)
+    history = wall_history(params, device=str(sim.device))
     sim.wall_history = history  # for plot()
     t, duration, c_l = history["time"], exact["duration"], exact["longitudinal_speed"]
     wall = pulse_metrics(t, history["wall_traction"], (0.25 * duration, 0.75 * duration), exact["stress"], duration)
     # the middle of the bar is compressed from L/(2 c_L) until the release returns at 3L/(2 c_L)
-    t_mid = 0.5 * args.length / c_l
+    t_mid = 0.5 * params.length / c_l
     middle = pulse_metrics(t, history["middle_stress"], (1.5 * t_mid, 2.5 * t_mid), exact["stress"], 2 * t_mid)
     wall_particle = pulse_metrics(t, history["wall_particle_stress"], (0.25 * duration, 0.75 * duration),
                                   exact["stress"], duration)
@@ -197,7 +208,7 @@ def analyse(sim, args) -> dict:
     return metrics
 
 
-def checks(metrics, args):
+def checks(metrics, params):
     return [
         ("wall traction plateau within 2% of rho0 c_L v/2", abs(metrics["wall_plateau_relative_error"]) <= 0.02,
          f"{100 * metrics['wall_plateau_relative_error']:+.2f}% ({metrics['wall_plateau']:.5g} vs "
@@ -211,18 +222,18 @@ def checks(metrics, args):
     ]
 
 
-def plot(sim, args, path):
+def plot(sim, params, path):
     from wsph.io.plot import profile_plot
 
-    history = getattr(sim, "wall_history", None) or wall_history(args)
+    history = getattr(sim, "wall_history", None) or wall_history(params)
     t = history["time"]
     tt = np.linspace(0.0, t[-1], 4000)
     x_mid = sim.scene.bodies[0].lattice.stress_positions[sim.stress.count // 2, 0]
-    profile_plot(path, f"Elastic bar on a rigid wall, {sim.stress.count} stress particles, v = {args.speed:g} cm/us "
+    profile_plot(path, f"Elastic bar on a rigid wall, {sim.stress.count} stress particles, v = {params.speed:g} cm/us "
                        f"(exact: linear elasticity, wall held)",
-                 [("wall traction [Mbar]", t, history["wall_traction"], tt, exact_stress(0.0, tt, args)),
+                 [("wall traction [Mbar]", t, history["wall_traction"], tt, exact_stress(0.0, tt, params)),
                   (f"-sigma_xx at x = {x_mid:.3g} cm [Mbar]", t, history["middle_stress"], tt,
-                   exact_stress(x_mid, tt, args))],
+                   exact_stress(x_mid, tt, params))],
                  xlabel="t [us]")
 
 

@@ -16,12 +16,16 @@ radius, in initial particle spacings.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import ClassVar
+
 import numpy as np
 
 from wsph.analytic import (l1_error, mean_in_window, noh_post_shock_density, noh_solution, shock_position,
                            sorted_radial_profile)
 from wsph.lattice import line_lattice
-from wsph.params import Int, Real
+from wsph.params import Params as BaseParams
+from wsph.params import param
 from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
 
 DESCRIPTION = "Noh implosion, 1D (planar, cylindrical or spherical), against the exact solution"
@@ -29,43 +33,46 @@ DESCRIPTION = "Noh implosion, 1D (planar, cylindrical or spherical), against the
 #: what the headline error of ``wsph study`` is (the study plot's y axis)
 ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc]\n(spacing-weighted mean |rho - exact|)'
 
-def add_arguments(parser):
-    parser.add_argument("--resolution", type=Int(min=3), default=400, help="stress particles on [0, R] (default 400)")
-    parser.add_argument("--geometry", default="spherical", choices=("planar", "cylindrical", "spherical"),
-                        help="planar | cylindrical | spherical (default spherical)")
-    parser.add_argument("--gamma", type=Real(gt=1.0), default=5.0 / 3.0, help="ratio of specific heats")
-    parser.add_argument("--radius", type=Real(gt=0.0), default=1.0, help="outer radius R [cm]")
-    parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=Real(ge=0.0), default=1.0, help="quadratic viscosity coefficient")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
-    parser.add_argument("--hoop-factor", type=Real(ge=-0.4, le=1.0), default=ScalarViscosity.hoop_factor,
-                        help="viscous stress on the hoop directions, Q = -q diag(1, f, f) "
-                             f"(default {ScalarViscosity.hoop_factor:g}; 1 is the seed's isotropic Q = -q I)")
-    parser.add_argument("--support", type=Real(gt=1.0, le=8.0), default=2.0, help="search radius / spacing")
-    parser.set_defaults(scene_t_end=0.6)
+@dataclass
+class Params(BaseParams):
+    """The parameters of the 1D Noh problem (the seed's set-up by default)."""
+
+    T_END: ClassVar[float] = 0.6  # us
+    resolution: int = param(400, min=3, help="stress particles on [0, R]")
+    geometry: str = param("spherical", choices=("planar", "cylindrical", "spherical"),
+                          help="planar | cylindrical | spherical")
+    gamma: float = param(5.0 / 3.0, gt=1.0, help="ratio of specific heats")
+    radius: float = param(1.0, gt=0.0, unit="cm", help="outer radius R")
+    c1: float = param(1.0, ge=0.0, help="linear viscosity coefficient")
+    c2: float = param(1.0, ge=0.0, help="quadratic viscosity coefficient")
+    cfl: float = param(0.5, gt=0.0, le=1.0, help="Courant number")
+    hoop_factor: float = param(ScalarViscosity.hoop_factor, ge=-0.4, le=1.0,
+                               help="viscous stress on the hoop directions, Q = -q diag(1, f, f) "
+                                    f"(default {ScalarViscosity.hoop_factor:g}; 1 is the seed's isotropic Q = -q I)")
+    support: float = param(2.0, gt=1.0, le=8.0, help="search radius / spacing")
 
 
-def particle_counts(args) -> tuple[int, int]:
+def particle_counts(params) -> tuple[int, int]:
     """(motion, stress) particle counts: N - 1 cell centres and N nodes."""
-    return args.resolution - 1, args.resolution
+    return params.resolution - 1, params.resolution
 
 
-def build(args) -> Scene:
-    lattice = line_lattice(args.radius, args.resolution, args.geometry)
-    gas = Body("gas", lattice, IdealGas(args.gamma), density=1.0, energy=0.0, velocity=(-1.0, 0.0, 0.0))
+def build(params) -> Scene:
+    lattice = line_lattice(params.radius, params.resolution, params.geometry)
+    gas = Body("gas", lattice, IdealGas(params.gamma), density=1.0, energy=0.0, velocity=(-1.0, 0.0, 0.0))
     return Scene(
         name="noh_1d",
-        geometry=args.geometry,
+        geometry=params.geometry,
         bodies=[gas],
-        t_end=args.t_end if args.t_end is not None else args.scene_t_end,
+        t_end=params.end_time(),
         boundary_conditions=[
             FixedVelocity(0, "stress", [0], (0.0, 0.0, 0.0), "x"),
             FixedVelocity(0, "stress", [-1], (-1.0, 0.0, 0.0), "x"),
         ],
-        viscosity=ScalarViscosity(args.c1, args.c2, hoop_factor=args.hoop_factor),
-        cfl=args.cfl,
-        support_scale=args.support,
-        boundary_support_scale=args.support + 1.0,
+        viscosity=ScalarViscosity(params.c1, params.c2, hoop_factor=params.hoop_factor),
+        cfl=params.cfl,
+        support_scale=params.support,
+        boundary_support_scale=params.support + 1.0,
     )
 
 
@@ -73,12 +80,12 @@ def _profile(sim):
     return sorted_radial_profile(sim.fields()["stress"])
 
 
-def analyse(sim, args) -> dict:
+def analyse(sim, params) -> dict:
     r, rho, _ = _profile(sim)
     t = sim.time_now()
-    exact = noh_solution(r, t, gamma=args.gamma, geometry=args.geometry)
-    rho_post = noh_post_shock_density(args.gamma, args.geometry)
-    h0 = args.radius / (args.resolution - 1)
+    exact = noh_solution(r, t, gamma=params.gamma, geometry=params.geometry)
+    rho_post = noh_post_shock_density(params.gamma, params.geometry)
+    h0 = params.radius / (params.resolution - 1)
     # the windows scale with the exact shock radius (0.2 cm for the seed's set-up)
     rs = exact["shock_radius"]
     r_shock = shock_position(r, rho, 0.5 * rho_post)
@@ -99,34 +106,34 @@ def analyse(sim, args) -> dict:
     }
 
 
-def checks(metrics, args):
-    if args.geometry != "spherical" or abs(args.gamma - 5.0 / 3.0) > 1e-12 or args.radius != 1.0:
+def checks(metrics, params):
+    if params.geometry != "spherical" or abs(params.gamma - 5.0 / 3.0) > 1e-12 or params.radius != 1.0:
         return []
     out = []
-    if args.resolution >= 400:  # the seed resolution's targets; at 100 only the L1 one applies
+    if params.resolution >= 400:  # the seed resolution's targets; at 100 only the L1 one applies
         rel = metrics["post_shock_density_mean"] / metrics["post_shock_density_exact"] - 1.0
         out.append(("post-shock density within 3% of 64 on [0.05, 0.15]", abs(rel) <= 0.03, f"{100 * rel:+.2f}%"))
         out.append(("shock within 2 spacings of r = t/3", abs(metrics["shock_offset_spacings"]) <= 2.0,
                     f"{metrics['shock_offset_spacings']:+.2f} spacings"))
         out.append(("L1 density error on [0.05, 0.35] <= 1.0", metrics["l1_density"] <= 1.0,
                     f"{metrics['l1_density']:.4f}"))
-    elif args.resolution == 100:
+    elif params.resolution == 100:
         out.append(("L1 density error at 100 particles <= 2.7", metrics["l1_density"] <= 2.7,
                     f"{metrics['l1_density']:.4f}"))
     return out
 
 
-def plot(sim, args, path):
+def plot(sim, params, path):
     from wsph.io.plot import radial_profiles_plot
 
     r, rho, p = _profile(sim)
     t = sim.time_now()
-    rr = np.linspace(0.0, args.radius, 2000)
-    exact = noh_solution(rr, t, gamma=args.gamma, geometry=args.geometry)
+    rr = np.linspace(0.0, params.radius, 2000)
+    exact = noh_solution(rr, t, gamma=params.gamma, geometry=params.geometry)
     rs = exact["shock_radius"]
-    radial_profiles_plot(path, f"Noh implosion, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress "
+    radial_profiles_plot(path, f"Noh implosion, 1D {params.geometry}, gamma {params.gamma:.3g}, {len(r)} stress "
                                f"particles, t = {t:.3g} us", r, rho, p, rr, exact, "exact (Noh 1987)",
-                         f"exact shock r = {rs:.3g} cm", min(args.radius, 3.0 * rs))
+                         f"exact shock r = {rs:.3g} cm", min(params.radius, 3.0 * rs))
 
 if __name__ == "__main__":
     import sys

@@ -8,6 +8,8 @@ unit inflow speed, tensor viscosity C1 = 1.0, C2 = 0.75, hourglass control. Defa
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from wsph.scenes import _noh_multid as noh
 
 DESCRIPTION = "Noh implosion in 3D (an octant, spherical convergence, post-shock density 64)"
@@ -16,24 +18,28 @@ DIM, GEOMETRY = 3, "planar"
 #: what the headline error of ``wsph study`` is (the study plot's y axis)
 ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc],\nmean of the three rays'
 
-def add_arguments(parser):
-    noh.add_common(parser, cells=24, size=1.2, t_end=0.6, jitter=0.0, c1=1.0, c2=0.75)
+@dataclass
+class Params(noh.NohParams):
+    """The defaults of this scene (see ``NohParams``)."""
+
+    resolution: int = noh.cells_param(24)
+    size: float = noh.size_param(1.2)
 
 
-def particle_counts(args) -> tuple[int, int]:
-    return noh.particle_counts(DIM, args)
+def particle_counts(params) -> tuple[int, int]:
+    return noh.particle_counts(DIM, params)
 
 
-def build(args):
-    return noh.build("noh_3d", DIM, GEOMETRY, args)
+def build(params):
+    return noh.build("noh_3d", DIM, GEOMETRY, params)
 
 
-def analyse(sim, args) -> dict:
-    return noh.analyse(sim, args, DIM, GEOMETRY)
+def analyse(sim, params) -> dict:
+    return noh.analyse(sim, params, DIM, GEOMETRY)
 
 
-def plot(sim, args, path):
-    noh.plot(sim, args, path, DIM, GEOMETRY, "noh_3d")
+def plot(sim, params, path):
+    noh.plot(sim, params, path, DIM, GEOMETRY, "noh_3d")
 
 
 if __name__ == "__main__":

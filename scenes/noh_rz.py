@@ -8,6 +8,9 @@ unit inflow speed, tensor viscosity C1 = 1.0, C2 = 0.75, hourglass control. Defa
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import ClassVar
+
 from wsph.scenes import _noh_multid as noh
 
 DESCRIPTION = "Noh implosion in axisymmetric RZ (the seed's quarter plane), against the exact solution"
@@ -16,23 +19,28 @@ DIM, GEOMETRY = 2, "rz"
 #: what the headline error of ``wsph study`` is (the study plot's y axis)
 ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc],\nmean of the three rays'
 
-def add_arguments(parser):
-    noh.add_common(parser, cells=100, size=5.0, t_end=3.0, jitter=0.02, c1=1.0, c2=0.75)
+@dataclass
+class Params(noh.NohParams):
+    """The defaults of this scene (see ``NohParams``)."""
+
+    T_END: ClassVar[float] = 3.0  # us
+    size: float = noh.size_param(5.0)
+    jitter: float = noh.jitter_param(0.02)
 
 
-def particle_counts(args) -> tuple[int, int]:
-    return noh.particle_counts(DIM, args)
+def particle_counts(params) -> tuple[int, int]:
+    return noh.particle_counts(DIM, params)
 
 
-def build(args):
-    return noh.build("noh_rz", DIM, GEOMETRY, args)
+def build(params):
+    return noh.build("noh_rz", DIM, GEOMETRY, params)
 
 
-def analyse(sim, args) -> dict:
-    return noh.analyse(sim, args, DIM, GEOMETRY)
+def analyse(sim, params) -> dict:
+    return noh.analyse(sim, params, DIM, GEOMETRY)
 
 
-def checks(metrics, args):
+def checks(metrics, params):
     """The seed problem's targets: mean density for R in [0.2, 0.8] cm within 5% of the exact
     post-shock value along z = 0 and the axis, 10% along the diagonal; the shock (half the
     post-shock density) within 0.05 cm of its exact radius on all three rays."""
@@ -49,8 +57,8 @@ def checks(metrics, args):
     return out
 
 
-def plot(sim, args, path):
-    noh.plot(sim, args, path, DIM, GEOMETRY, "noh_rz")
+def plot(sim, params, path):
+    noh.plot(sim, params, path, DIM, GEOMETRY, "noh_rz")
 
 
 if __name__ == "__main__":

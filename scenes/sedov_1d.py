@@ -14,11 +14,15 @@ pressure, total energy drift over the run.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import ClassVar
+
 import numpy as np
 
 from wsph.analytic import peak_position, sedov_solution, sorted_radial_profile
 from wsph.lattice import line_lattice
-from wsph.params import Int, Real, UsageError
+from wsph.params import Params as BaseParams
+from wsph.params import UsageError, param
 from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
 
 DESCRIPTION = "Sedov-Taylor blast wave, 1D (planar, cylindrical or spherical), against the similarity solution"
@@ -26,44 +30,46 @@ DESCRIPTION = "Sedov-Taylor blast wave, 1D (planar, cylindrical or spherical), a
 #: what the headline error of ``wsph study`` is (the study plot's y axis)
 ERROR_LABEL = '|shock radius / exact - 1|\n(peak pressure position)'
 
-def add_arguments(parser):
-    parser.add_argument("--spacing", type=Real(gt=0.0), default=0.2, help="particle spacing [cm] (default 0.2)")
-    parser.add_argument("--radius", type=Real(gt=0.0), default=150.0, help="outer radius [cm]")
-    parser.add_argument("--geometry", default="spherical", choices=("planar", "cylindrical", "spherical"),
-                        help="planar | cylindrical | spherical (default spherical)")
-    parser.add_argument("--gamma", type=Real(gt=1.0), default=1.4, help="ratio of specific heats")
-    parser.add_argument("--hot-radius", type=Real(gt=0.0), default=5.0, help="radius of the energetic core [cm]")
-    parser.add_argument("--hot-energy", type=Real(gt=0.0), default=1.0e4, help="core specific energy [Mbar cc/g]")
-    parser.add_argument("--background-energy", type=Real(ge=0.0), default=0.01, help="[Mbar cc/g]")
-    parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=Real(ge=0.0), default=2.0, help="quadratic viscosity coefficient")
+@dataclass
+class Params(BaseParams):
+    """The seed's 1D Sedov blast (spherical, hot/background energy 1e4/1e-2 by default)."""
+
+    T_END: ClassVar[float] = 50.0  # us
+    spacing: float = param(0.2, gt=0.0, unit="cm", help="particle spacing")
+    radius: float = param(150.0, gt=0.0, unit="cm", help="outer radius")
+    geometry: str = param("spherical", choices=("planar", "cylindrical", "spherical"),
+                          help="planar | cylindrical | spherical")
+    gamma: float = param(1.4, gt=1.0, help="ratio of specific heats")
+    hot_radius: float = param(5.0, gt=0.0, unit="cm", help="radius of the energetic core")
+    hot_energy: float = param(1.0e4, gt=0.0, unit="Mbar cc/g", help="core specific energy")
+    background_energy: float = param(0.01, ge=0.0, unit="Mbar cc/g", help="background specific energy")
+    c1: float = param(1.0, ge=0.0, help="linear viscosity coefficient")
+    c2: float = param(2.0, ge=0.0, help="quadratic viscosity coefficient")
     # the total-energy drift is first order in dt (about -1.7% at 0.5, -0.9% at 0.25)
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.25, help="Courant number")
-    parser.add_argument("--resolution", type=Int(min=3), default=None,
-                        help="number of stress particles (overrides --spacing; used by 'wsph study')")
-    parser.set_defaults(scene_t_end=50.0)
+    cfl: float = param(0.25, gt=0.0, le=1.0, help="Courant number")
+    resolution: int | None = param(None, min=3,
+                                   help="number of stress particles (overrides --spacing; used by 'wsph study')")
+
+    def check(self):
+        """Conditions between fields: at least 3 particles, the hot core inside the sphere."""
+        if n_stress(self) < 3:
+            raise UsageError("--spacing", f"{self.spacing:g} cm leaves {n_stress(self)} particles on "
+                                          f"[0, {self.radius:g}] cm (need >= 3: spacing <= radius / 2)")
+        if not self.hot_radius < self.radius:
+            raise UsageError("--hot-radius", f"{self.hot_radius:g} cm is not inside the radius {self.radius:g} cm")
 
 
-def check(args):
-    """Conditions between flags: at least 3 particles, the hot core inside the sphere."""
-    if n_stress(args) < 3:
-        raise UsageError("--spacing", f"{args.spacing:g} cm leaves {n_stress(args)} particles on "
-                                      f"[0, {args.radius:g}] cm (need >= 3: spacing <= radius / 2)")
-    if not args.hot_radius < args.radius:
-        raise UsageError("--hot-radius", f"{args.hot_radius:g} cm is not inside the radius {args.radius:g} cm")
+def particle_counts(params) -> tuple[int, int]:
+    return n_stress(params) - 1, n_stress(params)
 
 
-def particle_counts(args) -> tuple[int, int]:
-    return n_stress(args) - 1, n_stress(args)
+def n_stress(params) -> int:
+    if params.resolution is not None:
+        return int(params.resolution)
+    return int(round(params.radius / params.spacing)) + 1
 
 
-def n_stress(args) -> int:
-    if args.resolution is not None:
-        return int(args.resolution)
-    return int(round(args.radius / args.spacing)) + 1
-
-
-def hot_energy_profile(lattice, args) -> np.ndarray:
+def hot_energy_profile(lattice, params) -> np.ndarray:
     """Specific energy per stress particle: ``hot_energy`` inside ``hot_radius``, background outside.
 
     The particle whose dual cell straddles the hot radius gets the volume-weighted mix, so
@@ -74,41 +80,41 @@ def hot_energy_profile(lattice, args) -> np.ndarray:
     r = lattice.stress_positions[:, 0]
     h = lattice.spacing
     lo = np.maximum(r - 0.5 * h, 0.0)
-    hi = np.minimum(r + 0.5 * h, args.radius)
-    inside = np.clip(np.minimum(hi, args.hot_radius) - lo, 0.0, None)
-    frac = radial_volume(lo, lo + inside, args.geometry) / radial_volume(lo, hi, args.geometry)
-    return args.background_energy + frac * (args.hot_energy - args.background_energy)
+    hi = np.minimum(r + 0.5 * h, params.radius)
+    inside = np.clip(np.minimum(hi, params.hot_radius) - lo, 0.0, None)
+    frac = radial_volume(lo, lo + inside, params.geometry) / radial_volume(lo, hi, params.geometry)
+    return params.background_energy + frac * (params.hot_energy - params.background_energy)
 
 
-def build(args) -> Scene:
-    lattice = line_lattice(args.radius, n_stress(args), args.geometry)
-    energy = hot_energy_profile(lattice, args)
-    gas = Body("gas", lattice, IdealGas(args.gamma), density=1.0, energy=energy)
+def build(params) -> Scene:
+    lattice = line_lattice(params.radius, n_stress(params), params.geometry)
+    energy = hot_energy_profile(lattice, params)
+    gas = Body("gas", lattice, IdealGas(params.gamma), density=1.0, energy=energy)
     return Scene(
-        name="sedov_1d", geometry=args.geometry, bodies=[gas],
-        t_end=args.t_end if args.t_end is not None else args.scene_t_end,
+        name="sedov_1d", geometry=params.geometry, bodies=[gas],
+        t_end=params.end_time(),
         boundary_conditions=[FixedVelocity(0, "stress", [0, -1], (0.0, 0.0, 0.0), "x")],
-        viscosity=ScalarViscosity(args.c1, args.c2), cfl=args.cfl,
+        viscosity=ScalarViscosity(params.c1, params.c2), cfl=params.cfl,
     )
 
 
-def blast_energy(sim, args) -> float:
+def blast_energy(sim, params) -> float:
     s = sim.stress
     mass = s.mass.numpy()
     # the initial specific energies are recomputed from the scene (the run has changed them)
     e0 = sim.scene.bodies[0].energy
-    return float(np.sum(mass * (np.asarray(e0) - args.background_energy)))
+    return float(np.sum(mass * (np.asarray(e0) - params.background_energy)))
 
 
 def _profile(sim):
     return sorted_radial_profile(sim.fields()["stress"])
 
 
-def analyse(sim, args) -> dict:
+def analyse(sim, params) -> dict:
     r, rho, p = _profile(sim)
     t = sim.time_now()
-    energy = blast_energy(sim, args)
-    exact = sedov_solution(r, t, energy, rho0=1.0, gamma=args.gamma, geometry=args.geometry)
+    energy = blast_energy(sim, params)
+    exact = sedov_solution(r, t, energy, rho0=1.0, gamma=params.gamma, geometry=params.geometry)
     r_peak, p_peak = peak_position(r, p)
     e_final = sim.energy_budget()["total"]
     e_initial = sim.initial_energy_total
@@ -124,8 +130,8 @@ def analyse(sim, args) -> dict:
     }
 
 
-def checks(metrics, args):
-    if args.geometry != "spherical" or args.gamma != 1.4:
+def checks(metrics, params):
+    if params.geometry != "spherical" or params.gamma != 1.4:
         return []
     return [
         ("shock (peak pressure) within 1% of the exact radius", abs(metrics["shock_radius_relative_error"]) <= 0.01,
@@ -137,17 +143,17 @@ def checks(metrics, args):
     ]
 
 
-def plot(sim, args, path):
+def plot(sim, params, path):
     from wsph.io.plot import radial_profiles_plot
 
     r, rho, p = _profile(sim)
     t = sim.time_now()
-    rr = np.linspace(0.0, args.radius, 3000)
-    exact = sedov_solution(rr, t, blast_energy(sim, args), gamma=args.gamma, geometry=args.geometry)
+    rr = np.linspace(0.0, params.radius, 3000)
+    exact = sedov_solution(rr, t, blast_energy(sim, params), gamma=params.gamma, geometry=params.geometry)
     rs = exact["shock_radius"]
-    radial_profiles_plot(path, f"Sedov-Taylor blast, 1D {args.geometry}, gamma {args.gamma:.3g}, {len(r)} stress "
+    radial_profiles_plot(path, f"Sedov-Taylor blast, 1D {params.geometry}, gamma {params.gamma:.3g}, {len(r)} stress "
                                f"particles, t = {t:.3g} us", r, rho, p, rr, exact,
-                         "exact (Sedov similarity solution)", f"exact shock {rs:.3g} cm", min(args.radius, 1.4 * rs),
+                         "exact (Sedov similarity solution)", f"exact shock {rs:.3g} cm", min(params.radius, 1.4 * rs),
                          pressure_first=True)
 
 if __name__ == "__main__":

@@ -14,75 +14,81 @@ drift, and the L1 density error over the blast.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import ClassVar
+
 import numpy as np
 
 from wsph.analytic import l1_error, peak_position, sedov_solution
 from wsph.lattice import grid_lattice
-from wsph.params import Int, Real
+from wsph.params import param
 from wsph.scene import Body, HourglassControl, IdealGas, ReflectingPlane, Scene, TensorViscosity
-from wsph.scenes._noh_multid import add_closest_pairs, add_density_update, add_viscosity_form
+from wsph.scenes._noh_multid import GasForm, add_closest_pairs, density_update_param
 
 DESCRIPTION = "Sedov-Taylor blast, 2D planar (cylindrical blast wave in a quadrant), against the similarity solution"
 
 #: what the headline error of ``wsph study`` is (the study plot's y axis)
 ERROR_LABEL = 'L1 density error of the binned profile\non [0.05 r_s, 1.2 r_s] [g/cc]'
 
-def add_arguments(parser):
-    parser.add_argument("--resolution", type=Int(min=4), default=100, help="cells per side (default 100)")
-    parser.add_argument("--size", type=Real(gt=0.0), default=1.2, help="quadrant side L [cm]")
-    parser.add_argument("--gamma", type=Real(gt=1.0), default=1.4, help="ratio of specific heats")
-    parser.add_argument("--energy", type=Real(gt=0.0), default=1.0, help="blast energy E [Mbar cc/cm], whole plane")
-    parser.add_argument("--hot-radius", type=Real(gt=0.0), default=2.5, help="deposit radius [spacings]")
-    parser.add_argument("--jitter", type=Real(ge=0.0, lt=0.25), default=0.0, help="interior jitter [spacings]")
-    parser.add_argument("--seed", type=Int(min=0), default=0, help="jitter random seed")
-    parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=Real(ge=0.0), default=2.0, help="quadratic viscosity coefficient")
-    parser.add_argument("--hourglass", type=Real(ge=0.0), default=0.1, help="hourglass coefficient (0: off)")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.3, help="Courant number")
-    add_viscosity_form(parser)
+@dataclass
+class Params(GasForm):
+    """The 2D planar Sedov-Taylor blast in a quadrant."""
+
+    T_END: ClassVar[float] = 1.0  # us
+    resolution: int = param(100, min=4, help="cells per side")
+    size: float = param(1.2, gt=0.0, unit="cm", help="quadrant side L")
+    gamma: float = param(1.4, gt=1.0, help="ratio of specific heats")
+    energy: float = param(1.0, gt=0.0, unit="Mbar cc/cm", help="blast energy E, whole plane")
+    hot_radius: float = param(2.5, gt=0.0, unit="spacings", help="deposit radius")
+    jitter: float = param(0.0, ge=0.0, lt=0.25, unit="spacings", help="interior jitter")
+    seed: int = param(0, min=0, help="jitter random seed")
+    c1: float = param(1.0, ge=0.0, help="linear viscosity coefficient")
+    c2: float = param(2.0, ge=0.0, help="quadratic viscosity coefficient")
+    hourglass: float = param(0.1, ge=0.0, help="hourglass coefficient (0: off)")
+    cfl: float = param(0.3, gt=0.0, le=1.0, help="Courant number")
     # the lattice density is not the default here: in the hot, rarefied core stress particles
     # on the y = 0 plane bunch up (two of them 0.001 spacings apart at x = 0.45 cm, t = 0.79 us,
     # 100 cells) and their lattice density diverges; the gradient density does not see it
-    add_density_update(parser, default="gradient")
+    density_update: str = density_update_param("gradient")
 
 
 DIM = 2
 
 
-def particle_counts(args) -> tuple[int, int]:
-    return args.resolution ** 2, (args.resolution + 1) ** 2
+def particle_counts(params) -> tuple[int, int]:
+    return params.resolution ** 2, (params.resolution + 1) ** 2
 
 
-def blast_energy_profile(lattice, args) -> np.ndarray:
+def blast_energy_profile(lattice, params) -> np.ndarray:
     """Specific energy [Mbar cc/g] per stress particle: the quadrant's E/4 spread by mass over
     the particles within the hot radius, and a cold background (1e-9 of the blast's)."""
     h = lattice.spacing
     r = np.linalg.norm(lattice.stress_positions[:, :2], axis=1)
-    hot = r <= args.hot_radius * h + 1e-12
+    hot = r <= params.hot_radius * h + 1e-12
     mass = lattice.stress_volume * 1.0
-    e = np.full(lattice.n_stress, 1e-9 * args.energy / (args.size**2))
-    e[hot] = 0.25 * args.energy / mass[hot].sum()
+    e = np.full(lattice.n_stress, 1e-9 * params.energy / (params.size**2))
+    e[hot] = 0.25 * params.energy / mass[hot].sum()
     return e
 
 
-def build(args) -> Scene:
-    h = args.size / args.resolution
-    lattice = grid_lattice([0.0, 0.0], [args.size, args.size], h, jitter=args.jitter, seed=args.seed)
-    gas = Body("gas", lattice, IdealGas(args.gamma), density=1.0, energy=blast_energy_profile(lattice, args))
-    planes = [ReflectingPlane(0, 0.0), ReflectingPlane(1, 0.0), ReflectingPlane(0, args.size),
-              ReflectingPlane(1, args.size)]
+def build(params) -> Scene:
+    h = params.size / params.resolution
+    lattice = grid_lattice([0.0, 0.0], [params.size, params.size], h, jitter=params.jitter, seed=params.seed)
+    gas = Body("gas", lattice, IdealGas(params.gamma), density=1.0, energy=blast_energy_profile(lattice, params))
+    planes = [ReflectingPlane(0, 0.0), ReflectingPlane(1, 0.0), ReflectingPlane(0, params.size),
+              ReflectingPlane(1, params.size)]
     return Scene(name="sedov_2d", geometry="planar", bodies=[gas],
-                 t_end=args.t_end if args.t_end is not None else 1.0, boundary_conditions=planes,
-                 viscosity=TensorViscosity(args.c1, args.c2, transverse_factor=args.transverse_factor),
-                 hourglass=HourglassControl(args.hourglass) if args.hourglass > 0 else None, cfl=args.cfl,
-                 density_update=args.density_update)
+                 t_end=params.end_time(), boundary_conditions=planes,
+                 viscosity=TensorViscosity(params.c1, params.c2, transverse_factor=params.transverse_factor),
+                 hourglass=HourglassControl(params.hourglass) if params.hourglass > 0 else None, cfl=params.cfl,
+                 density_update=params.density_update)
 
 
-def _binned(fields, args):
+def _binned(fields, params):
     s = fields["stress"]
     r = np.linalg.norm(s["positions"][:, :2], axis=1)
-    h = args.size / args.resolution
-    edges = np.arange(0.0, args.size + h, h)
+    h = params.size / params.resolution
+    edges = np.arange(0.0, params.size + h, h)
     idx = np.digitize(r, edges) - 1
     counts = np.bincount(idx, minlength=len(edges))
     sums = np.bincount(idx, weights=s["density"], minlength=len(edges))
@@ -92,11 +98,11 @@ def _binned(fields, args):
     return r, s["density"], centres, sums[keep] / counts[keep]
 
 
-def analyse(sim, args) -> dict:
+def analyse(sim, params) -> dict:
     t = sim.time_now()
     fields = sim.fields()
-    r, rho, rb, rho_b = _binned(fields, args)
-    exact = sedov_solution(rb, t, args.energy, rho0=1.0, gamma=args.gamma, geometry="cylindrical")
+    r, rho, rb, rho_b = _binned(fields, params)
+    exact = sedov_solution(rb, t, params.energy, rho0=1.0, gamma=params.gamma, geometry="cylindrical")
     rs = exact["shock_radius"]
     r_peak, rho_peak = peak_position(rb, rho_b)
     e0 = sim.initial_energy_total
@@ -107,28 +113,28 @@ def analyse(sim, args) -> dict:
         "shock_radius_exact": rs,
         "shock_radius_rel_error": r_peak / rs - 1.0,
         "peak_density": rho_peak,
-        "peak_density_exact": float((args.gamma + 1) / (args.gamma - 1)),
+        "peak_density_exact": float((params.gamma + 1) / (params.gamma - 1)),
         "energy_drift": e1 / e0 - 1.0,
         "min_density": float(rho.min()),
     }
-    add_closest_pairs(out, fields, args.size / args.resolution)
+    add_closest_pairs(out, fields, params.size / params.resolution)
     return out
 
 
-def checks(metrics, args):
+def checks(metrics, params):
     return [("shock radius within 2% of the similarity solution", abs(metrics["shock_radius_rel_error"]) <= 0.02,
              f"{100 * metrics['shock_radius_rel_error']:+.2f}%")]
 
 
-def plot(sim, args, path):
+def plot(sim, params, path):
     from wsph.io.plot import particles_and_rays_plot
 
     fields = sim.fields()
     s = fields["stress"]
     t = sim.time_now()
-    r, rho, rb, rho_b = _binned(fields, args)
-    rr = np.linspace(1e-6, args.size, 2000)
-    solution = sedov_solution(rr, t, args.energy, rho0=1.0, gamma=args.gamma, geometry="cylindrical")
+    r, rho, rb, rho_b = _binned(fields, params)
+    rr = np.linspace(1e-6, params.size, 2000)
+    solution = sedov_solution(rr, t, params.energy, rho0=1.0, gamma=params.gamma, geometry="cylindrical")
     particles_and_rays_plot(path, f"Sedov 2D planar, {sim.stress.count} stress particles, t = {t:.3g} us",
                             s["positions"], s["density"], [("stress particles", r, rho), ("binned mean", rb, rho_b)],
                             rr, solution["rho"], shock_radius=solution["shock_radius"],

@@ -41,13 +41,16 @@ extremes), minimum density, pressure and energy, and the total energy change.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import math
 
 import numpy as np
 
 from wsph.analytic import l1_error, riemann_solution, shock_position
 from wsph.lattice import equal_mass_line_lattice, line_cell_bounds, line_lattice, radial_volume
-from wsph.params import Int, Real
+from wsph.params import Params as BaseParams
+from wsph.params import param
 from wsph.scene import Body, FixedVelocity, IdealGas, ReflectingPlane, ScalarViscosity, Scene, SceneError
 
 DESCRIPTION = "Planar shock tubes (Sod, 123, LeBlanc; --problem), 1D, against the exact Riemann solution"
@@ -67,33 +70,41 @@ STUDY_COLUMNS = ("shock_position", "contact_blip", "min_density")
 ERROR_LABEL = "L1 density error over the tube [g/cc]\n(spacing-weighted mean |rho - exact|)"
 
 
-def add_arguments(parser):
-    parser.add_argument("--problem", default="sod", choices=sorted(PROBLEMS), help="preset (default sod)")
-    parser.add_argument("--resolution", type=Int(min=4), default=None,
-                        help="cells (motion particles) in the tube; stress particles = cells + 1 "
-                             "(default: sod 400, 123 400, leblanc 900)")
-    parser.add_argument("--lattice", default="uniform", choices=("uniform", "equal-mass"),
-                        help="uniform spacing (default) or cells of equal mass")
-    parser.add_argument("--c1", type=Real(ge=0.0), default=1.0, help="linear viscosity coefficient")
-    parser.add_argument("--c2", type=Real(ge=0.0), default=1.0, help="quadratic viscosity coefficient")
-    parser.add_argument("--cfl", type=Real(gt=0.0, le=1.0), default=0.5, help="Courant number")
-    parser.add_argument("--support", type=Real(gt=1.0, le=8.0), default=2.0, help="search radius / spacing")
-    parser.add_argument("--blip-spacings", type=Real(gt=0.0), default=5.0,
-                        help="half width of the window around the contact for the pressure blip, in spacings")
+@dataclass
+class Params(BaseParams):
+    """A 1D shock tube (Sod by default; Toro's test 2 as "123", LeBlanc)."""
+
+    problem: str = param("sod", choices=sorted(PROBLEMS), help="preset")
+    resolution: int | None = param(None, min=4,
+                                   help="cells (motion particles) in the tube; stress particles = cells + 1 "
+                                        "(default: sod 400, 123 400, leblanc 900)")
+    lattice: str = param("uniform", choices=("uniform", "equal-mass"),
+                         help="uniform spacing (default) or cells of equal mass")
+    c1: float = param(1.0, ge=0.0, help="linear viscosity coefficient")
+    c2: float = param(1.0, ge=0.0, help="quadratic viscosity coefficient")
+    cfl: float = param(0.5, gt=0.0, le=1.0, help="Courant number")
+    support: float = param(2.0, gt=1.0, le=8.0, help="search radius / spacing")
+    blip_spacings: float = param(5.0, gt=0.0,
+                                 help="half width of the window around the contact for the pressure blip, in spacings")
+
+    def end_time(self) -> float:
+        """``t_end`` when given, else the preset's end time [us]."""
+        t_end = getattr(self, "t_end", None)
+        return float(t_end) if t_end is not None else PROBLEMS[self.problem]["t_end"]
 
 
-def particle_counts(args) -> tuple[int, int]:
+def particle_counts(params) -> tuple[int, int]:
     """(motion, stress) particle counts: one motion particle per cell, cells + 1 nodes."""
-    n = resolution(args)
+    n = resolution(params)
     return n, n + 1
 
 
-def preset(args) -> dict:
-    return PROBLEMS[args.problem]
+def preset(params) -> dict:
+    return PROBLEMS[params.problem]
 
 
-def resolution(args) -> int:
-    n = args.resolution if args.resolution is not None else preset(args)["resolution"]
+def resolution(params) -> int:
+    n = params.resolution if params.resolution is not None else preset(params)["resolution"]
     if int(n) < 4:
         raise SceneError("resolution", f"need at least 4 cells (got {n})")
     return int(n)
@@ -122,11 +133,11 @@ def cell_averages(lattice, pr: dict):
     return density, energy, velocity
 
 
-def build(args) -> Scene:
-    pr = preset(args)
-    n = resolution(args)
+def build(params) -> Scene:
+    pr = preset(params)
+    n = resolution(params)
     lo, hi, x0 = pr["lo"], pr["hi"], pr["x0"]
-    if args.lattice == "uniform":
+    if params.lattice == "uniform":
         lattice = line_lattice(hi - lo, n + 1, "planar", origin=lo)
     else:
         rl, rr = pr["left"][0], pr["right"][0]
@@ -136,7 +147,7 @@ def build(args) -> Scene:
             raise SceneError("lattice", f"equal-mass lattice of {n} cells: {exc}") from None
     density, energy, velocity = cell_averages(lattice, pr)
     gas = Body("gas", lattice, IdealGas(pr["gamma"]), density=density, energy=energy, velocity=velocity)
-    if args.problem == "123":
+    if params.problem == "123":
         # pistons moving with the gas: no wave from the ends
         conditions = [FixedVelocity(0, "stress", [0], (pr["left"][1], 0.0, 0.0), "x"),
                       FixedVelocity(0, "stress", [-1], (pr["right"][1], 0.0, 0.0), "x")]
@@ -146,12 +157,12 @@ def build(args) -> Scene:
         name="shock_tube",
         geometry="planar",
         bodies=[gas],
-        t_end=args.t_end if args.t_end is not None else pr["t_end"],
+        t_end=params.end_time(),
         boundary_conditions=conditions,
-        viscosity=ScalarViscosity(args.c1, args.c2),
-        cfl=args.cfl,
-        support_scale=args.support,
-        boundary_support_scale=args.support + 1.0,
+        viscosity=ScalarViscosity(params.c1, params.c2),
+        cfl=params.cfl,
+        support_scale=params.support,
+        boundary_support_scale=params.support + 1.0,
     )
 
 
@@ -164,14 +175,14 @@ def _profile(sim):
             {"x": m["positions"][mo, 0], "u": m["velocity"][mo, 0]})
 
 
-def analyse(sim, args) -> dict:
-    pr = preset(args)
+def analyse(sim, params) -> dict:
+    pr = preset(params)
     s, m = _profile(sim)
     t = sim.time_now()
     x = s["x"]
     exact = riemann_solution(x, t, pr["left"], pr["right"], pr["gamma"], x0=pr["x0"])
     star = exact["star"]
-    n = resolution(args)
+    n = resolution(params)
     h0 = (pr["hi"] - pr["lo"]) / n
     out = {}
     lo, hi = max(pr["lo"], x.min()), min(pr["hi"], x.max())
@@ -188,7 +199,7 @@ def analyse(sim, args) -> dict:
     else:
         out["shock_position"] = math.nan
     x_contact = pr["x0"] + star.contact * t
-    near = np.abs(x - x_contact) <= args.blip_spacings * s["spacing"]
+    near = np.abs(x - x_contact) <= params.blip_spacings * s["spacing"]
     if near.any() and star.p > 0:
         rel = s["pressure"][near] / star.p - 1.0
         out["contact_blip"] = float(np.max(np.abs(rel)))
@@ -200,7 +211,7 @@ def analyse(sim, args) -> dict:
     out["min_density"] = float(s["density"].min())
     out["min_pressure"] = float(s["pressure"].min())
     out["min_energy"] = float(s["energy"].min())
-    if args.problem == "123":
+    if params.problem == "123":
         centre = int(np.argmin(np.abs(x - pr["x0"])))
         out["centre_density"] = float(s["density"][centre])
         out["centre_density_exact"] = star.rho_left
@@ -209,7 +220,7 @@ def analyse(sim, args) -> dict:
     # the pistons of the 123 problem take the work p u t out of the tube at each end (no wave
     # reaches them, so p and u there stay the initial ones); walls do no work
     work_out = 0.0
-    if args.problem == "123":
+    if params.problem == "123":
         (_, ul, pl), (_, ur, p_r) = pr["left"], pr["right"]
         work_out = (p_r * ur - pl * ul) * t
     out["energy_change_expected"] = 0.0 - work_out / abs(budget0["total"])
@@ -218,7 +229,7 @@ def analyse(sim, args) -> dict:
     return out
 
 
-def checks(metrics, args):
+def checks(metrics, params):
     out = []
     finite = all(math.isfinite(v) for v in (metrics["l1_density"], metrics["min_density"], metrics["min_pressure"]))
     out.append(("run finite, density and pressure positive", finite and metrics["min_density"] > 0
@@ -226,7 +237,7 @@ def checks(metrics, args):
                                                    f"min p {metrics['min_pressure']:.4g}"))
     # LeBlanc's shock runs ahead at these resolutions (the excess heat of the contact; it falls
     # with resolution): reported, not checked
-    if args.problem == "sod" and math.isfinite(metrics.get("shock_position", math.nan)):
+    if params.problem == "sod" and math.isfinite(metrics.get("shock_position", math.nan)):
         off = metrics["shock_offset_spacings"]
         out.append(("shock within 2 spacings of the exact position", abs(off) <= 2.0,
                     f"{metrics['shock_position']:.4f} vs {metrics['shock_position_exact']:.4f} ({off:+.2f} spacings)"))
@@ -236,10 +247,10 @@ def checks(metrics, args):
     return out
 
 
-def plot(sim, args, path):
+def plot(sim, params, path):
     from wsph.io.plot import _pyplot
 
-    pr = preset(args)
+    pr = preset(params)
     s, m = _profile(sim)
     t = sim.time_now()
     xx = np.linspace(min(pr["lo"], s["x"].min()), max(pr["hi"], s["x"].max()), 4000)
@@ -255,11 +266,11 @@ def plot(sim, args, path):
                 + " particles")
         ax.set_xlabel("x [cm]")
         ax.set_ylabel(label)
-        if args.problem == "leblanc" and ("density" in label or "pressure" in label):
+        if params.problem == "leblanc" and ("density" in label or "pressure" in label):
             ax.set_yscale("log")
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-    fig.suptitle(f"shock tube {args.problem}, {resolution(args)} cells ({args.lattice}), t = {t:.3g} us", fontsize=10)
+    fig.suptitle(f"shock tube {params.problem}, {resolution(params)} cells ({params.lattice}), t = {t:.3g} us", fontsize=10)
     fig.tight_layout()
     import os
 

@@ -36,12 +36,15 @@ budget (kinetic, internal, plastic work; total against the initial kinetic energ
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import ClassVar
+
 import numpy as np
 
 from wsph.materials import MATERIALS, Solid
-from wsph.params import Int, Real
+from wsph.params import param
 from wsph.scene import Scene
-from wsph.scenes._taylor import (add_method_arguments, check_cells, impact_faces, plot_rods, rest_checks,
+from wsph.scenes._taylor import (TaylorMethod, check_cells, impact_faces, plot_rods, rest_checks,
                                  rod_metrics, rod_scene)
 
 DESCRIPTION = ("copper-bar Taylor benchmark in RZ (227 m/s on a rigid wall; --wall mirror, --rods two bars): "
@@ -63,65 +66,63 @@ ERROR_LABEL = "|final length / 2.15 cm - 1|"
 PROBE_RESOLUTION = 3
 
 
-def add_arguments(parser):
-    variant = parser.add_mutually_exclusive_group()
-    variant.add_argument("--wall", action="store_true",
-                         help="a mirror plane (reflecting plane) instead of the rigid wall that only pushes")
-    variant.add_argument("--rods", action="store_true",
-                         help="two bars meeting head-on, each at --speed, joined by contact")
-    parser.add_argument("--resolution", type=Int(min=2), default=None,
-                        help=f"cells across the radius (spacing = radius / N; default {DEFAULT_RESOLUTION})")
-    parser.add_argument("--spacing", type=Real(gt=0.0), default=None,
-                        help="lattice spacing h [cm] (overrides --resolution)")
-    parser.add_argument("--radius", type=Real(gt=0.0), default=RADIUS, help="bar radius [cm]")
-    parser.add_argument("--length", type=Real(gt=0.0), default=LENGTH, help="bar length [cm]")
-    parser.add_argument("--speed", type=Real(gt=0.0, le=1.0), default=SPEED,
-                        help="impact speed [cm/us] (each bar with --rods; default 0.0227 = 227 m/s)")
-    add_method_arguments(parser)
-    parser.set_defaults(scene_t_end=T_END)
+@dataclass
+class Params(TaylorMethod):
+    """The copper-bar Taylor benchmark in RZ (rigid wall, 8 cells across the radius by default)."""
+
+    T_END: ClassVar[float] = T_END
+    wall: bool = param(False, exclusive="variant",
+                       help="a mirror plane (reflecting plane) instead of the rigid wall that only pushes")
+    rods: bool = param(False, exclusive="variant", help="two bars meeting head-on, each at --speed, joined by contact")
+    resolution: int | None = param(None, min=2, help=f"cells across the radius (spacing = radius / N; default "
+                                                     f"{DEFAULT_RESOLUTION})")
+    spacing: float | None = param(None, gt=0.0, unit="cm", help="lattice spacing h (overrides --resolution)")
+    radius: float = param(RADIUS, gt=0.0, unit="cm", help="bar radius")
+    length: float = param(LENGTH, gt=0.0, unit="cm", help="bar length")
+    speed: float = param(SPEED, gt=0.0, le=1.0, unit="cm/us",
+                         help="impact speed (each bar with --rods; default 0.0227 = 227 m/s)")
+
+    def check(self):
+        """The lattice: at least 2 cells each way, the radius a whole number of spacings."""
+        check_cells(self.radius, self.length, _spacing(self))
 
 
-def _spacing(args) -> float:
-    """The spacing [cm] of ``args``: ``--spacing``, else radius / ``--resolution``."""
-    if args.spacing is not None:
-        return float(args.spacing)
-    return args.radius / (DEFAULT_RESOLUTION if args.resolution is None else int(args.resolution))
+def _spacing(params) -> float:
+    """The spacing [cm] of ``params``: ``--spacing``, else radius / ``--resolution``."""
+    if params.spacing is not None:
+        return float(params.spacing)
+    return params.radius / (DEFAULT_RESOLUTION if params.resolution is None else int(params.resolution))
 
 
-def check(args):
-    """The lattice: at least 2 cells each way, the radius a whole number of spacings."""
-    check_cells(args.radius, args.length, _spacing(args))
-
-
-def particle_counts(args) -> tuple[int, int]:
+def particle_counts(params) -> tuple[int, int]:
     """(motion, stress): n_r n_z cells and (n_r + 1)(n_z + 1) nodes per bar."""
-    n_r, n_z = check_cells(args.radius, args.length, _spacing(args))
-    bars = 2 if args.rods else 1
+    n_r, n_z = check_cells(params.radius, params.length, _spacing(params))
+    bars = 2 if params.rods else 1
     return bars * n_r * n_z, bars * (n_r + 1) * (n_z + 1)
 
 
-def material(args) -> Solid:
+def material(params) -> Solid:
     return MATERIALS["copper_taylor_benchmark"]()
 
 
-def build(args) -> Scene:
-    if args.spacing is None:
-        n = DEFAULT_RESOLUTION if args.resolution is None else int(args.resolution)
+def build(params) -> Scene:
+    if params.spacing is None:
+        n = DEFAULT_RESOLUTION if params.resolution is None else int(params.resolution)
         if n < 2:
             raise ValueError(f"resolution: {n} leaves fewer than 2 cells across the radius")
-        args.spacing = args.radius / n
-    if args.wall and args.rods:
+        params.spacing = params.radius / n
+    if params.wall and params.rods:
         raise ValueError("wall: --wall (mirror plane) and --rods (two bars) exclude each other")
-    rigid = not (args.wall or args.rods)
-    name = "taylor_copper_rz" + ("_wall" if args.wall else ("_rods" if args.rods else ""))
-    return rod_scene(args, material, name, mirror=args.wall, rigid=rigid, rod_names=("bar", "bar (lower)"))
+    rigid = not (params.wall or params.rods)
+    name = "taylor_copper_rz" + ("_wall" if params.wall else ("_rods" if params.rods else ""))
+    return rod_scene(params, material, name, mirror=params.wall, rigid=rigid, rod_names=("bar", "bar (lower)"))
 
 
-def analyse(sim, args) -> dict:
-    out = rod_metrics(sim, args.spacing, args.speed)
+def analyse(sim, params) -> dict:
+    out = rod_metrics(sim, params.spacing, params.speed)
     s = sim.fields()["stress"]
     y, eps = s["positions"], s["plastic_strain"]
-    face = impact_faces(sim, args.spacing)[0]
+    face = impact_faces(sim, params.spacing)[0]
     on_axis = face[np.argmin(y[face, 0])]
     out["plastic_strain_face_axis"] = float(eps[on_axis])
     out["max_plastic_strain_at"] = [float(v) for v in y[int(np.argmax(eps)), :2]]
@@ -132,11 +133,11 @@ def analyse(sim, args) -> dict:
     return out
 
 
-def checks(metrics, args) -> list:
-    out = rest_checks(metrics, not args.wall, energy_tolerance=0.005)
+def checks(metrics, params) -> list:
+    out = rest_checks(metrics, not params.wall, energy_tolerance=0.005)
     out += [
-        ("reached the end", metrics["t_reached"] >= sim_end(args) * (1 - 1e-9),
-         f"t = {metrics['t_reached']:.4g} us of {sim_end(args):.4g}"),
+        ("reached the end", metrics["t_reached"] >= sim_end(params) * (1 - 1e-9),
+         f"t = {metrics['t_reached']:.4g} us of {sim_end(params):.4g}"),
         ("final length", abs(metrics["final_length_rel_error"]) < 0.015,
          f"{metrics['final_length']:.4f} cm vs {REFERENCE['length']} "
          f"({100 * metrics['final_length_rel_error']:+.2f}%, 1.5% allowed; published {PUBLISHED['length']})"),
@@ -147,18 +148,18 @@ def checks(metrics, args) -> list:
     return out
 
 
-def sim_end(args) -> float:
-    return float(args.t_end if args.t_end is not None else args.scene_t_end)
+def sim_end(params) -> float:
+    return float(params.end_time())
 
 
-def plot(sim, args, path):
-    kind = "mirror wall" if args.wall else ("two bars" if args.rods else "rigid wall")
-    m = analyse(sim, args)
-    return plot_rods(sim, path, f"copper Taylor bar RZ ({kind}, {args.speed * 1e4:.0f} m/s, h = {args.spacing:.4g} cm, "
+def plot(sim, params, path):
+    kind = "mirror wall" if params.wall else ("two bars" if params.rods else "rigid wall")
+    m = analyse(sim, params)
+    return plot_rods(sim, path, f"copper Taylor bar RZ ({kind}, {params.speed * 1e4:.0f} m/s, h = {params.spacing:.4g} cm, "
                                 f"{sim.stress.count} stress particles), t = {sim.time_now():.3g} us; final length "
                                 f"{m['final_length']:.3f} cm, foot radius {m['footprint_radius']:.3f} cm, largest "
                                 f"plastic strain {m['max_plastic_strain']:.2f}",
-                     radius=args.radius, reference=REFERENCE, reference_name="published FE/meshfree")
+                     radius=params.radius, reference=REFERENCE, reference_name="published FE/meshfree")
 
 
 if __name__ == "__main__":

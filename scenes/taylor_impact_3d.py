@@ -34,14 +34,16 @@ from __future__ import annotations
 
 import copy
 import time
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from wsph.lattice import quarter_cylinder_lattice
 from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
-from wsph.params import Int, Real
+from wsph.params import param
 from wsph.scene import Body, Contact, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene
-from wsph.scenes._taylor import add_method_arguments, viscosity
+from wsph.scenes._taylor import TaylorMethod, viscosity
 
 DESCRIPTION = ("Taylor impact of an Armco iron rod in 3D (a quarter cylinder; rigid wall, --wall mirror, --rods): "
                "final length and face radius against the experiment and the RZ run")
@@ -62,71 +64,69 @@ ERROR_LABEL = "|final length / experiment - 1|"
 PROBE_RESOLUTION = 2
 
 
-def add_arguments(parser):
-    wall = parser.add_mutually_exclusive_group()
-    wall.add_argument("--wall", action="store_true",
-                      help="the rod on a frictionless mirror wall (reflecting plane z = 0) instead of the rigid "
-                           "wall that only pushes")
-    wall.add_argument("--rods", action="store_true",
-                      help="two quarter rods meeting head-on at z = 0 (each at --speed), joined by the 3D contact "
-                           "condition, instead of one rod on the rigid wall")
-    parser.add_argument("--resolution", type=Int(min=2), default=4,
-                        help="cells across the radius (default 4: h = 0.095 cm; 432 motion and 700 stress particles)")
-    parser.add_argument("--strength", choices=("johnson-cook", "perfect"), default="johnson-cook",
-                        help="strength model (default johnson-cook, published Armco constants)")
-    parser.add_argument("--yield-stress", type=Real(gt=0.0), default=0.0075,
-                        help="von Mises yield stress [Mbar] for --strength perfect (default 0.0075)")
-    parser.add_argument("--speed", type=Real(gt=0.0, le=1.0), default=SPEED,
-                        help="impact speed [cm/us] (default 0.0221 = 221 m/s)")
-    parser.add_argument("--no-rz-reference", action="store_true",
-                        help="skip the RZ run at the same spacing that the analysis compares with")
-    add_method_arguments(parser)
-    parser.set_defaults(scene_t_end=60.0)
+@dataclass
+class Params(TaylorMethod):
+    """The Taylor impact of an Armco iron quarter rod in 3D (rigid wall, 4 cells across the radius)."""
+
+    T_END: ClassVar[float] = 60.0  # us
+    wall: bool = param(False, exclusive="wall",
+                       help="the rod on a frictionless mirror wall (reflecting plane z = 0) instead of the rigid "
+                            "wall that only pushes")
+    rods: bool = param(False, exclusive="wall",
+                       help="two quarter rods meeting head-on at z = 0 (each at --speed), joined by the 3D contact "
+                            "condition, instead of one rod on the rigid wall")
+    resolution: int = param(4, min=2, help="cells across the radius (default 4: h = 0.095 cm; 432 motion and 700 "
+                                           "stress particles)")
+    strength: str = param("johnson-cook", choices=("johnson-cook", "perfect"),
+                          help="strength model (default johnson-cook, published Armco constants)")
+    yield_stress: float = param(0.0075, gt=0.0, unit="Mbar", help="von Mises yield stress for --strength perfect")
+    speed: float = param(SPEED, gt=0.0, le=1.0, unit="cm/us", help="impact speed (default 0.0221 = 221 m/s)")
+    no_rz_reference: bool = param(False, help="skip the RZ run at the same spacing that the analysis compares with")
 
 
-def _spacing(args) -> float:
-    return RADIUS / args.resolution
+def _spacing(params) -> float:
+    return RADIUS / params.resolution
 
 
-def particle_counts(args) -> tuple[int, int]:
+def particle_counts(params) -> tuple[int, int]:
     """(motion, stress): N^2 n_z cells and (N + 1)^2 (n_z + 1) nodes per rod, n_z = round(L / h)."""
-    n, n_z = args.resolution, max(int(round(LENGTH / _spacing(args))), 1)
-    rods = 2 if args.rods else 1
+    n, n_z = params.resolution, max(int(round(LENGTH / _spacing(params))), 1)
+    rods = 2 if params.rods else 1
     return rods * n * n * n_z, rods * (n + 1) ** 2 * (n_z + 1)
 
 
-def material(args) -> Solid:
+def material(params) -> Solid:
     iron = MATERIALS["armco_iron"]()
-    if args.strength == "perfect":
-        iron = Solid(copy.deepcopy(iron.eos), ElasticPerfectlyPlastic(iron.shear_modulus, args.yield_stress),
+    if params.strength == "perfect":
+        iron = Solid(copy.deepcopy(iron.eos), ElasticPerfectlyPlastic(iron.shear_modulus, params.yield_stress),
                      name="Armco iron (perfect plasticity)", source=iron.source)
     return iron
 
 
-def build(args) -> Scene:
-    solid = material(args)
-    bodies = [Body("rod", quarter_cylinder_lattice(RADIUS, LENGTH, args.resolution), solid, density=solid.eos.rho0,
-                   velocity=(0.0, 0.0, -args.speed))]
+def build(params) -> Scene:
+    solid = material(params)
+    bodies = [Body("rod", quarter_cylinder_lattice(RADIUS, LENGTH, params.resolution), solid, density=solid.eos.rho0,
+                   velocity=(0.0, 0.0, -params.speed))]
     conditions = [ReflectingPlane(axis=0, position=0.0), ReflectingPlane(axis=1, position=0.0)]
-    if args.rods:
-        lower = material(args)
-        bodies.append(Body("rod (lower)", quarter_cylinder_lattice(RADIUS, LENGTH, args.resolution, direction=-1),
-                           lower, density=lower.eos.rho0, velocity=(0.0, 0.0, args.speed)))
+    if params.rods:
+        lower = material(params)
+        bodies.append(Body("rod (lower)", quarter_cylinder_lattice(RADIUS, LENGTH, params.resolution, direction=-1),
+                           lower, density=lower.eos.rho0, velocity=(0.0, 0.0, params.speed)))
         conditions.append(Contact(bodies=(0, 1)))
-    elif args.wall:
+    elif params.wall:
         conditions.append(ReflectingPlane(axis=2, position=0.0))
     else:
         conditions.append(RigidWall(axis=2, position=0.0, bodies=(0,)))
-    conditions += [FreeSurface(b, plane_stress=not args.no_plane_stress) for b in range(len(bodies))]
+    conditions += [FreeSurface(b, plane_stress=not params.no_plane_stress) for b in range(len(bodies))]
     # room for the mushroomed face (about twice the radius) and a rebound
-    z_lo = -1.5 * LENGTH if args.rods else -0.5 * LENGTH
+    z_lo = -1.5 * LENGTH if params.rods else -0.5 * LENGTH
     domain = ((-0.5 * RADIUS, -0.5 * RADIUS, z_lo), (4.0 * RADIUS, 4.0 * RADIUS, 1.5 * LENGTH))
-    name = "taylor_impact_3d" + ("_wall" if args.wall else "_rods" if args.rods else "")
+    name = "taylor_impact_3d" + ("_wall" if params.wall else "_rods" if params.rods else "")
     return Scene(
         name=name, geometry="planar", bodies=bodies,
-        boundary_conditions=conditions, t_end=args.t_end if args.t_end is not None else args.scene_t_end,
-        viscosity=viscosity(args), hourglass=HourglassControl(args.hourglass) if args.hourglass > 0 else None,
-        cfl=args.cfl, domain=domain, support=args.support, support_stretch_limit=args.stretch_limit,
+        boundary_conditions=conditions, t_end=params.end_time(),
+        viscosity=viscosity(params), hourglass=HourglassControl(params.hourglass) if params.hourglass > 0 else None,
+        cfl=params.cfl, domain=domain, support=params.support, support_stretch_limit=params.stretch_limit,
     )
 
 
@@ -141,42 +141,33 @@ def rod_shape(positions: np.ndarray, face: np.ndarray, spacing: float, up: bool 
             "footprint_radius": float(r[near].max())}
 
 
-def rz_reference(args) -> dict:
+def rz_reference(params) -> dict:
     """The RZ run of the same rod at the same spacing, wall and method flags (final length,
     face radius, wall time)."""
-    from wsph.runner import make_parser
+    from wsph.runner import arguments
     from wsph.scenes import taylor_impact_rz as rz
     from wsph.simulation import Simulation
 
-    flags = ["--resolution", str(args.resolution), "--strength", args.strength, "--yield-stress",
-             repr(args.yield_stress), "--speed", repr(args.speed), "--c1", repr(args.c1), "--c2", repr(args.c2),
-             "--viscosity", args.viscosity, "--switch-floor", repr(args.switch_floor), "--hourglass",
-             repr(args.hourglass), "--cfl", repr(args.cfl), "--support", args.support, "--stretch-limit",
-             repr(args.stretch_limit)] + (["--wall"] if args.wall else [] if args.rods else ["--rigid-wall"])
-    if args.surface_floor is not None:
-        flags += ["--surface-floor", repr(args.surface_floor)]
-    if args.no_plane_stress:
-        flags.append("--no-plane-stress")
-    if args.t_end is not None:
-        flags += ["--t-end", repr(args.t_end)]
-    rz_args = make_parser(rz).parse_args(flags)
+    wall = {"wall": True} if params.wall else {} if params.rods else {"rigid_wall": True}
+    rz_args = arguments(rz, **params.method_values(), **wall, resolution=params.resolution, strength=params.strength,
+                        yield_stress=params.yield_stress, speed=params.speed, t_end=getattr(params, "t_end", None))
     t0 = time.perf_counter()
-    sim = Simulation(rz.build(rz_args), device=args.device or "cpu", cadence=50)
+    sim = Simulation(rz.build(rz_args), device=getattr(params, "device", None) or "cpu", cadence=50)
     sim.run()
     m = rz.analyse(sim, rz_args)
-    rest = m["max_speed_over_impact"] if args.wall else m["max_relative_speed_over_impact"]
+    rest = m["max_speed_over_impact"] if params.wall else m["max_relative_speed_over_impact"]
     return {"final_length": m["final_length"], "contact_radius": m["contact_radius"],
             "footprint_radius": m["footprint_radius"], "max_relative_speed_over_impact": rest,
             "steps": sim.step_count(),
             "wall_seconds": time.perf_counter() - t0}
 
 
-def analyse(sim, args) -> dict:
-    h = _spacing(args)
+def analyse(sim, params) -> dict:
+    h = _spacing(params)
     f = sim.fields()
     y = f["stress"]["positions"]
     v = f["motion"]["velocity"]
-    out = {"spacing": h, "resolution": args.resolution, "steps": sim.step_count(),
+    out = {"spacing": h, "resolution": params.resolution, "steps": sim.step_count(),
            "n_motion": sim.motion.count, "n_stress": sim.stress.count}
     shapes = []
     for b, body in enumerate(sim.scene.bodies):
@@ -214,14 +205,14 @@ def analyse(sim, args) -> dict:
     rebound, relative = [], []
     for a, e in sim.motion.ranges:
         v_cm = np.sum(mass[a:e, None] * v[a:e], axis=0) / mass[a:e].sum()
-        frame = v[a:e] - v_cm if not args.wall else v[a:e]  # a rod on a mirror cannot leave: at rest in the lab
-        rebound.append(float(np.linalg.norm(v_cm) / args.speed))
-        relative.append(float(np.linalg.norm(frame, axis=1).max() / args.speed))
+        frame = v[a:e] - v_cm if not params.wall else v[a:e]  # a rod on a mirror cannot leave: at rest in the lab
+        rebound.append(float(np.linalg.norm(v_cm) / params.speed))
+        relative.append(float(np.linalg.norm(frame, axis=1).max() / params.speed))
     out["rebound_speed_over_impact"] = max(rebound)
     out["max_relative_speed_over_impact"] = max(relative)
     out["finite"] = bool(np.isfinite(y).all() and np.isfinite(v).all())
-    if not args.no_rz_reference:
-        ref = rz_reference(args)
+    if not params.no_rz_reference:
+        ref = rz_reference(params)
         for key in ("final_length", "contact_radius", "footprint_radius", "max_relative_speed_over_impact", "steps",
                     "wall_seconds"):
             out[f"rz_{key}"] = ref[key]
@@ -230,23 +221,23 @@ def analyse(sim, args) -> dict:
     return out
 
 
-def checks(metrics, args) -> list:
+def checks(metrics, params) -> list:
     out = [("finite", metrics["finite"], "no NaN or Inf"),
            ("energy", abs(metrics["energy_total_rel_change"]) < 0.02,
             f"total energy (+ wall_absorbed) change {100 * metrics['energy_total_rel_change']:+.2f}% of the initial "
             f"kinetic (< 2%)"),
-           ("on the wall's side" if not args.rods else "no interpenetration", metrics["behind_wall_spacings"] <= 1e-3,
+           ("on the wall's side" if not params.rods else "no interpenetration", metrics["behind_wall_spacings"] <= 1e-3,
             f"deepest particle {metrics['behind_wall_spacings']:.2e} spacings behind the "
-            f"{'other rod' if args.rods else 'wall'} (<= 1e-3)")]
-    if args.t_end is None:  # the full run: the flow has stopped, what is left rings elastically
+            f"{'other rod' if params.rods else 'wall'} (<= 1e-3)")]
+    if getattr(params, "t_end", None) is None:  # the full run: the flow has stopped, what is left rings elastically
         rz_rest = metrics.get("rz_max_relative_speed_over_impact")
-        out.append(("at rest" + ("" if args.wall else " in the rod's frame"),
+        out.append(("at rest" + ("" if params.wall else " in the rod's frame"),
                     metrics["max_relative_speed_over_impact"] < REST_TOLERANCE,
                     f"largest speed {100 * metrics['max_relative_speed_over_impact']:.2f}% of the impact speed "
                     f"(< {100 * REST_TOLERANCE:g}%" + (f"; RZ {100 * rz_rest:.2f}%)" if rz_rest is not None else ")")
-                    + ("" if args.wall else f"; the rod moves off at "
+                    + ("" if params.wall else f"; the rod moves off at "
                                             f"{100 * metrics['rebound_speed_over_impact']:.2f}%")))
-    if "final_length_vs_rz" in metrics and args.t_end is None:
+    if "final_length_vs_rz" in metrics and getattr(params, "t_end", None) is None:
         out += [
             ("length vs RZ", abs(metrics["final_length_vs_rz"]) < RZ_TOLERANCE["length"],
              f"{metrics['final_length']:.4f} cm vs {metrics['rz_final_length']:.4f} "
@@ -258,7 +249,7 @@ def checks(metrics, args) -> list:
     return out
 
 
-def plot(sim, args, path):
+def plot(sim, params, path):
     """The rod at the end in the r-z plane (every stress particle at its distance from the axis),
     coloured by plastic strain, with the experiment's length and face radius marked."""
     from wsph.io.plot import _pyplot
@@ -283,8 +274,8 @@ def plot(sim, args, path):
     ax.set_ylabel("z [cm]")
     ax.legend(fontsize=7, loc="center right")
     fig.colorbar(sc, ax=ax, label="equivalent plastic strain", shrink=0.7)
-    kind = "mirror wall" if args.wall else "two rods" if args.rods else "rigid wall"
-    ax.set_title(f"Taylor impact 3D ({kind}), {args.resolution} cells across the "
+    kind = "mirror wall" if params.wall else "two rods" if params.rods else "rigid wall"
+    ax.set_title(f"Taylor impact 3D ({kind}), {params.resolution} cells across the "
                  f"radius,\n{sim.stress.count} stress particles, t = {sim.time_now():.3g} us; length "
                  f"{m['final_length']:.3f} cm, face radius {m['contact_radius']:.3f} cm", fontsize=8)
     fig.tight_layout()

@@ -51,11 +51,13 @@ and 0.60.
 from __future__ import annotations
 
 import copy
+from dataclasses import dataclass
+from typing import ClassVar
 
 from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
-from wsph.params import Int, Real, UsageError
+from wsph.params import UsageError, param
 from wsph.scene import Scene
-from wsph.scenes._taylor import (add_method_arguments, check_cells, cylinder_lattice, impact_faces, plot_rods,
+from wsph.scenes._taylor import (TaylorMethod, check_cells, cylinder_lattice, impact_faces, plot_rods,
                                  rest_checks, rod_metrics, rod_scene, viscosity)
 
 __all__ = ["cylinder_lattice", "viscosity"]  # shared with scenes/taylor_copper_rz.py (wsph.scenes._taylor)
@@ -78,95 +80,94 @@ ERROR_LABEL = "|final length / experiment - 1|"
 PROBE_RESOLUTION = 3
 
 
-def add_arguments(parser):
-    wall = parser.add_mutually_exclusive_group()
-    wall.add_argument("--wall", action="store_true",
-                      help="one cylinder on a rigid frictionless wall (reflecting plane) instead of two cylinders")
-    wall.add_argument("--rigid-wall", action="store_true",
-                      help="one cylinder on a rigid frictionless wall that only pushes (compressive-only contact "
-                           "with a body at rest), instead of two cylinders")
-    parser.add_argument("--strength", choices=("johnson-cook", "perfect"), default="johnson-cook",
-                        help="strength model (default johnson-cook, published Armco constants)")
-    parser.add_argument("--yield-stress", type=Real(gt=0.0), default=0.0075,
-                        help="von Mises yield stress [Mbar] for --strength perfect (default 0.0075)")
-    parser.add_argument("--spacing", type=Real(gt=0.0), default=0.076, help="lattice spacing h [cm] (default 0.076)")
-    parser.add_argument("--resolution", type=Int(min=2), default=None,
-                        help="cells across the radius (sets --spacing to radius / N; the seed's is 5): "
-                             "what `wsph study taylor_impact_rz --resolutions 5 10 20` varies")
-    parser.add_argument("--radius", type=Real(gt=0.0), default=RADIUS, help="cylinder radius [cm]")
-    parser.add_argument("--length", type=Real(gt=0.0), default=LENGTH, help="cylinder length [cm]")
-    parser.add_argument("--speed", type=Real(gt=0.0, le=1.0), default=SPEED,
-                        help="impact speed of each cylinder [cm/us] (default 0.0221 = 221 m/s)")
-    parser.add_argument("--rate-coefficient", type=Real(ge=0.0), default=None,
-                        help="Johnson-Cook C (default: the published 0.060; 0 switches the rate term off, for studies)")
-    parser.add_argument("--taylor-quinney", type=Real(ge=0.0, le=1.0), default=None,
-                        help="fraction of plastic work that heats (default 0.9; 0 switches thermal softening off)")
-    parser.add_argument("--gap", type=Real(ge=0.0), default=0.0,
-                        help="initial gap between the two cylinders [cm] (two-body version only)")
-    add_method_arguments(parser)
-    parser.set_defaults(scene_t_end=60.0)
+@dataclass
+class Params(TaylorMethod):
+    """The Taylor impact of Armco iron rods in RZ (the seed's problem by default)."""
+
+    T_END: ClassVar[float] = 60.0  # us
+    wall: bool = param(False, exclusive="wall",
+                       help="one cylinder on a rigid frictionless wall (reflecting plane) instead of two cylinders")
+    rigid_wall: bool = param(False, exclusive="wall",
+                             help="one cylinder on a rigid frictionless wall that only pushes (compressive-only "
+                                  "contact with a body at rest), instead of two cylinders")
+    strength: str = param("johnson-cook", choices=("johnson-cook", "perfect"),
+                          help="strength model (default johnson-cook, published Armco constants)")
+    yield_stress: float = param(0.0075, gt=0.0, unit="Mbar", help="von Mises yield stress for --strength perfect")
+    spacing: float = param(0.076, gt=0.0, unit="cm", help="lattice spacing h")
+    resolution: int | None = param(None, min=2,
+                                   help="cells across the radius (sets --spacing to radius / N; the seed's is 5): "
+                                        "what `wsph study taylor_impact_rz --resolutions 5 10 20` varies")
+    radius: float = param(RADIUS, gt=0.0, unit="cm", help="cylinder radius")
+    length: float = param(LENGTH, gt=0.0, unit="cm", help="cylinder length")
+    speed: float = param(SPEED, gt=0.0, le=1.0, unit="cm/us",
+                         help="impact speed of each cylinder (default 0.0221 = 221 m/s)")
+    rate_coefficient: float | None = param(None, ge=0.0, help="Johnson-Cook C (default: the published 0.060; 0 "
+                                                              "switches the rate term off, for studies)")
+    taylor_quinney: float | None = param(None, ge=0.0, le=1.0,
+                                         help="fraction of plastic work that heats (default 0.9; 0 switches "
+                                              "thermal softening off)")
+    gap: float = param(0.0, ge=0.0, unit="cm", help="initial gap between the two cylinders (two-body version only)")
+
+    def check(self):
+        """Conditions between fields: the lattice (check_cells), a gap only between two rods."""
+        check_cells(self.radius, self.length, _spacing(self))
+        if self.gap > 0 and (self.wall or self.rigid_wall):
+            raise UsageError("--gap", "a gap needs two rods (not with --wall or --rigid-wall)")
 
 
-def _spacing(args) -> float:
-    """The spacing [cm] of ``args`` (``--resolution N`` sets it to radius / N)."""
-    return args.radius / args.resolution if getattr(args, "resolution", None) is not None else float(args.spacing)
+def _spacing(params) -> float:
+    """The spacing [cm] of ``params`` (``--resolution N`` sets it to radius / N)."""
+    return params.radius / params.resolution if getattr(params, "resolution", None) is not None else float(params.spacing)
 
 
-def check(args):
-    """Conditions between flags: the lattice (check_cells), a gap only between two rods."""
-    check_cells(args.radius, args.length, _spacing(args))
-    if args.gap > 0 and (args.wall or args.rigid_wall):
-        raise UsageError("--gap", "a gap needs two rods (not with --wall or --rigid-wall)")
-
-
-def particle_counts(args) -> tuple[int, int]:
+def particle_counts(params) -> tuple[int, int]:
     """(motion, stress): n_r n_z cells and (n_r + 1)(n_z + 1) nodes per rod."""
-    n_r, n_z = check_cells(args.radius, args.length, _spacing(args))
-    rods = 1 if (args.wall or args.rigid_wall) else 2
+    n_r, n_z = check_cells(params.radius, params.length, _spacing(params))
+    rods = 1 if (params.wall or params.rigid_wall) else 2
     return rods * n_r * n_z, rods * (n_r + 1) * (n_z + 1)
 
 
-def material(args) -> Solid:
+def material(params) -> Solid:
     iron = MATERIALS["armco_iron"]()
-    if getattr(args, "rate_coefficient", None) is not None:
-        iron.strength.C = float(args.rate_coefficient)
-    if getattr(args, "taylor_quinney", None) is not None:
-        iron.strength.taylor_quinney = float(args.taylor_quinney)
-    if args.strength == "perfect":
-        iron = Solid(copy.deepcopy(iron.eos), ElasticPerfectlyPlastic(iron.shear_modulus, args.yield_stress),
+    if getattr(params, "rate_coefficient", None) is not None:
+        iron.strength.C = float(params.rate_coefficient)
+    if getattr(params, "taylor_quinney", None) is not None:
+        iron.strength.taylor_quinney = float(params.taylor_quinney)
+    if params.strength == "perfect":
+        iron = Solid(copy.deepcopy(iron.eos), ElasticPerfectlyPlastic(iron.shear_modulus, params.yield_stress),
                      name="Armco iron (perfect plasticity)", source=iron.source)
     return iron
 
 
-def build(args) -> Scene:
-    if getattr(args, "resolution", None) is not None:
-        if args.resolution < 2:
-            raise ValueError(f"resolution: {args.resolution} leaves fewer than 2 cells across the radius")
-        args.spacing = args.radius / args.resolution
-    rigid = bool(getattr(args, "rigid_wall", False))
-    if args.wall and rigid:
+def build(params) -> Scene:
+    if getattr(params, "resolution", None) is not None:
+        if params.resolution < 2:
+            raise ValueError(f"resolution: {params.resolution} leaves fewer than 2 cells across the radius")
+        params.spacing = params.radius / params.resolution
+    rigid = bool(getattr(params, "rigid_wall", False))
+    if params.wall and rigid:
         raise ValueError("wall: --wall (mirror plane) and --rigid-wall exclude each other")
-    name = "taylor_impact_rz_wall" if args.wall else ("taylor_impact_rz_rigid_wall" if rigid else "taylor_impact_rz")
-    return rod_scene(args, material, name, mirror=args.wall, rigid=rigid, gap=args.gap)
+    name = "taylor_impact_rz_wall" if params.wall else ("taylor_impact_rz_rigid_wall" if rigid else "taylor_impact_rz")
+    return rod_scene(params, material, name, mirror=params.wall, rigid=rigid, gap=params.gap)
 
 
-def _impact_faces(sim, args):
+def _impact_faces(sim, params):
     """Per body: indices (into the packed stress set) of the stress particles that started on
     the impact face."""
-    return impact_faces(sim, args.spacing)
+    return impact_faces(sim, params.spacing)
 
 
-def analyse(sim, args) -> dict:
-    out = rod_metrics(sim, args.spacing, args.speed)
+def analyse(sim, params) -> dict:
+    out = rod_metrics(sim, params.spacing, params.speed)
     out["final_length_rel_error"] = out["final_length"] / EXPERIMENT["length"] - 1.0
     out["contact_radius_rel_error"] = out["contact_radius"] / EXPERIMENT["radius"] - 1.0
     out["error"] = abs(out["final_length_rel_error"])
     return out
 
 
-def checks(metrics, args) -> list:
-    out = rest_checks(metrics, metrics["n_bodies"] > 1 or getattr(args, "rigid_wall", False))
-    if args.strength == "johnson-cook" and abs(args.spacing - 0.076) < 1e-9 and abs(args.speed - SPEED) < 1e-12:
+def checks(metrics, params) -> list:
+    out = rest_checks(metrics, metrics["n_bodies"] > 1 or getattr(params, "rigid_wall", False))
+    if params.strength == "johnson-cook" and abs(params.spacing - 0.076) < 1e-9 and abs(params.speed - SPEED) < 1e-12:
         out += [
             ("final length", abs(metrics["final_length_rel_error"]) < 0.03,
              f"{metrics['final_length']:.4f} cm vs {EXPERIMENT['length']} ({100 * metrics['final_length_rel_error']:+.1f}%, "
@@ -178,15 +179,15 @@ def checks(metrics, args) -> list:
     return out
 
 
-def plot(sim, args, path):
-    kind = ("rod on a mirror wall" if args.wall else "rod on a rigid wall" if getattr(args, "rigid_wall", False)
+def plot(sim, params, path):
+    kind = ("rod on a mirror wall" if params.wall else "rod on a rigid wall" if getattr(params, "rigid_wall", False)
             else "rod on rod")
-    m = analyse(sim, args)
-    return plot_rods(sim, path, f"Taylor impact, Armco iron, RZ ({kind}, {args.strength}, {args.speed * 1e4:.0f} m/s, "
-                                f"h = {args.spacing:.3g} cm, {sim.stress.count} stress particles), "
+    m = analyse(sim, params)
+    return plot_rods(sim, path, f"Taylor impact, Armco iron, RZ ({kind}, {params.strength}, {params.speed * 1e4:.0f} m/s, "
+                                f"h = {params.spacing:.3g} cm, {sim.stress.count} stress particles), "
                                 f"t = {sim.time_now():.3g} us; final length {m['final_length']:.3f} cm, "
                                 f"face radius {m['contact_radius']:.3f} cm",
-                     radius=args.radius, reference=EXPERIMENT, reference_name="experiment")
+                     radius=params.radius, reference=EXPERIMENT, reference_name="experiment")
 
 
 if __name__ == "__main__":

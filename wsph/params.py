@@ -1,30 +1,41 @@
-"""Flag declarations with their ranges, checked once for the command line and the Python API.
+"""Typed parameters: one dataclass declaration gives the command-line flags, their checks and
+the Python API.
 
-A scene declares each flag once, in its ``add_arguments(parser)``, with a range-carrying
-type from here instead of a bare ``int`` / ``float``::
+A scene (or any tool) declares its parameters as a dataclass of :class:`Params` whose fields
+come from :func:`param` (default, range or choices, unit, help)::
 
-    parser.add_argument("--resolution", type=Int(min=3), default=400, help=...)
-    parser.add_argument("--gamma", type=Real(gt=1.0), default=5/3)
-    group = parser.add_mutually_exclusive_group()      # flags that exclude each other
+    @dataclass
+    class Params(wsph.params.Params):
+        T_END: ClassVar[float] = 0.6                       # the scene's end time [us]
+        resolution: int = param(400, min=3, help="stress particles on [0, R]")
+        gamma: float = param(5 / 3, gt=1.0, help="ratio of specific heats")
+        geometry: str = param("spherical", choices=("planar", "cylindrical", "spherical"))
+        wall: bool = param(False, exclusive="wall", help="...")   # a store_true flag
 
-The same parser then checks
+        def check(self):                                   # conditions between fields
+            if ...: raise UsageError("--gamma", "...")
 
-* the command line (:class:`Parser`: a bad value is one line, ``error: SCENE --flag: ...``,
-  exit status 2, no usage block, no traceback), and
-* an ``argparse.Namespace`` built by hand for the Python API (:func:`check_namespace`:
-  raises :class:`UsageError`, a ``ValueError`` whose message starts with the flag).
+The field ``resolution`` is the flag ``--resolution`` (underscores become dashes). The same
+declaration checks
 
-Cross-flag conditions a single range cannot say (a snapshot after the end time, a spacing
-that does not divide the radius) go in an optional ``check(args)`` of the scene module,
-which raises :class:`UsageError` too.
+* the command line (:meth:`Params.add_arguments` on a :class:`Parser`: a bad value is one
+  line, ``error: SCENE --flag: ...``, exit status 2, no usage block, no traceback), and
+* the Python API: ``Params(resolution=0)`` raises :class:`UsageError`, a ``ValueError``
+  whose message starts with the flag (``--resolution: expected an integer >= 3, got 0``).
+
+Values are coerced as the command line would give them (``int`` / ``float``), so a scene
+built from Python equals the one built from the same flags.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import re
 import sys
+import typing
+from typing import Any, Callable, ClassVar
 
 
 class UsageError(ValueError):
@@ -116,11 +127,23 @@ class Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line: ``error: PROG --flag: what is wrong``.
 
     Exit status 2 (argparse's own). ``--help`` shows each flag's range (:class:`RangeHelp`).
+    With ``params_class`` (a :class:`Params` dataclass whose flags were added with
+    :meth:`Params.add_arguments`), :meth:`parse_args` returns an instance of it.
     """
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args, params_class=None, **kwargs):
         kwargs.setdefault("formatter_class", RangeHelp)
         super().__init__(*args, **kwargs)
+        self.params_class = params_class
+
+    def parse_args(self, args=None, namespace=None):
+        parsed = super().parse_args(args, namespace)
+        if self.params_class is None:
+            return parsed
+        try:
+            return self.params_class.from_namespace(parsed)
+        except UsageError as exc:  # a condition between flags: the same one line
+            self.error(str(exc))
 
     def error(self, message):
         if message.startswith("argument "):
@@ -131,45 +154,196 @@ class Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def _flag(action) -> str:
-    return action.option_strings[-1] if action.option_strings else action.dest
+# ------------------------------------------------------------------------------ declarations
+def param(default, *, min=None, max=None, gt=None, ge=None, lt=None, le=None, allow=(), choices=None,
+          unit: str = "", help: str = "", exclusive: str | None = None, parse: Callable | None = None,
+          metavar: str | None = None, group: str | None = None):
+    """A dataclass field that is also a flag.
+
+    ``min``/``max`` bound an ``int`` field; ``gt``/``ge``/``lt``/``le`` a ``float`` field
+    (``allow``: words such as ``"none"`` that mean None); ``choices`` a ``str`` field; a
+    ``bool`` field is a switch (``--flag`` sets it). ``unit`` is shown in ``--help``;
+    ``exclusive`` names a group of switches of which at most one may be set; ``parse``
+    turns a command-line (or Python) string into the value (its errors are
+    ``argparse.ArgumentTypeError``); ``group`` titles the flag's block in ``--help``.
+    A ``tuple`` default makes a flag that takes any number of values.
+    """
+    meta = dict(min=min, max=max, gt=gt, ge=ge, lt=lt, le=le, allow=tuple(allow), choices=choices, unit=unit,
+                help=help, exclusive=exclusive, parse=parse, metavar=metavar, group=group)
+    return dataclasses.field(default=default, metadata={"wsph": meta})
 
 
-def check_namespace(parser: argparse.ArgumentParser, args: argparse.Namespace) -> argparse.Namespace:
-    """Check a Namespace (for example one built by hand) against ``parser``'s declarations:
-    ranges, choices and mutually exclusive flags. Raises :class:`UsageError`."""
-    for action in parser._actions:
-        if not hasattr(args, action.dest) or action.dest == "help":
-            continue
-        value = getattr(args, action.dest)
-        if value is None or value is argparse.SUPPRESS:
-            continue
-        values = value if isinstance(value, (list, tuple)) and action.nargs not in (None, "?") else [value]
-        for item in values:
-            if isinstance(action.type, Bounded):
-                try:
-                    action.type.check(item)
-                except ValueError as exc:
-                    raise UsageError(_flag(action), str(exc)) from None
-            if action.choices is not None and item not in action.choices:
-                raise UsageError(_flag(action), f"invalid choice {item!r} (choose from "
-                                                f"{', '.join(repr(c) for c in action.choices)})")
-    for group in parser._mutually_exclusive_groups:
-        given = [a for a in group._group_actions
-                 if hasattr(args, a.dest) and getattr(args, a.dest) not in (None, False, a.default)]
-        if len(given) > 1:
-            raise UsageError(_flag(given[1]), f"not allowed together with {_flag(given[0])}")
-    return args
+@dataclasses.dataclass(frozen=True)
+class Flag:
+    """One declared parameter: the field ``name``, its flag ``--name``, its value ``kind``
+    (int, float, str, bool) and whether it takes several values (``many``)."""
+
+    name: str
+    kind: type
+    default: Any
+    many: bool
+    meta: dict
+
+    @property
+    def flag(self) -> str:
+        return "--" + self.name.replace("_", "-")
+
+    def bounded(self) -> Bounded | None:
+        m = self.meta
+        if self.kind is int:
+            return Bounded(int, m["min"], m["max"])
+        if self.kind is float:
+            return Real(gt=m["gt"], ge=m["ge"], lt=m["lt"], le=m["le"], allow=m["allow"])
+        return None
+
+    def help_text(self) -> str:
+        text = self.meta["help"]
+        if self.meta["unit"]:
+            text += f" [{self.meta['unit']}]"
+        if self.kind is not bool and self.default not in (None, ()) and "default" not in text:
+            shown = f"{self.default:g}" if isinstance(self.default, float) else f"{self.default}"
+            text += f" (default {shown})"
+        return text
+
+    def add_to(self, parser):
+        if self.kind is bool:
+            parser.add_argument(self.flag, action="store_true", help=self.help_text())
+            return
+        kwargs = dict(default=self.default, help=self.help_text(), metavar=self.meta["metavar"])
+        if self.meta["parse"] is not None:
+            kwargs["type"] = self.meta["parse"]
+        elif self.kind in (int, float):
+            kwargs["type"] = self.bounded()
+        if self.meta["choices"] is not None:
+            kwargs["choices"] = tuple(self.meta["choices"])
+        if self.many:
+            kwargs["nargs"] = "*"
+        parser.add_argument(self.flag, **{k: v for k, v in kwargs.items() if v is not None})
+
+    def check(self, value):
+        """``value`` checked and coerced as the command line would give it; UsageError if bad."""
+        if self.many:
+            if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+                raise UsageError(self.flag, f"expected a list of values, got {value!r}")
+            return tuple(self._one(item) for item in value)
+        return self._one(value)
+
+    def _one(self, value):
+        if value is None and self.default is None:
+            return None
+        if self.meta["parse"] is not None:
+            if not isinstance(value, str):
+                return value
+            try:
+                return self.meta["parse"](value)
+            except argparse.ArgumentTypeError as exc:
+                raise UsageError(self.flag, str(exc)) from None
+        if self.kind is bool:
+            if not isinstance(value, bool):
+                raise UsageError(self.flag, f"expected True or False, got {value!r}")
+            return value
+        bounded = self.bounded()
+        if bounded is not None:
+            try:
+                return bounded.check(value)
+            except ValueError as exc:
+                raise UsageError(self.flag, str(exc)) from None
+        choices = self.meta["choices"]
+        if choices is not None and value not in choices:
+            raise UsageError(self.flag, f"invalid choice {value!r} (choose from "
+                                        f"{', '.join(repr(c) for c in choices)})")
+        return value
 
 
-def defaults(parser: argparse.ArgumentParser, **overrides) -> argparse.Namespace:
-    """The Namespace of ``parser``'s defaults with ``overrides`` (names as attributes:
-    ``t_end=0.1``), checked by :func:`check_namespace`."""
-    args = parser.parse_args([])
-    known = {a.dest for a in parser._actions}
-    for key, value in overrides.items():
-        if key not in known:
-            raise UsageError(f"--{key.replace('_', '-')}", f"no such flag (known: "
-                                                           f"{', '.join(sorted(k for k in known if k != 'help'))})")
-        setattr(args, key, value)
-    return check_namespace(parser, args)
+def _value_kind(hint) -> tuple[type, bool]:
+    """(kind, many) of a field's type hint: ``int | None`` -> (int, False), ``tuple[float, ...]``
+    -> (float, True)."""
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    if typing.get_origin(hint) is tuple:
+        return args[0], True
+    if args and typing.get_origin(hint) is not None:
+        return _value_kind(args[0])
+    return hint, False
+
+
+class Params:
+    """Base of every parameter dataclass (see the module docstring).
+
+    ``T_END`` (class attribute, us): the scene's own end time, used when no ``t_end`` is
+    given (:meth:`end_time`). :meth:`check` (override) checks conditions between fields;
+    it runs, after each field's own check, whenever an instance is made.
+    """
+
+    T_END: ClassVar[float | None] = None
+
+    def __post_init__(self):
+        for flag in self.declared():
+            setattr(self, flag.name, flag.check(getattr(self, flag.name)))
+        self._check_exclusive()
+        self.check()
+
+    def check(self) -> None:
+        """Conditions between fields (raise :class:`UsageError` naming the flag); none here."""
+
+    @classmethod
+    def declared(cls) -> list[Flag]:
+        """The :class:`Flag` of every field declared with :func:`param`, in order."""
+        hints = typing.get_type_hints(cls)
+        flags = []
+        for f in dataclasses.fields(cls):
+            if "wsph" in f.metadata:
+                kind, many = _value_kind(hints[f.name])
+                flags.append(Flag(f.name, kind, f.default, many, f.metadata["wsph"]))
+        return flags
+
+    def _check_exclusive(self):
+        groups: dict[str, list[Flag]] = {}
+        for flag in self.declared():
+            if flag.meta["exclusive"] and getattr(self, flag.name):
+                groups.setdefault(flag.meta["exclusive"], []).append(flag)
+        for given in groups.values():
+            if len(given) > 1:
+                raise UsageError(given[1].flag, f"not allowed together with {given[0].flag}")
+
+    @classmethod
+    def add_arguments(cls, parser) -> None:
+        """Add every declared flag to ``parser`` (mutually exclusive groups, titled blocks)."""
+        exclusive, titled = {}, {}
+        for flag in cls.declared():
+            target = parser
+            if flag.meta["group"]:
+                target = titled.setdefault(flag.meta["group"], parser.add_argument_group(flag.meta["group"]))
+            if flag.meta["exclusive"]:
+                key = flag.meta["exclusive"]
+                if key not in exclusive:
+                    exclusive[key] = target.add_mutually_exclusive_group()
+                target = exclusive[key]
+            flag.add_to(target)
+
+    @classmethod
+    def from_namespace(cls, namespace: argparse.Namespace):
+        """An instance from a parsed command line (checked)."""
+        return cls(**{f.name: getattr(namespace, f.name) for f in cls.declared()})
+
+    @classmethod
+    def with_values(cls, **values):
+        """The defaults with ``values`` (field names), checked; an unknown name is a
+        :class:`UsageError` listing the known ones."""
+        known = {f.name for f in cls.declared()}
+        for key in values:
+            if key not in known:
+                raise UsageError("--" + key.replace("_", "-"), f"no such flag (known: {', '.join(sorted(known))})")
+        return cls(**values)
+
+    def replace(self, **values):
+        """A checked copy with ``values`` changed."""
+        return dataclasses.replace(self, **values)
+
+    def values(self) -> dict:
+        """``{field: value}`` of every declared field (for reports)."""
+        return {f.name: getattr(self, f.name) for f in self.declared()}
+
+    def end_time(self) -> float:
+        """The end time [us]: ``t_end`` when one is given (the run options'), else ``T_END``."""
+        t_end = getattr(self, "t_end", None)
+        return float(t_end) if t_end is not None else self.T_END

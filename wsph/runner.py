@@ -1,20 +1,24 @@
-"""The common part of every scene script: flags, the run, the printout and the outputs.
+"""The common part of every scene script: parameters, the run, the printout and the outputs.
 
 A scene module (``scenes/NAME.py``) provides:
 
-* ``DESCRIPTION`` (one line) and ``add_arguments(parser)`` for its own flags, each declared
-  once with its type and range (:mod:`wsph.params`: ``type=Int(min=3)``, ``Real(gt=0)``,
-  ``choices=...``, mutually exclusive groups);
-* optionally ``check(args)``: conditions between flags (raise :class:`wsph.params.UsageError`);
-* ``particle_counts(args) -> (n_motion, n_stress)`` (optional): the counts without building,
+* ``DESCRIPTION`` (one line) and ``Params``, a dataclass of :class:`wsph.params.Params` that
+  declares the scene's parameters once (type, default, range or choices, unit, help; see
+  :mod:`wsph.params`) with its end time ``T_END`` and, in ``Params.check``, the conditions
+  between fields; the same declaration gives the flags of ``wsph run NAME`` and the Python
+  API (``noh_1d.build(noh_1d.Params(resolution=100))``);
+* ``particle_counts(params) -> (n_motion, n_stress)`` (optional): the counts without building,
   for the memory estimate;
-* ``build(args) -> Scene``;
-* ``analyse(sim, args) -> dict``: errors against the exact solution, as ``{name: value}``,
+* ``build(params) -> Scene``;
+* ``analyse(sim, params) -> dict``: errors against the exact solution, as ``{name: value}``,
   with ``"error"`` the headline number used by ``wsph study``; a value that cannot be
   measured is NaN with its reason in ``metrics["notes"][name]``;
-* ``plot(sim, args, path)``: a PNG of the result beside the exact solution;
-* ``checks(metrics, args) -> list[(name, passed, text)]`` (optional): acceptance checks.
+* ``plot(sim, params, path)``: a PNG of the result beside the exact solution;
+* ``checks(metrics, params) -> list[(name, passed, text)]`` (optional): acceptance checks.
 
+The options every run takes (device, output, end time, snapshots, ...) are
+:class:`RunOptions`; :func:`arguments` gives one object holding both (``arguments(noh_1d,
+resolution=100, t_end=0.2)``), which is what the analysis and the checks receive from a run.
 :func:`execute` checks every flag (before anything is allocated), the memory estimate and
 the output folder, runs the scene and writes ``OUT/NAME.h5`` (final state, written before
 the analysis), ``OUT/NAME.json`` (everything printed) and ``OUT/NAME.png``.
@@ -33,9 +37,11 @@ import os
 import signal
 import sys
 import time
+from dataclasses import dataclass
 
 from .io.report import write_report
-from .params import Int, Parser, Real, UsageError, check_namespace
+from .methods import METHODS
+from .params import Params, Parser, UsageError, param
 
 #: exit status of a run stopped by a signal (the shell's 128 + signal number)
 EXIT_SIGNAL = {"SIGINT": 130, "SIGTERM": 143}
@@ -83,79 +89,107 @@ def checkpoint_cadence(text: str) -> tuple[str, float]:
                                          f"(200steps), got {text!r}") from None
 
 
-def add_common_arguments(parser: argparse.ArgumentParser):
-    parser = parser.add_argument_group("common flags (every scene)")
-    parser.add_argument("--device", default="cpu", help="Warp device: cpu (default), cuda, cuda:0, ...")
-    parser.add_argument("--output", default=None, help="output folder (default: runs/<scene>)")
-    parser.add_argument("--t-end", type=Real(gt=0.0), default=None, help="end time [us] (default: the scene's)")
-    parser.add_argument("--snapshots", type=Real(gt=0.0), nargs="*", default=(),
-                        help="extra HDF5 snapshot times [us], each before the end time")
-    parser.add_argument("--no-capture", action="store_true", help="launch stages eagerly instead of a graph")
-    parser.add_argument("--cadence", type=Int(min=1), default=50, help="steps between host checks (default 50)")
-    parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
-    parser.add_argument("--quiet", action="store_true", help="no progress lines or bar")
-    parser.add_argument("--strict", action="store_true", help="exit with status 1 when an acceptance check fails")
-    parser.add_argument("--checkpoint-every", type=checkpoint_cadence, default=None, metavar="T|Nsteps",
-                        help="write a restart file every T us (e.g. 0.1) or every N steps (e.g. 500steps)")
-    parser.add_argument("--checkpoint-keep", type=Int(min=1), default=3, help="checkpoints kept (the last N; default 3)")
-    parser.add_argument("--restart", default=None, metavar="FILE", help="continue from this state file")
-    parser.add_argument("--dry-run", action="store_true",
-                        help="print particle counts, stages, memory and an estimated run time; run nothing")
-    parser.add_argument("--debug", action="store_true", help="show the traceback of an error")
-    from .methods import METHODS
+COMMON = "common flags (every scene)"
 
-    parser.add_argument("--method", default="default", choices=sorted(METHODS),
+
+@dataclass
+class RunOptions(Params):
+    """The options every scene run takes (the common flags): where and how to run, what to write."""
+
+    device: str = param("cpu", help="Warp device: cpu (default), cuda, cuda:0, ...", group=COMMON)
+    output: str | None = param(None, help="output folder (default: runs/<scene>)", group=COMMON)
+    t_end: float | None = param(None, gt=0.0, unit="us", help="end time (default: the scene's)", group=COMMON)
+    snapshots: tuple[float, ...] = param((), gt=0.0, unit="us", group=COMMON,
+                                         help="extra HDF5 snapshot times, each before the end time")
+    no_capture: bool = param(False, help="launch stages eagerly instead of a graph", group=COMMON)
+    cadence: int = param(50, min=1, help="steps between host checks", group=COMMON)
+    no_plot: bool = param(False, help="skip the PNG", group=COMMON)
+    quiet: bool = param(False, help="no progress lines or bar", group=COMMON)
+    strict: bool = param(False, help="exit with status 1 when an acceptance check fails", group=COMMON)
+    checkpoint_every: tuple | None = param(None, parse=checkpoint_cadence, metavar="T|Nsteps", group=COMMON,
+                                           help="write a restart file every T us (e.g. 0.1) or every N steps "
+                                                "(e.g. 500steps)")
+    checkpoint_keep: int = param(3, min=1, help="checkpoints kept (the last N)", group=COMMON)
+    restart: str | None = param(None, metavar="FILE", help="continue from this state file", group=COMMON)
+    dry_run: bool = param(False, group=COMMON,
+                          help="print particle counts, stages, memory and an estimated run time; run nothing")
+    debug: bool = param(False, help="show the traceback of an error", group=COMMON)
+    method: str = param("default", choices=sorted(METHODS), group=COMMON,
                         help="method preset (wsph.methods): default (this project's) | seed (the seed paper's "
                              "choices, docs/seed_method.md); overrides the scene flags it sets")
-    parser.add_argument("--energy-scheme", default=None, choices=["centred", "compatible"],
-                        help="internal-energy update: centred (default) or compatible (kinetic + internal "
-                             "energy conserved to round-off at any CFL; docs/exactness.md)")
-    parser.add_argument("--integration-correction", type=Int(min=0), default=None, metavar="N",
-                        help="integration-constraint correction of the gradient, N conjugate-gradient iterations "
-                             "per step (uniform stress stays at rest on any arrangement; docs/exactness.md; 0: off)")
-    parser.add_argument("--neighbor-search", default=None, choices=["hash_grid", "refresh"],
-                        help="neighbour lists: hash_grid (cell grid) | refresh (the seed's neighbours of neighbours "
-                             "of neighbours); both give the same lists; default: the method's (seed: refresh)")
+    energy_scheme: str | None = param(None, choices=("centred", "compatible"), group=COMMON,
+                                      help="internal-energy update: centred (default) or compatible (kinetic + "
+                                           "internal energy conserved to round-off at any CFL; docs/exactness.md)")
+    integration_correction: int | None = param(None, min=0, metavar="N", group=COMMON,
+                                               help="integration-constraint correction of the gradient, N "
+                                                    "conjugate-gradient iterations per step (uniform stress stays "
+                                                    "at rest on any arrangement; docs/exactness.md; 0: off)")
+    neighbor_search: str | None = param(None, choices=("hash_grid", "refresh"), group=COMMON,
+                                        help="neighbour lists: hash_grid (cell grid) | refresh (the seed's "
+                                             "neighbours of neighbours of neighbours); both give the same lists; "
+                                             "default: the method's (seed: refresh)")
+
+    def check(self):
+        """Snapshots before the end time (when it is known); a restart file that exists."""
+        t_end = self.end_time()
+        for t in self.snapshots:
+            if t_end is not None and not t < t_end:
+                raise UsageError("--snapshots", f"snapshot time {t:g} us is not before the end time {t_end:g} us")
+        if self.restart and not os.path.isfile(self.restart):
+            raise UsageError("--restart", f"{self.restart!r} is not a file")
+
+
+def add_common_arguments(parser: argparse.ArgumentParser):
+    """The common flags (:class:`RunOptions`) on ``parser``."""
+    RunOptions.add_arguments(parser)
+
+
+_ARGUMENT_CLASSES: dict = {}
+
+
+def arguments_class(module) -> type:
+    """The dataclass of a scene run: the scene's ``Params`` and the :class:`RunOptions` in one
+    (an instance is a ``module.Params``, so ``module.build`` takes it)."""
+    scene_params = module.Params
+    if scene_params not in _ARGUMENT_CLASSES:
+        def check(self):
+            scene_params.check(self)
+            RunOptions.check(self)
+
+        name = module.__name__.rsplit(".", 1)[-1]
+        cls = type(f"{name}_arguments", (scene_params, RunOptions), {"check": check, "__module__": module.__name__})
+        _ARGUMENT_CLASSES[scene_params] = dataclass(cls)
+    return _ARGUMENT_CLASSES[scene_params]
 
 
 def make_parser(module) -> argparse.ArgumentParser:
-    parser = Parser(prog=module.__name__.rsplit(".", 1)[-1], description=module.DESCRIPTION)
-    module.add_arguments(parser)
+    """The command line of a scene: its own flags, then the common ones; ``parse_args``
+    returns the checked :func:`arguments_class` instance."""
+    parser = Parser(prog=module.__name__.rsplit(".", 1)[-1], description=module.DESCRIPTION,
+                    params_class=arguments_class(module))
+    module.Params.add_arguments(parser)
     add_common_arguments(parser)
     return parser
 
 
-def arguments(module, **values) -> argparse.Namespace:
-    """The Python API's way to a scene's arguments: the defaults with ``values`` (flag names
-    with underscores: ``arguments(noh_1d, resolution=100, t_end=0.2)``), checked against the
-    same declarations as the command line (:class:`wsph.params.UsageError` on a bad one)."""
-    from .params import defaults
-
-    args = defaults(make_parser(module), **values)
-    validate(module, args)
-    return args
+def parse_flags(module, argv) -> Params:
+    """A scene's arguments from command-line words (``["--resolution", "100"]``), for the tools
+    that pass a command line through to a scene (ablate, device-check)."""
+    return make_parser(module).parse_args(list(argv))
 
 
-def scene_end_time(args) -> float | None:
-    """The end time [us] the run will have, when it is known without building the scene."""
-    if getattr(args, "t_end", None) is not None:
-        return float(args.t_end)
-    return getattr(args, "scene_t_end", None)
+def arguments(module, **values) -> Params:
+    """The Python API's way to a scene's arguments: the defaults with ``values`` (field names:
+    ``arguments(noh_1d, resolution=100, t_end=0.2)``), scene parameters and run options in one
+    object, checked against the same declarations as the command line
+    (:class:`wsph.params.UsageError` on a bad one)."""
+    return arguments_class(module).with_values(**values)
 
 
-def validate(module, args, parser=None) -> argparse.Namespace:
-    """Every flag of ``args`` against its declaration, then the conditions between flags
-    (the common ones and the scene's ``check(args)``). Raises :class:`UsageError`."""
-    check_namespace(parser or make_parser(module), args)
-    t_end = scene_end_time(args)
-    for t in getattr(args, "snapshots", ()) or ():
-        if t_end is not None and not t < t_end:
-            raise UsageError("--snapshots", f"snapshot time {t:g} us is not before the end time {t_end:g} us")
-    restart = getattr(args, "restart", None)
-    if restart and not os.path.isfile(restart):
-        raise UsageError("--restart", f"{restart!r} is not a file")
-    if hasattr(module, "check"):
-        module.check(args)
+def validate(module, args) -> Params:
+    """Check ``args`` again (after fields were changed in place): every field, then the
+    conditions between them. Returns ``args``."""
+    args.__post_init__()
     return args
 
 
@@ -266,6 +300,8 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
     from .memory import check_fits
     from .simulation import Simulation, resolve_device
 
+    if not isinstance(args, RunOptions):  # a scene's own Params: with the default run options
+        args = arguments(module, **args.values())
     validate(module, args)
     say = print if echo else (lambda *a, **k: None)
     resolve_device(args.device)  # an absent device is one line before anything is built
