@@ -19,7 +19,8 @@ Rows (when they apply):
 * ``+ cell-grid search``: the cell-grid neighbour search instead of the refresh;
 * ``default``: the full default method.
 
-Flags after the scene name go to the scene (``--resolution 100``, ``--t-end 0.3``, ...).
+Flags after the scene name go to the scene (``--resolution 100``, ``--t-end 0.3``, ...); from
+Python, :func:`ablate` takes the scene's parameters as a dict (``{"resolution": 100}``).
 Writes ``OUT/ablation_SCENE.json`` and ``OUT/ablation_SCENE.md``; ``--markdown PATH`` also
 writes the table there (``--append`` adds it to an existing file).
 """
@@ -31,7 +32,7 @@ import math
 import os
 import time
 
-from .runner import make_parser, scene_module
+from .runner import arguments, parse_flags, scene_module
 
 #: per scene: (metric key, column title, format) of the error measures tabulated
 COLUMNS = {
@@ -140,16 +141,22 @@ def _run_row(module, args, label, scene, search, device, max_wall=None):
     return row
 
 
-def ablate(name: str, passthrough: list[str], device: str = "cpu", output: str | None = None,
+def ablate(name: str, scene_values: dict | list[str] | None = None, device: str = "cpu", output: str | None = None,
            echo: bool = True, base_search: str = "refresh", max_wall: float | None = None,
            skip=()) -> dict:
-    """Run the ablation rows of scene ``name`` (flags ``passthrough``); returns the table."""
+    """Run the ablation rows of scene ``name`` with the scene parameters ``scene_values`` (a
+    dict of field names, or command-line words as after ``wsph ablate SCENE``); returns the table."""
     from .methods import apply_method
 
     module = scene_module(name)
-    args = make_parser(module).parse_args(list(passthrough) + ["--quiet", "--no-plot"])
+    if isinstance(scene_values, (list, tuple)):
+        args = parse_flags(module, list(scene_values) + ["--quiet", "--no-plot"])
+    else:
+        args = arguments(module, **(scene_values or {}), quiet=True, no_plot=True)
     if output is not None:
         args.output = output
+    passthrough = type(args).command_words({k: v for k, v in args.changed().items()
+                                            if k not in ("quiet", "no_plot", "output")})
     default = module.build(args)
     seed = apply_method(default, "seed")
     rows = []
@@ -255,6 +262,7 @@ order in the spacing) and predicts the transverse-factor row from the same formu
 def main(args, rest) -> int:
     """``wsph ablate SCENE [--output DIR] [--markdown PATH [--append]] [scene flags]``."""
     from .io.report import write_report
+    from .params import UsageError
     from .scene import SceneError
     from .simulation import DeviceError
 
@@ -262,7 +270,7 @@ def main(args, rest) -> int:
     try:
         table = ablate(args.scene, rest, device=args.device, output=out, base_search=args.base_search,
                        max_wall=args.max_wall, skip=args.skip or ())
-    except (SceneError, DeviceError) as exc:
+    except (SceneError, DeviceError, UsageError) as exc:
         import sys
 
         print(f"error: {exc}", file=sys.stderr)

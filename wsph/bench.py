@@ -45,13 +45,12 @@ def cells_for(total: float) -> int:
     return best[1]
 
 
-def build_scene(cells: int, extra_args=()):
-    """The benchmark scene: ``scenes/noh_3d.py`` with ``cells`` per side (its defaults otherwise)."""
-    from .runner import make_parser
+def build_scene(cells: int, scene_values: dict | None = None):
+    """The benchmark scene: ``scenes/noh_3d.py`` with ``cells`` per side and ``scene_values``
+    (other fields of ``noh_3d.Params``; its defaults otherwise)."""
     from .scenes import noh_3d
 
-    args = make_parser(noh_3d).parse_args(["--resolution", str(int(cells))] + list(extra_args))
-    return noh_3d.build(args)
+    return noh_3d.build(noh_3d.Params(**{**(scene_values or {}), "resolution": int(cells)}))
 
 
 def device_arrays(sim) -> list:
@@ -216,12 +215,12 @@ def profile_stages(sim, steps: int = 3) -> list[dict]:
 
 def bench_size(total: float, device, steps: int, warmup: int, neighbor_search: str = "hash_grid",
                profile: bool = False, profile_steps: int = 3, compare: bool = True, floor_repeats: int = 3,
-               hop_reach: float | None = None, extra_args=()) -> dict:
+               hop_reach: float | None = None, scene_values: dict | None = None) -> dict:
     """Benchmark one size (see the module docstring); returns one row of the report."""
     from .simulation import Simulation
 
     cells = cells_for(total)
-    scene = build_scene(cells, extra_args)
+    scene = build_scene(cells, scene_values)
     cuda = wp.get_device(device).is_cuda
     pool_before = wp.get_mempool_used_mem_current(device) if cuda and wp.is_mempool_enabled(device) else None
     start = time.perf_counter()
@@ -307,7 +306,7 @@ def format_profile(row: dict) -> str:
 
 def run_bench(sizes=None, device="cpu", steps=None, warmup=3, neighbor_search="hash_grid", profile=False,
               profile_steps=3, compare=True, hop_reach=None, output=os.path.join("runs", "bench"),
-              extra_args=(), echo=True) -> dict:
+              scene_values=None, echo=True) -> dict:
     """Benchmark every size, print the table (and profiles), write ``output/bench.json``."""
     from .simulation import resolve_device
 
@@ -335,7 +334,8 @@ def run_bench(sizes=None, device="cpu", steps=None, warmup=3, neighbor_search="h
               f"warm-up steps, lists by {neighbor_search}", flush=True)
     for total in sizes:
         row = bench_size(total, dev, steps, warmup, neighbor_search=neighbor_search, profile=profile,
-                         profile_steps=profile_steps, compare=compare, hop_reach=hop_reach, extra_args=extra_args)
+                         profile_steps=profile_steps, compare=compare, hop_reach=hop_reach,
+                         scene_values=scene_values)
         report["rows"].append(row)
         if echo:
             print(format_table([row]).splitlines()[-1] if len(report["rows"]) > 1 else format_table([row]), flush=True)

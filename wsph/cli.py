@@ -13,7 +13,7 @@ import sys
 
 from . import scenes_available
 from .params import Int, Parser, Real, UsageError
-from .runner import execute, make_parser, scene_module, validate
+from .runner import execute, parse_flags, scene_module
 
 
 def study(name: str, resolutions: list[int], output: str, passthrough: list[str]) -> dict:
@@ -22,14 +22,12 @@ def study(name: str, resolutions: list[int], output: str, passthrough: list[str]
     from .io.report import write_report
 
     module = scene_module(name)
-    parser = make_parser(module)
-    if not any(a.dest == "resolution" for a in parser._actions):
+    if "resolution" not in {f.name for f in module.Params.declared()}:
         raise UsageError("study", f"scene {name} has no --resolution flag to vary")
     ladder = []
     for n in resolutions:  # every rung checked before the first one runs
-        args = parser.parse_args(["--resolution", str(n), "--quiet", "--no-plot",
-                                  "--output", os.path.join(output, f"n{n}")] + passthrough)
-        ladder.append(validate(module, args))
+        ladder.append(parse_flags(module, ["--resolution", str(n), "--quiet", "--no-plot",
+                                           "--output", os.path.join(output, f"n{n}")] + passthrough))
     rows = []
     print(f"study {name}: resolutions {resolutions}")
     columns = tuple(getattr(module, "STUDY_COLUMNS", ()))
@@ -113,7 +111,8 @@ def device_check(args, rest) -> int:
     from .simulation import DeviceError
 
     try:
-        result = check(scene_module(args.scene), rest, devices=args.devices, steps=args.steps,
+        module = scene_module(args.scene)
+        result = check(module, parse_flags(module, rest), devices=args.devices, steps=args.steps,
                        agree_steps=args.agree_steps, tolerance=args.tolerance, reference=args.reference,
                        write_reference=args.write_reference)
     except (DeviceError, ValueError, OSError) as exc:

@@ -86,15 +86,16 @@ def differences(reference: dict, other: dict, tolerance: float) -> list[tuple[fl
     return found
 
 
-def build_simulation(module, argv, device, capture):
-    from .runner import make_parser
+def build_simulation(module, params, device, capture):
+    """The scene of ``params`` (a ``module.Params``; a copy is built) on ``device``, cadence 1."""
+    import copy
+
     from .simulation import Simulation
 
-    args = make_parser(module).parse_args(list(argv))
-    return Simulation(module.build(args), device=device, capture=capture, cadence=1)
+    return Simulation(module.build(copy.copy(params)), device=device, capture=capture, cadence=1)
 
 
-def check(module, argv=(), devices=("cpu", "cuda:0"), steps: int = 3, agree_steps: int = 100,
+def check(module, params=None, devices=("cpu", "cuda:0"), steps: int = 3, agree_steps: int = 100,
           tolerance: float = 1e-9, reference: str | None = None, write_reference: str | None = None,
           report: int = 4, log=print) -> dict:
     """Compare ``devices[1]`` with ``devices[0]`` (or with the ``reference`` file) stage by stage.
@@ -102,15 +103,17 @@ def check(module, argv=(), devices=("cpu", "cuda:0"), steps: int = 3, agree_step
     ``write_reference``: run on ``devices[0]`` only and save its snapshots and agreement
     densities (compressed ``.npz``) for a later ``reference=`` comparison on another machine.
     Returns ``{"first_difference": label or None, "findings": [...], "agreement": rel or None}``.
+    ``params``: the scene's parameters (a ``module.Params``; default: its defaults).
     """
+    params = module.Params() if params is None else params
     start = time.perf_counter()
     if write_reference is not None:
         store = {}
-        for label, data in snapshots(build_simulation(module, argv, devices[0], False), steps):
+        for label, data in snapshots(build_simulation(module, params, devices[0], False), steps):
             for name, value in data.items():
                 store[f"{label}|{name}"] = value
         if agree_steps > 0:
-            sim = build_simulation(module, argv, devices[0], True)
+            sim = build_simulation(module, params, devices[0], True)
             sim.advance(agree_steps)
             store["agreement|density"] = sim.stress.density.numpy()
         np.savez_compressed(write_reference, **store)
@@ -125,13 +128,13 @@ def check(module, argv=(), devices=("cpu", "cuda:0"), steps: int = 3, agree_step
         for key, value in stored.items():
             label, name = label_of(key)
             ref_snaps.setdefault(label, {})[name] = value
-        other = snapshots(build_simulation(module, argv, devices[-1], False), steps)
+        other = snapshots(build_simulation(module, params, devices[-1], False), steps)
         pairs = ((label, ref_snaps.get(label, {}), data) for label, data in other)
         ref_density = stored.get("agreement|density")
         names = (reference, devices[-1])
     else:
-        first = snapshots(build_simulation(module, argv, devices[0], False), steps)
-        second = snapshots(build_simulation(module, argv, devices[1], False), steps)
+        first = snapshots(build_simulation(module, params, devices[0], False), steps)
+        second = snapshots(build_simulation(module, params, devices[1], False), steps)
         pairs = ((la, a, b) for (la, a), (_, b) in zip(first, second))
         ref_density = None
         names = devices
@@ -156,7 +159,7 @@ def check(module, argv=(), devices=("cpu", "cuda:0"), steps: int = 3, agree_step
     if agree_steps > 0:
         densities = []
         for device in ([names[1]] if reference is not None else devices):
-            sim = build_simulation(module, argv, device, True)
+            sim = build_simulation(module, params, device, True)
             sim.advance(agree_steps)
             densities.append(sim.stress.density.numpy())
         if reference is not None:

@@ -128,7 +128,8 @@ class Parser(argparse.ArgumentParser):
 
     Exit status 2 (argparse's own). ``--help`` shows each flag's range (:class:`RangeHelp`).
     With ``params_class`` (a :class:`Params` dataclass whose flags were added with
-    :meth:`Params.add_arguments`), :meth:`parse_args` returns an instance of it.
+    :meth:`Params.add_arguments`), :meth:`parse_args` returns an instance of it (a condition
+    between fields that fails raises :class:`UsageError`, for the caller to print).
     """
 
     def __init__(self, *args, params_class=None, **kwargs):
@@ -140,10 +141,7 @@ class Parser(argparse.ArgumentParser):
         parsed = super().parse_args(args, namespace)
         if self.params_class is None:
             return parsed
-        try:
-            return self.params_class.from_namespace(parsed)
-        except UsageError as exc:  # a condition between flags: the same one line
-            self.error(str(exc))
+        return self.params_class.from_namespace(parsed)  # a condition between flags: UsageError
 
     def error(self, message):
         if message.startswith("argument "):
@@ -334,6 +332,28 @@ class Params:
             if key not in known:
                 raise UsageError("--" + key.replace("_", "-"), f"no such flag (known: {', '.join(sorted(known))})")
         return cls(**values)
+
+    @classmethod
+    def command_words(cls, values: dict) -> list[str]:
+        """The command-line words that give ``values`` (field names): ``{"resolution": 100,
+        "wall": True}`` -> ``["--resolution", "100", "--wall"]`` (for printing a command)."""
+        flags = {f.name: f for f in cls.declared()}
+        words = []
+        for key, value in values.items():
+            flag = flags[key] if key in flags else None
+            if flag is None:
+                raise UsageError("--" + key.replace("_", "-"), "no such flag")
+            if flag.kind is bool:
+                words += [flag.flag] if value else []
+            elif flag.many:
+                words += [flag.flag, *(str(v) for v in value)]
+            elif value is not None:
+                words += [flag.flag, str(value)]
+        return words
+
+    def changed(self) -> dict:
+        """``{field: value}`` of the declared fields whose value is not the default."""
+        return {f.name: getattr(self, f.name) for f in self.declared() if getattr(self, f.name) != f.default}
 
     def replace(self, **values):
         """A checked copy with ``values`` changed."""

@@ -1,6 +1,6 @@
 """``wsph verify``: run the verification problems and regenerate the verification table.
 
-Each case is a bundled scene with flags. A case runs through the same path as
+Each case is a bundled scene with parameter values. A case runs through the same path as
 ``wsph run`` (:func:`wsph.runner.execute`) and leaves its JSON report in
 ``OUTPUT/<case>/<scene>.json``; the table (``docs/verification.md`` by default) is written
 from those reports alone, so ``--from-reports`` rebuilds it without running anything.
@@ -19,36 +19,42 @@ from dataclasses import dataclass, field
 
 @dataclass(frozen=True)
 class Case:
-    """One verification run: ``wsph run SCENE FLAGS...``."""
+    """One verification run: ``wsph run SCENE`` with the scene parameters ``values``."""
 
     label: str                        #: short name, also the output sub-folder
     scene: str                        #: bundled scene name
-    flags: tuple[str, ...] = ()       #: scene flags, as on the command line
+    values: dict = field(default_factory=dict)  #: scene parameters (field names of its Params)
     quick: bool = True                #: part of ``wsph verify --quick``
     note: str = ""                    #: what the case stands for
     compare: tuple[str, ...] = field(default_factory=tuple)  #: metrics shown besides "error"
 
+    def command(self) -> str:
+        """The ``wsph run`` command of the case."""
+        from .runner import scene_module
+
+        return " ".join(["wsph run", self.scene, *scene_module(self.scene).Params.command_words(self.values)])
+
 
 CASES: tuple[Case, ...] = (
-    Case("noh_1d", "noh_1d", (), True, "the seed's 1D spherical Noh (400 stress particles)",
+    Case("noh_1d", "noh_1d", {}, True, "the seed's 1D spherical Noh (400 stress particles)",
          ("post_shock_density_mean", "shock_offset_spacings")),
-    Case("noh_1d_100", "noh_1d", ("--resolution", "100"), True, "1D spherical Noh, 100 stress particles"),
-    Case("sedov_1d", "sedov_1d", (), True, "the seed's 1D spherical Sedov blast", ("shock_radius", "energy_drift_relative")),
-    Case("sod_400", "shock_tube", ("--problem", "sod"), True, "Sod shock tube, 400 cells, against the exact Riemann solution",
+    Case("noh_1d_100", "noh_1d", dict(resolution=100), True, "1D spherical Noh, 100 stress particles"),
+    Case("sedov_1d", "sedov_1d", {}, True, "the seed's 1D spherical Sedov blast", ("shock_radius", "energy_drift_relative")),
+    Case("sod_400", "shock_tube", dict(problem="sod"), True, "Sod shock tube, 400 cells, against the exact Riemann solution",
          ("shock_position", "contact_blip")),
-    Case("leblanc_900", "shock_tube", ("--problem", "leblanc"), True, "LeBlanc shock tube, 900 cells",
+    Case("leblanc_900", "shock_tube", dict(problem="leblanc"), True, "LeBlanc shock tube, 900 cells",
          ("shock_position", "min_density")),
-    Case("elastic_bars", "elastic_bars", (), True, "two elastic bars in 1D strain",
+    Case("elastic_bars", "elastic_bars", {}, True, "two elastic bars in 1D strain",
          ("plateau_relative_error", "duration_relative_error")),
-    Case("taylor_rods", "taylor_impact_rz", (), True, "the seed's symmetric Taylor impact (two Armco rods)",
+    Case("taylor_rods", "taylor_impact_rz", {}, True, "the seed's symmetric Taylor impact (two Armco rods)",
          ("final_length", "contact_radius", "energy_total_rel_change")),
-    Case("taylor_rigid_wall", "taylor_impact_rz", ("--rigid-wall",), True, "one Armco rod on a rigid wall",
+    Case("taylor_rigid_wall", "taylor_impact_rz", dict(rigid_wall=True), True, "one Armco rod on a rigid wall",
          ("final_length", "contact_radius", "energy_total_rel_change")),
-    Case("noh_rz", "noh_rz", (), False, "the seed's axisymmetric Noh (101x101 / 100x100, 2% jitter)"),
-    Case("noh_2d", "noh_2d", (), False, "planar 2D Noh (cylindrical convergence)"),
-    Case("sedov_2d", "sedov_2d", (), False, "planar 2D Sedov (line charge)"),
-    Case("noh_3d", "noh_3d", (), False, "3D Noh octant"),
-    Case("taylor_3d", "taylor_impact_3d", (), False, "the Armco rod in 3D (a quarter) on a rigid wall, against RZ",
+    Case("noh_rz", "noh_rz", {}, False, "the seed's axisymmetric Noh (101x101 / 100x100, 2% jitter)"),
+    Case("noh_2d", "noh_2d", {}, False, "planar 2D Noh (cylindrical convergence)"),
+    Case("sedov_2d", "sedov_2d", {}, False, "planar 2D Sedov (line charge)"),
+    Case("noh_3d", "noh_3d", {}, False, "3D Noh octant"),
+    Case("taylor_3d", "taylor_impact_3d", {}, False, "the Armco rod in 3D (a quarter) on a rigid wall, against RZ",
          ("final_length", "contact_radius", "energy_total_rel_change")),
 )
 
@@ -62,11 +68,11 @@ def case_named(label: str) -> Case:
 
 def run_case(case: Case, output: str, device: str = "cpu") -> dict:
     """Run one case as ``wsph run`` would (quiet, no picture); returns its report."""
-    from .runner import execute, make_parser, scene_module
+    from .runner import arguments, execute, scene_module
 
     module = scene_module(case.scene)
-    args = make_parser(module).parse_args(list(case.flags) + ["--quiet", "--no-plot", "--device", device,
-                                                               "--output", os.path.join(output, case.label)])
+    args = arguments(module, **case.values, quiet=True, no_plot=True, device=device,
+                     output=os.path.join(output, case.label))
     return execute(module, args, write_outputs=True, echo=False)
 
 
@@ -110,7 +116,7 @@ def table(reports: list[tuple[Case, dict]], title: str = "Verification status") 
                              for c in r.get("checks", [])) or "-"
         if r.get("failure"):
             checks = f"**{r['failure']}**<br>" + checks
-        command = " ".join(["wsph run", case.scene, *case.flags])
+        command = case.command()
         lines.append(f"| {case.label}: {case.note} | `{command}` | {r.get('n_motion', '?')} + {r.get('n_stress', '?')} "
                      f"| {r.get('steps', '?')} | {_number(r.get('wall_run_s', float('nan')))} "
                      f"| {_number(metrics.get('error', float('nan')))} | {other or '-'} | {checks} |")
@@ -133,11 +139,11 @@ def main(args) -> int:
         cases = [c for c in cases if c.quick]
     if args.list:
         for c in cases:
-            print(f"{c.label:20s} wsph run {c.scene} {' '.join(c.flags)}   ({c.note})")
+            print(f"{c.label:20s} {c.command()}   ({c.note})")
         return 0
     if not args.from_reports:
         for case in cases:
-            print(f"verify: {case.label} (wsph run {case.scene} {' '.join(case.flags)})", flush=True)
+            print(f"verify: {case.label} ({case.command()})", flush=True)
             report = run_case(case, args.output, args.device)
             failed = [c["name"] for c in report.get("checks", []) if not c["passed"]]
             print(f"  {report['steps']} steps in {report['wall_run_s']:.2f} s, error {report['metrics'].get('error')}"
