@@ -9,7 +9,7 @@ from wsph.scenes import noh_rz, taylor_impact_rz
 
 def test_identical_runs_agree_everywhere():
     lines = []
-    result = check(noh_rz, ["--resolution", "8"], devices=("cpu", "cpu"), steps=2, agree_steps=5, log=lines.append)
+    result = check(noh_rz, noh_rz.Params(resolution=8), devices=("cpu", "cpu"), steps=2, agree_steps=5, log=lines.append)
     assert result["first_difference"] is None
     assert result["agreement"] == 0.0
     assert any("every array equal" in line for line in lines)
@@ -17,15 +17,15 @@ def test_identical_runs_agree_everywhere():
 
 def test_a_difference_is_traced_to_the_stage_that_makes_it(tmp_path):
     ref = str(tmp_path / "ref.npz")
-    argv = ["--spacing", "0.19"]
-    check(taylor_impact_rz, argv, devices=("cpu",), steps=1, agree_steps=3, write_reference=ref, log=lambda s: None)
+    params = taylor_impact_rz.Params(spacing=0.19)
+    check(taylor_impact_rz, params, devices=("cpu",), steps=1, agree_steps=3, write_reference=ref, log=lambda s: None)
     # same run: nothing differs
-    same = check(taylor_impact_rz, argv, devices=("cpu",), steps=1, agree_steps=3, reference=ref,
+    same = check(taylor_impact_rz, params, devices=("cpu",), steps=1, agree_steps=3, reference=ref,
                  log=lambda s: None)
     assert same["first_difference"] is None and same["agreement"] == 0.0
     # another impact speed: the velocities differ from the set-up on; the time step from its stage
     lines = []
-    other = check(taylor_impact_rz, argv + ["--speed", "0.03"], devices=("cpu",), steps=1, agree_steps=3,
+    other = check(taylor_impact_rz, params.replace(speed=0.03), devices=("cpu",), steps=1, agree_steps=3,
                   reference=ref, log=lines.append)
     assert other["first_difference"] == "set-up"
     first_label, first_found = other["findings"][0]

@@ -6,7 +6,7 @@ from wsph.verify import Case, case_named, load_reports, run_case, table
 
 
 def test_table_shows_every_check_and_marks_failures(tmp_path):
-    case = Case("demo", "noh_1d", ("--resolution", "100"), True, "demo case", ("shock_radius",))
+    case = Case("demo", "noh_1d", {"resolution": 100}, True, "demo case", ("shock_radius",))
     report = {"device": "cpu", "n_motion": 99, "n_stress": 100, "steps": 1601, "wall_run_s": 0.25,
               "metrics": {"error": 1.657, "shock_radius": 0.2012},
               "checks": [{"name": "L1 <= 2.7", "passed": True, "detail": "1.657"},

@@ -133,8 +133,8 @@ def run_help(scene: str | None) -> str:
     return common.format_help()
 
 
-def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+def command_parser():
+    """The ``wsph`` parser with every subcommand; returns ``(parser, subparsers by name)``."""
     parser = Parser(prog="wsph", description="staggered meshless particle hydrocode (Warp)")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     sub.add_parser("list", help="list the bundled scenes")
@@ -203,6 +203,12 @@ def main(argv=None) -> int:
     pc = sub.add_parser("precompile", help="compile every kernel module for CUDA ahead of time (no GPU needed)")
     pc.add_argument("--arch", type=int, nargs="+", default=[90], help="CUDA architectures (default 90: H100/H200)")
     pc.add_argument("--cache", default=None, help="kernel-cache folder to fill (default: Warp's current one)")
+    return parser, sub.choices
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser, commands = command_parser()
     args, rest = parser.parse_known_args(argv)
     if args.command == "precompile":
         from .precompile import precompile
@@ -224,7 +230,7 @@ def main(argv=None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return 2
     if args.command == "bench":
-        return bench(args, rest, bn)
+        return bench(args, rest, commands["bench"])
     if args.command == "stress-test":
         return stress_test(args, rest, parser)
     if args.command == "list":

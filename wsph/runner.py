@@ -40,8 +40,8 @@ import time
 from dataclasses import dataclass
 
 from .io.report import write_report
-from .methods import METHODS
-from .params import Params, Parser, UsageError, param
+from .options import RunOptions, add_common_arguments, checkpoint_cadence  # noqa: F401 (re-exported)
+from .params import Params, Parser, UsageError
 
 #: exit status of a run stopped by a signal (the shell's 128 + signal number)
 EXIT_SIGNAL = {"SIGINT": 130, "SIGTERM": 143}
@@ -69,79 +69,6 @@ def scene_module(name: str):
         from . import scenes_available
 
         raise UsageError("scene", f"unknown scene {name!r}; available: {', '.join(scenes_available())}") from None
-
-
-def checkpoint_cadence(text: str) -> tuple[str, float]:
-    """``"0.5"`` -> ("time", 0.5) [us]; ``"200steps"`` -> ("steps", 200)."""
-    value = str(text).strip()
-    try:
-        if value.endswith("steps"):
-            n = int(value[:-5])
-            if n < 1:
-                raise ValueError
-            return ("steps", n)
-        t = float(value)
-        if not (t > 0 and t < float("inf")):
-            raise ValueError
-        return ("time", t)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"checkpoint-every: expected a time > 0 in us (0.5) or a step count "
-                                         f"(200steps), got {text!r}") from None
-
-
-COMMON = "common flags (every scene)"
-
-
-@dataclass
-class RunOptions(Params):
-    """The options every scene run takes (the common flags): where and how to run, what to write."""
-
-    device: str = param("cpu", help="Warp device: cpu (default), cuda, cuda:0, ...", group=COMMON)
-    output: str | None = param(None, help="output folder (default: runs/<scene>)", group=COMMON)
-    t_end: float | None = param(None, gt=0.0, unit="us", help="end time (default: the scene's)", group=COMMON)
-    snapshots: tuple[float, ...] = param((), gt=0.0, unit="us", group=COMMON,
-                                         help="extra HDF5 snapshot times, each before the end time")
-    no_capture: bool = param(False, help="launch stages eagerly instead of a graph", group=COMMON)
-    cadence: int = param(50, min=1, help="steps between host checks", group=COMMON)
-    no_plot: bool = param(False, help="skip the PNG", group=COMMON)
-    quiet: bool = param(False, help="no progress lines or bar", group=COMMON)
-    strict: bool = param(False, help="exit with status 1 when an acceptance check fails", group=COMMON)
-    checkpoint_every: tuple | None = param(None, parse=checkpoint_cadence, metavar="T|Nsteps", group=COMMON,
-                                           help="write a restart file every T us (e.g. 0.1) or every N steps "
-                                                "(e.g. 500steps)")
-    checkpoint_keep: int = param(3, min=1, help="checkpoints kept (the last N)", group=COMMON)
-    restart: str | None = param(None, metavar="FILE", help="continue from this state file", group=COMMON)
-    dry_run: bool = param(False, group=COMMON,
-                          help="print particle counts, stages, memory and an estimated run time; run nothing")
-    debug: bool = param(False, help="show the traceback of an error", group=COMMON)
-    method: str = param("default", choices=sorted(METHODS), group=COMMON,
-                        help="method preset (wsph.methods): default (this project's) | seed (the seed paper's "
-                             "choices, docs/seed_method.md); overrides the scene flags it sets")
-    energy_scheme: str | None = param(None, choices=("centred", "compatible"), group=COMMON,
-                                      help="internal-energy update: centred (default) or compatible (kinetic + "
-                                           "internal energy conserved to round-off at any CFL; docs/exactness.md)")
-    integration_correction: int | None = param(None, min=0, metavar="N", group=COMMON,
-                                               help="integration-constraint correction of the gradient, N "
-                                                    "conjugate-gradient iterations per step (uniform stress stays "
-                                                    "at rest on any arrangement; docs/exactness.md; 0: off)")
-    neighbor_search: str | None = param(None, choices=("hash_grid", "refresh"), group=COMMON,
-                                        help="neighbour lists: hash_grid (cell grid) | refresh (the seed's "
-                                             "neighbours of neighbours of neighbours); both give the same lists; "
-                                             "default: the method's (seed: refresh)")
-
-    def check(self):
-        """Snapshots before the end time (when it is known); a restart file that exists."""
-        t_end = self.end_time()
-        for t in self.snapshots:
-            if t_end is not None and not t < t_end:
-                raise UsageError("--snapshots", f"snapshot time {t:g} us is not before the end time {t_end:g} us")
-        if self.restart and not os.path.isfile(self.restart):
-            raise UsageError("--restart", f"{self.restart!r} is not a file")
-
-
-def add_common_arguments(parser: argparse.ArgumentParser):
-    """The common flags (:class:`RunOptions`) on ``parser``."""
-    RunOptions.add_arguments(parser)
 
 
 _ARGUMENT_CLASSES: dict = {}
@@ -349,14 +276,59 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
 
 
 def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say) -> dict:
-    from .io.hdf5 import CheckpointWriter, write_state
-    from .simulation import RunInterrupted
+    from .io.hdf5 import write_state
 
     name = scene.name
     say(f"{name}: {sim.motion.count} motion + {sim.stress.count} stress particles, {scene.geometry} "
         f"{scene.dim}D, device {sim.device}, t_end = {scene.t_end:g} us", flush=True)
     say(f"  kernel compilation/load {sim.wall_compile:.2f} s ({len(sim.graph.modules())} modules), "
         f"setup {sim.wall_setup:.2f} s", flush=True)
+    restart = _restart_and_checkpoints(args, sim, out, name, say)
+    energy0 = sim.initial_energy
+    result = _advance(args, sim, scene, progress, out, scene_name, write_outputs)
+    say(f"  {result.steps} steps to t = {result.time:.6g} us in {result.wall_run:.2f} s "
+        f"({result.particle_steps_per_second:.3g} particle-steps/s)")
+    _say_energy(say, scene, energy0, result.energy)
+    final = os.path.join(out, f"{name}.h5")
+    if write_outputs:  # the state first: a failing analysis or plot never loses the run
+        write_state(final, sim)
+    report = {
+        "scene": name, "device": result.device, "n_motion": result.n_motion, "n_stress": result.n_stress,
+        "steps": result.steps, "time_us": result.time, "wall_run_s": result.wall_run,
+        "wall_compile_s": result.wall_compile, "wall_setup_s": result.wall_setup,
+        "particle_steps_per_s": result.particle_steps_per_second, "neighbor_capacity": result.neighbor_capacity,
+        "neighbor_regrows": result.regrows, "energy_initial": energy0, "energy_final": result.energy,
+        "parameters": {k: v for k, v in vars(args).items() if not callable(v)},
+    }
+    metrics, notes, checks, failure = _analyse(module, args, sim)
+    report["metrics"] = metrics
+    report["metric_notes"] = notes
+    for key, value in metrics.items():
+        say(f"  {key} = {_format(value, key, notes)}")
+    report["checks"] = [{"name": n, "passed": bool(p), "detail": d} for n, p, d in checks]
+    for n, p, d in checks:
+        say(f"  [{'PASS' if p else 'FAIL'}] {n}: {d}")
+    if sim.checkpoints is not None:
+        report["checkpoints"] = sim.checkpoints.existing()
+    if restart:
+        report["restarted_from"] = restart
+    if write_outputs:
+        failure = _write_pictures(module, args, sim, out, name, failure, say)
+        if failure is not None:
+            report["failure"] = failure
+        write_report(os.path.join(out, f"{name}.json"), report)
+        wrote = [f"{name}.h5", f"{name}.json"] + ([] if args.no_plot or failure else [f"{name}.png"])
+        say(f"  wrote {out}/{', '.join(wrote)}")
+    if failure is not None:
+        raise AnalysisFailed(f"{failure} (the final state is in {final})" if write_outputs else failure)
+    return report
+
+
+def _restart_and_checkpoints(args, sim, out, name, say) -> str | None:
+    """``--restart``: continue from the file (and say which scene controls changed);
+    ``--checkpoint-every``: attach the checkpoint writer. Returns the restart file or None."""
+    from .io.hdf5 import CheckpointWriter
+
     restart = getattr(args, "restart", None)
     if restart:
         changed = sim.restore(restart)
@@ -371,7 +343,16 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
                                            every_time=value if kind == "time" else None,
                                            every_steps=value if kind == "steps" else None,
                                            keep=getattr(args, "checkpoint_keep", 3))
-    energy0 = sim.initial_energy
+    return restart
+
+
+def _advance(args, sim, scene, progress, out, scene_name, write_outputs):
+    """Run to the end, writing the snapshots on the way; a signal writes the state and raises
+    :class:`RunStopped`. Returns the run's result."""
+    from .io.hdf5 import write_state
+    from .simulation import RunInterrupted
+
+    name = scene.name
     t_start = sim.time_now()
     try:
         for t_snap in sorted(t for t in args.snapshots if t_start < t < scene.t_end):
@@ -390,9 +371,10 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
         progress.close()
         raise RunStopped("aborted (second interrupt); nothing written", 130) from None
     progress.close()
-    say(f"  {result.steps} steps to t = {result.time:.6g} us in {result.wall_run:.2f} s "
-        f"({result.particle_steps_per_second:.3g} particle-steps/s)")
-    budget = result.energy
+    return result
+
+
+def _say_energy(say, scene, energy0, budget):
     if "residual" in budget:
         say(f"  energy budget [Mbar cc]: total {energy0['total']:.10g} -> {budget['total']:.10g}; "
             f"prescribed velocities (motion) {budget['work_prescribed_motion']:.4g}, "
@@ -401,17 +383,11 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
             f"{'(with the centred update: + its time-centring error) ' if scene.energy_scheme == 'centred' else ''}"
             f"{budget['other_internal']:.4g}, "
             f"residual {budget['residual']:.3g} ({budget['relative_residual']:.2g} of the total)")
-    final = os.path.join(out, f"{name}.h5")
-    if write_outputs:  # the state first: a failing analysis or plot never loses the run
-        write_state(final, sim)
-    report = {
-        "scene": name, "device": result.device, "n_motion": result.n_motion, "n_stress": result.n_stress,
-        "steps": result.steps, "time_us": result.time, "wall_run_s": result.wall_run,
-        "wall_compile_s": result.wall_compile, "wall_setup_s": result.wall_setup,
-        "particle_steps_per_s": result.particle_steps_per_second, "neighbor_capacity": result.neighbor_capacity,
-        "neighbor_regrows": result.regrows, "energy_initial": energy0, "energy_final": result.energy,
-        "parameters": {k: v for k, v in vars(args).items() if not callable(v)},
-    }
+
+
+def _analyse(module, args, sim):
+    """(metrics, notes, checks, failure): the scene's analysis and checks; a raising analysis
+    is ``failure`` (one line) unless ``--debug``."""
     failure = None
     try:
         metrics = module.analyse(sim, args)
@@ -422,44 +398,30 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
         failure = f"analysis failed: {type(exc).__name__}: {exc}"
         metrics, checks = {}, []
     notes = metrics.pop("notes", {}) if isinstance(metrics.get("notes"), dict) else {}
-    report["metrics"] = metrics
-    report["metric_notes"] = notes
-    for key, value in metrics.items():
-        say(f"  {key} = {_format(value, key, notes)}")
-    report["checks"] = [{"name": n, "passed": bool(p), "detail": d} for n, p, d in checks]
-    for n, p, d in checks:
-        say(f"  [{'PASS' if p else 'FAIL'}] {n}: {d}")
-    if sim.checkpoints is not None:
-        report["checkpoints"] = sim.checkpoints.existing()
-    if restart:
-        report["restarted_from"] = restart
-    if write_outputs:
-        if scene.dim > 1:
-            try:
-                from .io.vtk import write_vtk
+    return metrics, notes, checks, failure
 
-                write_vtk(os.path.join(out, name), sim)
-                say(f"  wrote VTK point clouds {out}/{name}_motion.vtp, {name}_stress.vtp")
-            except ImportError as exc:  # pyvista is optional on headless GPU nodes
-                say(f"  VTK skipped: {exc}")
-        if not args.no_plot and failure is None:
-            try:
-                module.plot(sim, args, os.path.join(out, f"{name}.png"))
-            except ImportError as exc:  # matplotlib is optional on headless GPU nodes
-                say(f"  PNG skipped: {exc}")
-                args.no_plot = True
-            except Exception as exc:  # noqa: BLE001 - one line; the state is on disk
-                if getattr(args, "debug", False):
-                    raise
-                failure = f"plot failed: {type(exc).__name__}: {exc}"
-        if failure is not None:
-            report["failure"] = failure
-        write_report(os.path.join(out, f"{name}.json"), report)
-        wrote = [f"{name}.h5", f"{name}.json"] + ([] if args.no_plot or failure else [f"{name}.png"])
-        say(f"  wrote {out}/{', '.join(wrote)}")
-    if failure is not None:
-        raise AnalysisFailed(f"{failure} (the final state is in {final})" if write_outputs else failure)
-    return report
+
+def _write_pictures(module, args, sim, out, name, failure, say):
+    """The VTK point clouds (multi-D) and the PNG; returns ``failure`` (a failed plot's line)."""
+    if sim.scene.dim > 1:
+        try:
+            from .io.vtk import write_vtk
+
+            write_vtk(os.path.join(out, name), sim)
+            say(f"  wrote VTK point clouds {out}/{name}_motion.vtp, {name}_stress.vtp")
+        except ImportError as exc:  # pyvista is optional on headless GPU nodes
+            say(f"  VTK skipped: {exc}")
+    if not args.no_plot and failure is None:
+        try:
+            module.plot(sim, args, os.path.join(out, f"{name}.png"))
+        except ImportError as exc:  # matplotlib is optional on headless GPU nodes
+            say(f"  PNG skipped: {exc}")
+            args.no_plot = True
+        except Exception as exc:  # noqa: BLE001 - one line; the state is on disk
+            if getattr(args, "debug", False):
+                raise
+            failure = f"plot failed: {type(exc).__name__}: {exc}"
+    return failure
 
 
 def error_exit(exc, debug: bool, prefix: str = "error") -> None:
