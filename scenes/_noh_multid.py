@@ -22,6 +22,7 @@ from wsph.params import Params as BaseParams
 from wsph.params import param
 from wsph.scene import (Body, FixedVelocity, HourglassControl, IdealGas, ReflectingPlane, ScalarViscosity, Scene,
                         TensorViscosity)
+from wsph.scenes import _fields as fields
 
 
 #: transverse factor of the shock-normal tensor viscosity in the gas-dynamics scenes: the
@@ -54,15 +55,13 @@ class GasForm(BaseParams):
 
 
 def cells_param(default: int):
+    """``--resolution`` of the Noh scenes: cells per side."""
     return param(default, min=2, help="cells per side")
 
 
 def size_param(default: float):
+    """``--size`` of the Noh scenes: the side of the quadrant / octant [cm]."""
     return param(default, gt=0.0, unit="cm", help="domain side L")
-
-
-def jitter_param(default: float):
-    return param(default, ge=0.0, lt=0.25, unit="spacings", help="interior jitter")
 
 
 @dataclass
@@ -73,15 +72,15 @@ class NohParams(GasForm):
     T_END: ClassVar[float] = 0.6  # us
     resolution: int = cells_param(100)
     size: float = size_param(1.0)
-    gamma: float = param(5.0 / 3.0, gt=1.0, help="ratio of specific heats")
-    jitter: float = jitter_param(0.0)
-    seed: int = param(0, min=0, help="jitter random seed")
-    c1: float = param(1.0, ge=0.0, help="linear viscosity coefficient")
-    c2: float = param(0.75, ge=0.0, help="quadratic viscosity coefficient")
-    hourglass: float = param(0.1, ge=0.0, help="hourglass coefficient (0: off)")
+    gamma: float = fields.gamma(5.0 / 3.0)
+    jitter: float = fields.jitter(0.0)
+    seed: int = fields.seed()
+    c1: float = fields.c1(1.0)
+    c2: float = fields.c2(0.75)
+    hourglass: float = fields.hourglass()
     hourglass_quadratic: bool = param(False, help="hourglass velocity scale c + |delta| (the earlier form) instead "
                                                   "of c plus the part of delta that does not close the pair")
-    cfl: float = param(0.5, gt=0.0, le=1.0, help="Courant number")
+    cfl: float = fields.cfl(0.5)
     momentum: str = param("compatible", choices=("compatible", "direct"), help="compatible (default) | direct")
 
 
@@ -115,6 +114,28 @@ def build(name: str, dim: int, geometry: str, params) -> Scene:
         momentum=params.momentum,
         density_update=params.density_update,
     )
+
+
+def scene_functions(name: str, dim: int, geometry: str):
+    """``(particle_counts, build, analyse, plot)`` of the Noh scene ``name`` in ``dim``
+    dimensions and ``geometry``: what scenes/noh_2d.py, noh_3d.py and noh_rz.py export."""
+    def scene_particle_counts(params) -> tuple[int, int]:
+        return particle_counts(dim, params)
+
+    def scene_build(params) -> Scene:
+        return build(name, dim, geometry, params)
+
+    def scene_analyse(sim, params) -> dict:
+        return analyse(sim, params, dim, geometry)
+
+    def scene_plot(sim, params, path):
+        plot(sim, params, path, dim, geometry, name)
+
+    return scene_particle_counts, scene_build, scene_analyse, scene_plot
+
+
+#: what the headline error of ``wsph study`` is for the Noh scenes (the study plot's y axis)
+ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc],\nmean of the three rays'
 
 
 def convergence(dim: int, geometry: str) -> str:

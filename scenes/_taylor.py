@@ -7,15 +7,18 @@ Used by ``scenes/taylor_impact_rz.py`` (Armco iron, the seed's problem) and
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
 
 from wsph.lattice import grid_lattice
+from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
 from wsph.params import Params as BaseParams
 from wsph.params import UsageError, param
 from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene,
                         SwitchedTensorViscosity, SymmetryAxis, TensorViscosity)
+from wsph.scenes import _fields as fields
 
 
 @dataclass
@@ -23,8 +26,8 @@ class TaylorMethod(BaseParams):
     """The parameters of the method that both Taylor scenes take (viscosity, hourglass, CFL,
     support, surfaces); each scene's ``Params`` adds its rod and wall."""
 
-    c1: float = param(0.3, ge=0.0, help="linear viscosity coefficient")
-    c2: float = param(0.25, ge=0.0, help="quadratic viscosity coefficient")
+    c1: float = fields.c1(0.3)
+    c2: float = fields.c2(0.25)
     viscosity: str = param("switched", choices=("tensor", "switched", "switched-linear"),
                            help="switched (default): the tensor viscosity with both terms scaled by the compression "
                                 "switch (the fraction of the compression that changes the volume: 1 in a shock, 0 "
@@ -36,8 +39,8 @@ class TaylorMethod(BaseParams):
     surface_floor: float | None = param(None, ge=0.0, le=1.0,
                                         help="switched viscosity: the floor on free-surface particles "
                                              "(default: --switch-floor)")
-    hourglass: float = param(0.1, ge=0.0, help="hourglass coefficient (0: off)")
-    cfl: float = param(0.5, gt=0.0, le=1.0, help="Courant number")
+    hourglass: float = fields.hourglass()
+    cfl: float = fields.cfl(0.5)
     support: str = param("isotropic", choices=("isotropic", "stretch", "metric"),
                          help="stress particles' neighbour support: isotropic (a circle of 2 spacings), stretch "
                               "(also the deformed reference circle, which follows the principal stretches) or "
@@ -51,6 +54,36 @@ class TaylorMethod(BaseParams):
     def method_values(self) -> dict:
         """``{field: value}`` of the method fields alone (to give another Taylor scene the same method)."""
         return {f.name: getattr(self, f.name) for f in TaylorMethod.declared()}
+
+
+#: the Armco iron rod of the seed's Taylor test: impact speed [cm/us] (221 m/s)
+ARMCO_SPEED = 0.0221
+
+
+@dataclass
+class ArmcoRod(TaylorMethod):
+    """The Armco iron rod (RZ and 3D scenes): its strength model and impact speed."""
+
+    strength: str = param("johnson-cook", choices=("johnson-cook", "perfect"),
+                          help="strength model (default johnson-cook, published Armco constants)")
+    yield_stress: float = param(0.0075, gt=0.0, unit="Mbar", help="von Mises yield stress for --strength perfect")
+    speed: float = param(ARMCO_SPEED, gt=0.0, le=1.0, unit="cm/us",
+                         help="impact speed of each rod (default 0.0221 = 221 m/s)")
+
+
+def armco_iron(params) -> Solid:
+    """A fresh Armco iron of ``params.strength`` (Johnson-Cook with the published constants, or
+    perfect plasticity at ``params.yield_stress``); ``rate_coefficient`` / ``taylor_quinney``,
+    where ``params`` has them and they are set, replace the Johnson-Cook C and heating fraction."""
+    iron = MATERIALS["armco_iron"]()
+    if getattr(params, "rate_coefficient", None) is not None:
+        iron.strength.C = float(params.rate_coefficient)
+    if getattr(params, "taylor_quinney", None) is not None:
+        iron.strength.taylor_quinney = float(params.taylor_quinney)
+    if params.strength == "perfect":
+        iron = Solid(copy.deepcopy(iron.eos), ElasticPerfectlyPlastic(iron.shear_modulus, params.yield_stress),
+                     name="Armco iron (perfect plasticity)", source=iron.source)
+    return iron
 
 
 def check_cells(radius: float, length: float, h: float) -> tuple[int, int]:

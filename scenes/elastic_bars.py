@@ -48,11 +48,13 @@ from wsph.params import Params as BaseParams
 from wsph.params import param
 from wsph.materials import ElasticPerfectlyPlastic, MieGruneisen, Solid
 from wsph.scene import Body, FixedVelocity, ScalarViscosity, Scene
+from wsph.scenes import _fields as fields
 
 DESCRIPTION = "Elastic bar on a rigid wall (= two bars head-on), 1D strain: stress pulse height and duration"
 
 #: what the headline error of ``wsph study`` is (the study plot's y axis)
 ERROR_LABEL = '|wall plateau stress / (rho0 c_L v/2) - 1|'
+
 
 @dataclass
 class Params(BaseParams):
@@ -65,8 +67,8 @@ class Params(BaseParams):
     shear_modulus: float = param(0.80, gt=0.0, unit="Mbar", help="shear modulus G")
     yield_stress: float = param(0.01, gt=0.0, unit="Mbar", help="von Mises yield stress")
     c1: float = param(0.3, ge=0.0, help="linear viscosity coefficient (0 with --c2 0: none)")
-    c2: float = param(0.25, ge=0.0, help="quadratic viscosity coefficient")
-    cfl: float = param(0.5, gt=0.0, le=1.0, help="Courant number")
+    c2: float = fields.c2(0.25)
+    cfl: float = fields.cfl(0.5)
     periods: float = param(1.5, gt=0.0, help="run time in units of the pulse 2L/c_L")
 
     def end_time(self) -> float:
@@ -238,8 +240,6 @@ def plot(sim, params, path):
 
 
 if __name__ == "__main__":
-    import sys
+    from wsph.runner import main_script
 
-    from wsph.runner import main
-
-    sys.exit(main(sys.modules[__name__]))
+    raise SystemExit(main_script())

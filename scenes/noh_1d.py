@@ -27,11 +27,13 @@ from wsph.lattice import line_lattice
 from wsph.params import Params as BaseParams
 from wsph.params import param
 from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
+from wsph.scenes import _fields as fields
 
 DESCRIPTION = "Noh implosion, 1D (planar, cylindrical or spherical), against the exact solution"
 
 #: what the headline error of ``wsph study`` is (the study plot's y axis)
 ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc]\n(spacing-weighted mean |rho - exact|)'
+
 
 @dataclass
 class Params(BaseParams):
@@ -39,17 +41,16 @@ class Params(BaseParams):
 
     T_END: ClassVar[float] = 0.6  # us
     resolution: int = param(400, min=3, help="stress particles on [0, R]")
-    geometry: str = param("spherical", choices=("planar", "cylindrical", "spherical"),
-                          help="planar | cylindrical | spherical")
-    gamma: float = param(5.0 / 3.0, gt=1.0, help="ratio of specific heats")
+    geometry: str = fields.geometry_1d("spherical")
+    gamma: float = fields.gamma(5.0 / 3.0)
     radius: float = param(1.0, gt=0.0, unit="cm", help="outer radius R")
-    c1: float = param(1.0, ge=0.0, help="linear viscosity coefficient")
-    c2: float = param(1.0, ge=0.0, help="quadratic viscosity coefficient")
-    cfl: float = param(0.5, gt=0.0, le=1.0, help="Courant number")
+    c1: float = fields.c1(1.0)
+    c2: float = fields.c2(1.0)
+    cfl: float = fields.cfl(0.5)
     hoop_factor: float = param(ScalarViscosity.hoop_factor, ge=-0.4, le=1.0,
                                help="viscous stress on the hoop directions, Q = -q diag(1, f, f) "
                                     f"(default {ScalarViscosity.hoop_factor:g}; 1 is the seed's isotropic Q = -q I)")
-    support: float = param(2.0, gt=1.0, le=8.0, help="search radius / spacing")
+    support: float = fields.support()
 
 
 def particle_counts(params) -> tuple[int, int]:
@@ -136,8 +137,6 @@ def plot(sim, params, path):
                          f"exact shock r = {rs:.3g} cm", min(params.radius, 3.0 * rs))
 
 if __name__ == "__main__":
-    import sys
+    from wsph.runner import main_script
 
-    from wsph.runner import main
-
-    sys.exit(main(sys.modules[__name__]))
+    raise SystemExit(main_script())

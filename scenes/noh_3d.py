@@ -1,9 +1,6 @@
-"""Noh implosion in 3D (an octant, spherical convergence, post-shock density 64).
-
-Quadrant/octant [0, L]^3 with reflecting planes through the centre and the outer faces
-held at the inflow velocity (see scenes/_noh_multid.py); gamma 5/3, rho0 = 1 g/cc, cold gas,
-unit inflow speed, tensor viscosity C1 = 1.0, C2 = 0.75, hourglass control. Default:
-24 cells per side of L = 1.2 cm, jitter 0.0 spacings, t = 0.6 us.
+"""Noh implosion in 3D: spherical convergence on the octant [0, L]^3, post-shock density 64
+(set-up and analysis in scenes/_noh_multid.py). Default: 24 cells per side of L = 1.2 cm, no
+jitter, to t = 0.6 us.
 """
 
 from __future__ import annotations
@@ -15,8 +12,8 @@ from wsph.scenes import _noh_multid as noh
 DESCRIPTION = "Noh implosion in 3D (an octant, spherical convergence, post-shock density 64)"
 DIM, GEOMETRY = 3, "planar"
 
-#: what the headline error of ``wsph study`` is (the study plot's y axis)
-ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc],\nmean of the three rays'
+ERROR_LABEL = noh.ERROR_LABEL
+
 
 @dataclass
 class Params(noh.NohParams):
@@ -26,25 +23,10 @@ class Params(noh.NohParams):
     size: float = noh.size_param(1.2)
 
 
-def particle_counts(params) -> tuple[int, int]:
-    return noh.particle_counts(DIM, params)
-
-
-def build(params):
-    return noh.build("noh_3d", DIM, GEOMETRY, params)
-
-
-def analyse(sim, params) -> dict:
-    return noh.analyse(sim, params, DIM, GEOMETRY)
-
-
-def plot(sim, params, path):
-    noh.plot(sim, params, path, DIM, GEOMETRY, "noh_3d")
+particle_counts, build, analyse, plot = noh.scene_functions("noh_3d", DIM, GEOMETRY)
 
 
 if __name__ == "__main__":
-    import sys
+    from wsph.runner import main_script
 
-    from wsph.runner import main
-
-    sys.exit(main(sys.modules[__name__]))
+    raise SystemExit(main_script())

@@ -1,9 +1,6 @@
-"""Noh implosion in axisymmetric RZ (the seed's quarter plane), against the exact solution.
-
-Quadrant/octant [0, L]^2 with reflecting planes through the centre and the outer faces
-held at the inflow velocity (see scenes/_noh_multid.py); gamma 5/3, rho0 = 1 g/cc, cold gas,
-unit inflow speed, tensor viscosity C1 = 1.0, C2 = 0.75, hourglass control. Default:
-100 cells per side of L = 5.0 cm, jitter 0.02 spacings, t = 3.0 us.
+"""Noh implosion in axisymmetric RZ, the seed's quarter plane: spherical convergence, post-shock
+density 64 (set-up and analysis in scenes/_noh_multid.py). Default: 100 cells per side of
+L = 5.0 cm with 2% jitter, to t = 3.0 us, the seed's acceptance checks.
 """
 
 from __future__ import annotations
@@ -16,8 +13,8 @@ from wsph.scenes import _noh_multid as noh
 DESCRIPTION = "Noh implosion in axisymmetric RZ (the seed's quarter plane), against the exact solution"
 DIM, GEOMETRY = 2, "rz"
 
-#: what the headline error of ``wsph study`` is (the study plot's y axis)
-ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc],\nmean of the three rays'
+ERROR_LABEL = noh.ERROR_LABEL
+
 
 @dataclass
 class Params(noh.NohParams):
@@ -25,19 +22,7 @@ class Params(noh.NohParams):
 
     T_END: ClassVar[float] = 3.0  # us
     size: float = noh.size_param(5.0)
-    jitter: float = noh.jitter_param(0.02)
-
-
-def particle_counts(params) -> tuple[int, int]:
-    return noh.particle_counts(DIM, params)
-
-
-def build(params):
-    return noh.build("noh_rz", DIM, GEOMETRY, params)
-
-
-def analyse(sim, params) -> dict:
-    return noh.analyse(sim, params, DIM, GEOMETRY)
+    jitter: float = noh.fields.jitter(0.02)
 
 
 def checks(metrics, params):
@@ -57,13 +42,10 @@ def checks(metrics, params):
     return out
 
 
-def plot(sim, params, path):
-    noh.plot(sim, params, path, DIM, GEOMETRY, "noh_rz")
+particle_counts, build, analyse, plot = noh.scene_functions("noh_rz", DIM, GEOMETRY)
 
 
 if __name__ == "__main__":
-    import sys
+    from wsph.runner import main_script
 
-    from wsph.runner import main
-
-    sys.exit(main(sys.modules[__name__]))
+    raise SystemExit(main_script())

@@ -24,11 +24,13 @@ from wsph.lattice import line_lattice
 from wsph.params import Params as BaseParams
 from wsph.params import UsageError, param
 from wsph.scene import Body, FixedVelocity, IdealGas, ScalarViscosity, Scene
+from wsph.scenes import _fields as fields
 
 DESCRIPTION = "Sedov-Taylor blast wave, 1D (planar, cylindrical or spherical), against the similarity solution"
 
 #: what the headline error of ``wsph study`` is (the study plot's y axis)
 ERROR_LABEL = '|shock radius / exact - 1|\n(peak pressure position)'
+
 
 @dataclass
 class Params(BaseParams):
@@ -37,16 +39,15 @@ class Params(BaseParams):
     T_END: ClassVar[float] = 50.0  # us
     spacing: float = param(0.2, gt=0.0, unit="cm", help="particle spacing")
     radius: float = param(150.0, gt=0.0, unit="cm", help="outer radius")
-    geometry: str = param("spherical", choices=("planar", "cylindrical", "spherical"),
-                          help="planar | cylindrical | spherical")
-    gamma: float = param(1.4, gt=1.0, help="ratio of specific heats")
+    geometry: str = fields.geometry_1d("spherical")
+    gamma: float = fields.gamma(1.4)
     hot_radius: float = param(5.0, gt=0.0, unit="cm", help="radius of the energetic core")
     hot_energy: float = param(1.0e4, gt=0.0, unit="Mbar cc/g", help="core specific energy")
     background_energy: float = param(0.01, ge=0.0, unit="Mbar cc/g", help="background specific energy")
-    c1: float = param(1.0, ge=0.0, help="linear viscosity coefficient")
-    c2: float = param(2.0, ge=0.0, help="quadratic viscosity coefficient")
+    c1: float = fields.c1(1.0)
+    c2: float = fields.c2(2.0)
     # the total-energy drift is first order in dt (about -1.7% at 0.5, -0.9% at 0.25)
-    cfl: float = param(0.25, gt=0.0, le=1.0, help="Courant number")
+    cfl: float = fields.cfl(0.25)
     resolution: int | None = param(None, min=3,
                                    help="number of stress particles (overrides --spacing; used by 'wsph study')")
 
@@ -157,8 +158,6 @@ def plot(sim, params, path):
                          pressure_first=True)
 
 if __name__ == "__main__":
-    import sys
+    from wsph.runner import main_script
 
-    from wsph.runner import main
-
-    sys.exit(main(sys.modules[__name__]))
+    raise SystemExit(main_script())

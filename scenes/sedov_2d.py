@@ -24,11 +24,13 @@ from wsph.lattice import grid_lattice
 from wsph.params import param
 from wsph.scene import Body, HourglassControl, IdealGas, ReflectingPlane, Scene, TensorViscosity
 from wsph.scenes._noh_multid import GasForm, add_closest_pairs, density_update_param
+from wsph.scenes import _fields as fields
 
 DESCRIPTION = "Sedov-Taylor blast, 2D planar (cylindrical blast wave in a quadrant), against the similarity solution"
 
 #: what the headline error of ``wsph study`` is (the study plot's y axis)
 ERROR_LABEL = 'L1 density error of the binned profile\non [0.05 r_s, 1.2 r_s] [g/cc]'
+
 
 @dataclass
 class Params(GasForm):
@@ -37,15 +39,15 @@ class Params(GasForm):
     T_END: ClassVar[float] = 1.0  # us
     resolution: int = param(100, min=4, help="cells per side")
     size: float = param(1.2, gt=0.0, unit="cm", help="quadrant side L")
-    gamma: float = param(1.4, gt=1.0, help="ratio of specific heats")
+    gamma: float = fields.gamma(1.4)
     energy: float = param(1.0, gt=0.0, unit="Mbar cc/cm", help="blast energy E, whole plane")
     hot_radius: float = param(2.5, gt=0.0, unit="spacings", help="deposit radius")
-    jitter: float = param(0.0, ge=0.0, lt=0.25, unit="spacings", help="interior jitter")
-    seed: int = param(0, min=0, help="jitter random seed")
-    c1: float = param(1.0, ge=0.0, help="linear viscosity coefficient")
-    c2: float = param(2.0, ge=0.0, help="quadratic viscosity coefficient")
-    hourglass: float = param(0.1, ge=0.0, help="hourglass coefficient (0: off)")
-    cfl: float = param(0.3, gt=0.0, le=1.0, help="Courant number")
+    jitter: float = fields.jitter(0.0)
+    seed: int = fields.seed()
+    c1: float = fields.c1(1.0)
+    c2: float = fields.c2(2.0)
+    hourglass: float = fields.hourglass()
+    cfl: float = fields.cfl(0.3)
     # the lattice density is not the default here: in the hot, rarefied core stress particles
     # on the y = 0 plane bunch up (two of them 0.001 spacings apart at x = 0.45 cm, t = 0.79 us,
     # 100 cells) and their lattice density diverges; the gradient density does not see it
@@ -143,8 +145,6 @@ def plot(sim, params, path):
 
 
 if __name__ == "__main__":
-    import sys
+    from wsph.runner import main_script
 
-    from wsph.runner import main
-
-    sys.exit(main(sys.modules[__name__]))
+    raise SystemExit(main_script())

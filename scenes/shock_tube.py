@@ -52,6 +52,7 @@ from wsph.lattice import equal_mass_line_lattice, line_cell_bounds, line_lattice
 from wsph.params import Params as BaseParams
 from wsph.params import param
 from wsph.scene import Body, FixedVelocity, IdealGas, ReflectingPlane, ScalarViscosity, Scene, SceneError
+from wsph.scenes import _fields as fields
 
 DESCRIPTION = "Planar shock tubes (Sod, 123, LeBlanc; --problem), 1D, against the exact Riemann solution"
 
@@ -80,10 +81,10 @@ class Params(BaseParams):
                                         "(default: sod 400, 123 400, leblanc 900)")
     lattice: str = param("uniform", choices=("uniform", "equal-mass"),
                          help="uniform spacing (default) or cells of equal mass")
-    c1: float = param(1.0, ge=0.0, help="linear viscosity coefficient")
-    c2: float = param(1.0, ge=0.0, help="quadratic viscosity coefficient")
-    cfl: float = param(0.5, gt=0.0, le=1.0, help="Courant number")
-    support: float = param(2.0, gt=1.0, le=8.0, help="search radius / spacing")
+    c1: float = fields.c1(1.0)
+    c2: float = fields.c2(1.0)
+    cfl: float = fields.cfl(0.5)
+    support: float = fields.support()
     blip_spacings: float = param(5.0, gt=0.0,
                                  help="half width of the window around the contact for the pressure blip, in spacings")
 
@@ -281,8 +282,6 @@ def plot(sim, params, path):
 
 
 if __name__ == "__main__":
-    import sys
+    from wsph.runner import main_script
 
-    from wsph.runner import main
-
-    sys.exit(main(sys.modules[__name__]))
+    raise SystemExit(main_script())

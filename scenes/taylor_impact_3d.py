@@ -32,7 +32,6 @@ same spacing (``taylor_impact_rz --resolution N``, with ``--rigid-wall``, ``--wa
 
 from __future__ import annotations
 
-import copy
 import time
 from dataclasses import dataclass
 from typing import ClassVar
@@ -40,32 +39,27 @@ from typing import ClassVar
 import numpy as np
 
 from wsph.lattice import quarter_cylinder_lattice
-from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
 from wsph.params import param
 from wsph.scene import Body, Contact, FreeSurface, HourglassControl, ReflectingPlane, RigidWall, Scene
-from wsph.scenes._taylor import TaylorMethod, viscosity
+from wsph.scenes._taylor import ArmcoRod, armco_iron, viscosity
+# the rod, the experiment, the study's columns and error: the RZ scene's
+from wsph.scenes.taylor_impact_rz import (ERROR_LABEL, EXPERIMENT, LENGTH, RADIUS, SPEED,  # noqa: F401
+                                          STUDY_COLUMNS)
 
 DESCRIPTION = ("Taylor impact of an Armco iron rod in 3D (a quarter cylinder; rigid wall, --wall mirror, --rods): "
                "final length and face radius against the experiment and the RZ run")
 
-RADIUS = 0.38  # cm
-LENGTH = 2.54  # cm
-SPEED = 0.0221  # cm/us (221 m/s)
-EXPERIMENT = {"length": 1.98, "radius": 0.685}  # cm, as quoted by the seed paper
 #: acceptance against the RZ run at the same spacing (issue 18): length, face radius
 RZ_TOLERANCE = {"length": 0.03, "radius": 0.06}
 #: the largest speed left at the end (the elastic ringing; in the rod's frame on the rigid wall),
 #: relative to the impact speed: the RZ run at 4 cells leaves 2.8% on the mirror, 2.0% on the wall
 REST_TOLERANCE = 0.05
-#: metrics that ``wsph study`` prints beside the error
-STUDY_COLUMNS = ("final_length", "contact_radius")
-ERROR_LABEL = "|final length / experiment - 1|"
 #: the memory estimate's probe: cells across the radius (wsph.memory)
 PROBE_RESOLUTION = 2
 
 
 @dataclass
-class Params(TaylorMethod):
+class Params(ArmcoRod):
     """The Taylor impact of an Armco iron quarter rod in 3D (rigid wall, 4 cells across the radius)."""
 
     T_END: ClassVar[float] = 60.0  # us
@@ -77,10 +71,6 @@ class Params(TaylorMethod):
                             "condition, instead of one rod on the rigid wall")
     resolution: int = param(4, min=2, help="cells across the radius (default 4: h = 0.095 cm; 432 motion and 700 "
                                            "stress particles)")
-    strength: str = param("johnson-cook", choices=("johnson-cook", "perfect"),
-                          help="strength model (default johnson-cook, published Armco constants)")
-    yield_stress: float = param(0.0075, gt=0.0, unit="Mbar", help="von Mises yield stress for --strength perfect")
-    speed: float = param(SPEED, gt=0.0, le=1.0, unit="cm/us", help="impact speed (default 0.0221 = 221 m/s)")
     no_rz_reference: bool = param(False, help="skip the RZ run at the same spacing that the analysis compares with")
 
 
@@ -95,12 +85,7 @@ def particle_counts(params) -> tuple[int, int]:
     return rods * n * n * n_z, rods * (n + 1) ** 2 * (n_z + 1)
 
 
-def material(params) -> Solid:
-    iron = MATERIALS["armco_iron"]()
-    if params.strength == "perfect":
-        iron = Solid(copy.deepcopy(iron.eos), ElasticPerfectlyPlastic(iron.shear_modulus, params.yield_stress),
-                     name="Armco iron (perfect plasticity)", source=iron.source)
-    return iron
+material = armco_iron
 
 
 def build(params) -> Scene:
@@ -285,8 +270,6 @@ def plot(sim, params, path):
 
 
 if __name__ == "__main__":
-    import sys
+    from wsph.runner import main_script
 
-    from wsph.runner import main
-
-    sys.exit(main(sys.modules[__name__]))
+    raise SystemExit(main_script())

@@ -50,15 +50,13 @@ and 0.60.
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 from typing import ClassVar
 
-from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, Solid
 from wsph.params import UsageError, param
 from wsph.scene import Scene
-from wsph.scenes._taylor import (TaylorMethod, check_cells, cylinder_lattice, impact_faces, plot_rods,
-                                 rest_checks, rod_metrics, rod_scene, viscosity)
+from wsph.scenes._taylor import (ARMCO_SPEED, ArmcoRod, armco_iron, check_cells, cylinder_lattice, impact_faces,
+                                 plot_rods, rest_checks, rod_metrics, rod_scene, viscosity)
 
 __all__ = ["cylinder_lattice", "viscosity"]  # shared with scenes/taylor_copper_rz.py (wsph.scenes._taylor)
 
@@ -67,7 +65,7 @@ DESCRIPTION = ("Taylor impact of Armco iron cylinders in RZ (rod on rod, --wall 
 
 RADIUS = 0.38  # cm
 LENGTH = 2.54  # cm
-SPEED = 0.0221  # cm/us (221 m/s)
+SPEED = ARMCO_SPEED  # cm/us (221 m/s)
 EXPERIMENT = {"length": 1.98, "radius": 0.685}  # cm, as quoted by the seed paper
 SEED_RESULT = {"length": 1.88, "radius": 0.60}
 #: metrics that ``wsph study`` prints beside the error (the error is the length's, against the
@@ -81,7 +79,7 @@ PROBE_RESOLUTION = 3
 
 
 @dataclass
-class Params(TaylorMethod):
+class Params(ArmcoRod):
     """The Taylor impact of Armco iron rods in RZ (the seed's problem by default)."""
 
     T_END: ClassVar[float] = 60.0  # us
@@ -90,17 +88,12 @@ class Params(TaylorMethod):
     rigid_wall: bool = param(False, exclusive="wall",
                              help="one cylinder on a rigid frictionless wall that only pushes (compressive-only "
                                   "contact with a body at rest), instead of two cylinders")
-    strength: str = param("johnson-cook", choices=("johnson-cook", "perfect"),
-                          help="strength model (default johnson-cook, published Armco constants)")
-    yield_stress: float = param(0.0075, gt=0.0, unit="Mbar", help="von Mises yield stress for --strength perfect")
     spacing: float = param(0.076, gt=0.0, unit="cm", help="lattice spacing h")
     resolution: int | None = param(None, min=2,
                                    help="cells across the radius (sets --spacing to radius / N; the seed's is 5): "
                                         "what `wsph study taylor_impact_rz --resolutions 5 10 20` varies")
     radius: float = param(RADIUS, gt=0.0, unit="cm", help="cylinder radius")
     length: float = param(LENGTH, gt=0.0, unit="cm", help="cylinder length")
-    speed: float = param(SPEED, gt=0.0, le=1.0, unit="cm/us",
-                         help="impact speed of each cylinder (default 0.0221 = 221 m/s)")
     rate_coefficient: float | None = param(None, ge=0.0, help="Johnson-Cook C (default: the published 0.060; 0 "
                                                               "switches the rate term off, for studies)")
     taylor_quinney: float | None = param(None, ge=0.0, le=1.0,
@@ -117,7 +110,9 @@ class Params(TaylorMethod):
 
 def _spacing(params) -> float:
     """The spacing [cm] of ``params`` (``--resolution N`` sets it to radius / N)."""
-    return params.radius / params.resolution if getattr(params, "resolution", None) is not None else float(params.spacing)
+    if getattr(params, "resolution", None) is not None:
+        return params.radius / params.resolution
+    return float(params.spacing)
 
 
 def particle_counts(params) -> tuple[int, int]:
@@ -127,16 +122,7 @@ def particle_counts(params) -> tuple[int, int]:
     return rods * n_r * n_z, rods * (n_r + 1) * (n_z + 1)
 
 
-def material(params) -> Solid:
-    iron = MATERIALS["armco_iron"]()
-    if getattr(params, "rate_coefficient", None) is not None:
-        iron.strength.C = float(params.rate_coefficient)
-    if getattr(params, "taylor_quinney", None) is not None:
-        iron.strength.taylor_quinney = float(params.taylor_quinney)
-    if params.strength == "perfect":
-        iron = Solid(copy.deepcopy(iron.eos), ElasticPerfectlyPlastic(iron.shear_modulus, params.yield_stress),
-                     name="Armco iron (perfect plasticity)", source=iron.source)
-    return iron
+material = armco_iron
 
 
 def build(params) -> Scene:
@@ -191,8 +177,6 @@ def plot(sim, params, path):
 
 
 if __name__ == "__main__":
-    import sys
+    from wsph.runner import main_script
 
-    from wsph.runner import main
-
-    sys.exit(main(sys.modules[__name__]))
+    raise SystemExit(main_script())

@@ -471,3 +471,11 @@ def main(module, argv=None) -> int:
     if args.strict and not all(c["passed"] for c in report["checks"]):
         return 1
     return 0
+
+
+def main_script() -> int:
+    """``python scenes/NAME.py [flags]``: :func:`main` on the scene imported by its package name
+    (``wsph.scenes.NAME``), so the outputs and messages carry the scene's name, as with
+    ``wsph run NAME``."""
+    path = getattr(sys.modules["__main__"], "__file__", None) or "__main__"
+    return main(scene_module(os.path.splitext(os.path.basename(path))[0]))

@@ -266,7 +266,6 @@ def run_impact(params: dict, device: str) -> dict:
             "lateral_extent_cm": max(ymax), **common}
 
 
-
 def run_taylor_fast(params: dict, device: str) -> dict:
     """The Taylor impact (``scenes/taylor_impact_rz.py --wall``) at ``speed`` [cm/us]: it must
     end stable (finite, energy within ``energy_tolerance``) or stop with a guard's message."""
