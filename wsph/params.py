@@ -347,6 +347,8 @@ class Params:
                 words += [flag.flag] if value else []
             elif flag.many:
                 words += [flag.flag, *(str(v) for v in value)]
+            elif value is None and flag.meta["allow"]:
+                words += [flag.flag, flag.meta["allow"][0]]  # the word that means None ("none")
             elif value is not None:
                 words += [flag.flag, str(value)]
         return words
