@@ -1,38 +1,31 @@
-"""Noh implosion in axisymmetric RZ (the seed's quarter plane), against the exact solution.
-
-Quadrant/octant [0, L]^2 with reflecting planes through the centre and the outer faces
-held at the inflow velocity (see scenes/_noh_multid.py); gamma 5/3, rho0 = 1 g/cc, cold gas,
-unit inflow speed, tensor viscosity C1 = 1.0, C2 = 0.75, hourglass control. Default:
-100 cells per side of L = 5.0 cm, jitter 0.02 spacings, t = 3.0 us.
+"""Noh implosion in axisymmetric RZ, the seed's quarter plane: spherical convergence, post-shock
+density 64 (set-up and analysis in scenes/_noh_multid.py). Default: 100 cells per side of
+L = 5.0 cm with 2% jitter, to t = 3.0 us, the seed's acceptance checks.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
 
 from wsph.scenes import _noh_multid as noh
 
 DESCRIPTION = "Noh implosion in axisymmetric RZ (the seed's quarter plane), against the exact solution"
 DIM, GEOMETRY = 2, "rz"
 
-#: what the headline error of ``wsph study`` is (the study plot's y axis)
-ERROR_LABEL = 'L1 density error on [r_s/4, 7 r_s/4] [g/cc],\nmean of the three rays'
-
-def add_arguments(parser):
-    noh.add_common(parser, cells=100, size=5.0, t_end=3.0, jitter=0.02, c1=1.0, c2=0.75)
+ERROR_LABEL = noh.ERROR_LABEL
 
 
-def particle_counts(args) -> tuple[int, int]:
-    return noh.particle_counts(DIM, args)
+@dataclass
+class Params(noh.NohParams):
+    """The defaults of this scene (see ``NohParams``)."""
+
+    T_END: ClassVar[float] = 3.0  # us
+    size: float = noh.size_param(5.0)
+    jitter: float = noh.fields.jitter(0.02)
 
 
-def build(args):
-    return noh.build("noh_rz", DIM, GEOMETRY, args)
-
-
-def analyse(sim, args) -> dict:
-    return noh.analyse(sim, args, DIM, GEOMETRY)
-
-
-def checks(metrics, args):
+def checks(metrics, params):
     """The seed problem's targets: mean density for R in [0.2, 0.8] cm within 5% of the exact
     post-shock value along z = 0 and the axis, 10% along the diagonal; the shock (half the
     post-shock density) within 0.05 cm of its exact radius on all three rays."""
@@ -49,13 +42,10 @@ def checks(metrics, args):
     return out
 
 
-def plot(sim, args, path):
-    noh.plot(sim, args, path, DIM, GEOMETRY, "noh_rz")
+particle_counts, build, analyse, plot = noh.scene_functions("noh_rz", DIM, GEOMETRY)
 
 
 if __name__ == "__main__":
-    import sys
+    from wsph.runner import main_script
 
-    from wsph.runner import main
-
-    sys.exit(main(sys.modules[__name__]))
+    raise SystemExit(main_script())
