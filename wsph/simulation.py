@@ -209,8 +209,8 @@ class Simulation:
         guess = capacity or 32
         search = st.NEIGHBOR_SEARCHES[self.neighbor_search]
         self.support_tracker = None
-        if scene.support in ("stretch", "metric"):  # the support follows the deformation (wsph/support.py)
-            from .support import StretchedNeighborSearch
+        if scene.support in ("stretch", "metric"):  # the support follows the deformation (wsph/stages/support.py)
+            from .stages.support import StretchedNeighborSearch
 
             if self.neighbor_search != "hash_grid":
                 raise ValueError(f"support: {scene.support!r} needs the hash_grid neighbour search")

@@ -14,14 +14,15 @@ from __future__ import annotations
 import numpy as np
 import warp as wp
 
-from .stages import NeighborSearch, Stage
+from .base import Stage
+from .neighbors import NeighborSearch
 
 
 class StretchedNeighborSearch(NeighborSearch):
     """Stress->motion lists with the deformation-following support (hash-grid candidates)."""
 
     def __init__(self, ctx, name: str, query, source, capacity: int, overflow_slot: int):
-        from .kernels import support as ks
+        from ..kernels import support as ks
 
         self.ks = ks
         n, d = query.count, ctx.device

@@ -1,0 +1,50 @@
+"""Launcher of :mod:`wsph.kernels.continuity`: density, spacing and position of the stress particles."""
+
+from __future__ import annotations
+
+import warp as wp
+
+from .base import Stage
+
+
+class Continuity(Stage):
+    """Density, spacing and position of stress particles."""
+
+    name = "continuity"
+
+    def __init__(self, ctx):
+        from ..kernels import continuity as k
+
+        self.k = k
+        self.kernels = (k.continuity_and_drift,)
+        self.ctx = ctx
+        #: stress->stress lists when the density follows the stress particles' own motion
+        self.lattice = getattr(ctx, "stress_stress_lists", None)
+        if self.lattice is not None:
+            self.kernels = (k.stress_lattice_gradient, k.continuity_lattice_and_drift)
+            self.lattice_gradient = wp.zeros(ctx.stress.count, dtype=wp.mat33d, device=ctx.device)
+        from ..state import carries_volume
+
+        #: compatible energy scheme: the density is predicted from the carried half-step volume
+        self.carried = carries_volume(ctx.scene)
+        if self.carried:
+            self.kernels = (k.continuity_carried_and_drift,)
+
+    def launch(self):
+        ctx, s = self.ctx, self.ctx.stress
+        if self.lattice is not None:
+            wp.launch(self.k.stress_lattice_gradient, dim=s.count, device=ctx.device,
+                      inputs=[s.positions, s.spacing, self.lattice.neighbors, self.lattice.count, s.velocity,
+                              ctx.planes, ctx.scene.dim, ctx.scene.n_hoop, self.lattice_gradient])
+            wp.launch(self.k.continuity_lattice_and_drift, dim=s.count, device=ctx.device,
+                      inputs=[ctx.clock, s.velocity, s.velocity_gradient, self.lattice_gradient, ctx.scene.dim,
+                              s.density, s.density_old, s.spacing, s.positions])
+            return
+        if self.carried:
+            wp.launch(self.k.continuity_carried_and_drift, dim=s.count, device=ctx.device,
+                      inputs=[ctx.clock, s.velocity, s.velocity_gradient, s.carried_volume, ctx.scene.dim, s.density,
+                              s.density_old, s.spacing, s.positions])
+            return
+        wp.launch(self.k.continuity_and_drift, dim=s.count, device=ctx.device,
+                  inputs=[ctx.clock, s.velocity, s.velocity_gradient, ctx.scene.dim, s.density, s.density_old,
+                          s.spacing, s.positions])

@@ -1,0 +1,123 @@
+"""Launchers of :mod:`wsph.kernels.deformation`: the MLS fit geometry, the velocity gradient at stress
+particles and the compatible scheme's stress work."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import warp as wp
+
+from .base import Stage
+from .quadrature import correction_arrays
+
+if TYPE_CHECKING:  # annotations only (a runtime import would be circular)
+    from .neighbors import NeighborSearch
+
+
+class FitGeometry(Stage):
+    """Position-only MLS coefficients of every stress particle (shared by two sweeps)."""
+
+    name = "fit geometry"
+
+    def __init__(self, ctx, lists: NeighborSearch):
+        from ..kernels import deformation as k
+
+        self.k = k
+        self.kernels = (k.stress_fit_geometry,)
+        self.ctx = ctx
+        self.lists = lists
+        n, d = ctx.stress.count, ctx.device
+        self.b = wp.zeros(n, dtype=wp.mat33d, device=d)
+        self.minv = wp.zeros(n, dtype=wp.mat33d, device=d)
+        self.dbar = wp.zeros(n, dtype=wp.vec3d, device=d)
+        self.wsum = wp.zeros(n, dtype=wp.float64, device=d)
+        self.e = wp.zeros(n, dtype=wp.vec3d, device=d)
+        #: smallest principal spacing of the neighbourhood [cm] (the time step's length)
+        self.min_spacing = wp.array(ctx.stress.spacing.numpy(), dtype=wp.float64, device=d)
+        #: per stress particle, the map applied to an offset before its MLS weight: the lists'
+        #: own (the support that follows the stretch, wsph/stages/support.py) or the identity
+        self.weight_map = getattr(lists, "weight_map", None)
+        if self.weight_map is None:
+            self.weight_map = wp.array(np.tile(np.eye(3), (n, 1, 1)), dtype=wp.mat33d, device=d)
+
+    def arrays(self):
+        return [self.b, self.minv, self.dbar, self.wsum, self.e]
+
+    def checkpoint_arrays(self) -> dict:
+        # the next step's time step reads the smallest spacing of this step's fit
+        return {"min_spacing": self.min_spacing}
+
+    def launch(self):
+        ctx, s, m = self.ctx, self.ctx.stress, self.ctx.motion
+        wp.launch(self.k.stress_fit_geometry, dim=s.count, device=ctx.device,
+                  inputs=[s.positions, s.spacing, self.weight_map, self.lists.neighbors, self.lists.count,
+                          m.positions, ctx.planes, ctx.scene.dim] + self.arrays() + [self.min_spacing])
+
+
+class Deformation(Stage):
+    """Interpolated velocity and velocity gradient at stress particles."""
+
+    name = "deformation"
+
+    def __init__(self, ctx, lists: NeighborSearch, fit: FitGeometry, correction=None):
+        from ..kernels import deformation as k
+
+        self.k = k
+        self.kernels = (k.stress_velocity_gradient,)
+        self.ctx = ctx
+        self.lists = lists
+        self.fit = fit
+        self.correction = correction_arrays(ctx, correction)
+
+    def launch(self):
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=ctx.device,
+                  inputs=[s.positions, s.spacing, self.fit.weight_map, self.lists.neighbors, self.lists.count,
+                          m.positions, m.velocity, ctx.planes] + self.fit.arrays()
+                  + [s.fixed_mask, s.fixed_velocity] + self.correction + [ctx.scene.dim, ctx.scene.n_hoop,
+                                                                          s.velocity, s.velocity_gradient])
+
+
+class StressPowerHeating(Stage):
+    """Half of the kick's stress work into the internal energy (compatible energy scheme,
+    :func:`wsph.kernels.deformation.stress_power_heating`). ``old=True``: before the kick, with
+    the gradient of ``v^{n-1/2}`` at the current positions (computed here into scratch arrays);
+    otherwise after the deformation (and contact) stage, with the gradient of ``v^{n+1/2}``."""
+
+    def __init__(self, ctx, lists: NeighborSearch, fit: FitGeometry, correction=None, old: bool = False):
+        from ..kernels import deformation as k
+
+        self.k = k
+        self.old = old
+        self.name = "stress work (v^{n-1/2})" if old else "stress work (v^{n+1/2})"
+        self.kernels = (k.stress_power_heating,) + ((k.stress_velocity_gradient,) if old else ())
+        self.ctx, self.lists, self.fit = ctx, lists, fit
+        from ..kernels import continuity
+        from ..state import carries_volume
+
+        #: the carried half-step volume takes the same two halves as the energy (gradient density)
+        self.continuity = continuity if carries_volume(ctx.scene) else None
+        if self.continuity is not None:
+            self.kernels += (continuity.carried_volume_increment,)
+        self.correction = correction_arrays(ctx, correction)
+        if old:
+            self.velocity = wp.zeros(ctx.stress.count, dtype=wp.vec3d, device=ctx.device)
+            self.velocity_gradient = wp.zeros(ctx.stress.count, dtype=wp.mat33d, device=ctx.device)
+
+    def launch(self):
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        lg = s.velocity_gradient
+        if self.old:
+            lg = self.velocity_gradient
+            wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=ctx.device,
+                      inputs=[s.positions, s.spacing, self.fit.weight_map, self.lists.neighbors,
+                              self.lists.count, m.positions, m.velocity, ctx.planes] + self.fit.arrays()
+                      + [s.fixed_mask, s.fixed_velocity] + self.correction + [ctx.scene.dim, ctx.scene.n_hoop,
+                                                                              self.velocity, lg])
+        wp.launch(self.k.stress_power_heating, dim=s.count, device=ctx.device,
+                  inputs=[ctx.clock, lg, s.stress, s.viscous_stress, s.density, s.mass, s.energy,
+                          ctx.budget.stress_heat])
+        if self.continuity is not None:
+            wp.launch(self.continuity.carried_volume_increment, dim=s.count, device=ctx.device,
+                      inputs=[ctx.clock, lg, s.density, s.carried_volume])

@@ -1,0 +1,34 @@
+"""Launcher of :mod:`wsph.kernels.guards`: the fault checks at the end of a step, then the clock."""
+
+from __future__ import annotations
+
+import warp as wp
+
+from .base import Stage
+
+
+class Guards(Stage):
+    """Non-finite values, non-positive density, particles leaving the domain; then t += dt."""
+
+    name = "guards"
+
+    def __init__(self, ctx):
+        from ..kernels import guards as k
+        from ..kernels import timestep as t
+
+        self.k = k
+        self.t = t
+        self.kernels = (k.check_stress_particles, k.check_motion_particles, t.advance_clock)
+        self.ctx = ctx
+        lo, hi = ctx.domain
+        self.lo = wp.vec3d(*lo)
+        self.hi = wp.vec3d(*hi)
+
+    def launch(self):
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        wp.launch(self.k.check_stress_particles, dim=s.count, device=ctx.device,
+                  inputs=[ctx.clock, ctx.steps, s.positions, s.density, s.energy, s.pressure, self.lo, self.hi,
+                          ctx.fault, ctx.fault_time])
+        wp.launch(self.k.check_motion_particles, dim=m.count, device=ctx.device,
+                  inputs=[ctx.clock, ctx.steps, m.positions, m.velocity, self.lo, self.hi, ctx.fault, ctx.fault_time])
+        wp.launch(self.t.advance_clock, dim=1, device=ctx.device, inputs=[ctx.clock, ctx.steps])

@@ -1,0 +1,65 @@
+"""Launchers of :mod:`wsph.kernels.integrate`: kick, drift and the compatible hourglass heat."""
+
+from __future__ import annotations
+
+import warp as wp
+
+from .base import Stage
+
+
+class Kick(Stage):
+    """Half-step velocities of motion particles, with prescribed components imposed."""
+
+    name = "kick"
+
+    def __init__(self, ctx):
+        from ..kernels import integrate as k
+
+        self.k = k
+        self.kernels = (k.kick,)
+        self.ctx = ctx
+
+    def launch(self):
+        ctx, m = self.ctx, self.ctx.motion
+        wp.launch(self.k.kick, dim=m.count, device=ctx.device,
+                  inputs=[ctx.clock, m.acceleration, m.fixed_mask, m.fixed_velocity, m.mass, ctx.scene.dim, m.velocity,
+                          ctx.budget.force_work, ctx.budget.constraint_work])
+
+
+class HourglassHeating(Stage):
+    """Compatible energy scheme: the hourglass heat with the kick's time-centred velocity, after
+    the kick (:func:`wsph.kernels.integrate.centred_dissipation`, then the hourglass module's
+    hand-over to the stress particles), so it equals the kinetic energy the force removed."""
+
+    name = "hourglass heat"
+
+    def __init__(self, ctx, hourglass):
+        from ..kernels import integrate as k
+
+        self.k = k
+        self.kernels = (k.centred_dissipation, hourglass.k.hourglass_heating)
+        self.ctx, self.hourglass = ctx, hourglass
+
+    def launch(self):
+        ctx, m, s, hg = self.ctx, self.ctx.motion, self.ctx.stress, self.hourglass
+        wp.launch(self.k.centred_dissipation, dim=m.count, device=ctx.device,
+                  inputs=[hg.acceleration_before, m.acceleration, m.mass, m.velocity, hg.dissipation])
+        wp.launch(hg.k.hourglass_heating, dim=s.count, device=ctx.device,
+                  inputs=[ctx.clock, s.positions, s.spacing, s.mass, hg.stress_lists.neighbors,
+                          hg.stress_lists.count, m.positions, ctx.planes, hg.dissipation, hg.owner_weight,
+                          s.energy])
+
+
+class Drift(Stage):
+    name = "drift"
+
+    def __init__(self, ctx):
+        from ..kernels import integrate as k
+
+        self.k = k
+        self.kernels = (k.drift,)
+        self.ctx = ctx
+
+    def launch(self):
+        ctx, m = self.ctx, self.ctx.motion
+        wp.launch(self.k.drift, dim=m.count, device=ctx.device, inputs=[ctx.clock, ctx.planes, m.velocity, m.positions])

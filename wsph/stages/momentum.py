@@ -1,0 +1,72 @@
+"""Launchers of :mod:`wsph.kernels.momentum`: the acceleration of the motion particles."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import warp as wp
+
+from .base import Stage
+from .quadrature import correction_arrays
+
+if TYPE_CHECKING:  # annotations only (a runtime import would be circular)
+    from .deformation import FitGeometry
+    from .neighbors import TransposeLists
+
+
+class CompatibleMomentum(Stage):
+    """Acceleration of motion particles as the adjoint of the stress-particle velocity gradient."""
+
+    name = "momentum (compatible)"
+
+    def __init__(self, ctx, transpose: TransposeLists, fit: FitGeometry, constraint_normal=None, constraint_e=None,
+                 correction=None):
+        from ..kernels import momentum as k
+
+        self.k = k
+        self.kernels = (k.compatible_acceleration,)
+        self.ctx = ctx
+        self.transpose = transpose
+        self.fit = fit
+        # velocities prescribed along a normal (contact); zero when the scene has no contact
+        self.constraint_normal = constraint_normal if constraint_normal is not None else \
+            wp.zeros(ctx.stress.count, dtype=wp.vec3d, device=ctx.device)
+        self.correction = correction_arrays(ctx, correction)
+        # and the face vector that replaces the fit's e there (kernels.contact.face_gradient_vector)
+        self.constraint_e = constraint_e if constraint_e is not None else \
+            wp.zeros(ctx.stress.count, dtype=wp.vec3d, device=ctx.device)
+
+    def launch(self):
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        wp.launch(self.k.compatible_acceleration, dim=m.count, device=ctx.device,
+                  inputs=[m.positions, m.mass, self.transpose.offsets, self.transpose.values, s.positions,
+                          s.spacing, self.fit.weight_map, s.stress, s.viscous_stress, s.density, s.mass]
+                  + self.fit.arrays()
+                  + [s.fixed_mask, self.constraint_normal, self.constraint_e] + self.correction + [1.0, ctx.planes, ctx.scene.dim,
+                                                                                ctx.scene.n_hoop, m.acceleration])
+
+
+class DirectMomentum(Stage):
+    """The seed paper's eq. (1): MLS stress divergence at motion particles, plus hoop terms.
+
+    Motion particle ``a`` fits over the stress particles that list it (the exact transpose of
+    the stress->motion lists), so both MLS fits of the method use one symmetric neighbour
+    relation (:func:`wsph.kernels.momentum.direct_acceleration`; docs/seed_method.md says why).
+    """
+
+    name = "momentum (direct MLS divergence)"
+
+    def __init__(self, ctx, transpose: "TransposeLists"):
+        from ..kernels import momentum as k
+
+        self.k = k
+        self.kernels = (k.direct_acceleration,)
+        self.ctx = ctx
+        self.transpose = transpose
+
+    def launch(self):
+        ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        wp.launch(self.k.direct_acceleration, dim=m.count, device=ctx.device,
+                  inputs=[m.positions, m.spacing, self.transpose.offsets, self.transpose.values, s.positions,
+                          s.stress, s.viscous_stress, s.density, s.spacing, ctx.planes, ctx.scene.dim,
+                          ctx.scene.n_hoop, m.acceleration, m.density, m.spacing])

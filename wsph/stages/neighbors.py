@@ -1,0 +1,183 @@
+"""Launchers of :mod:`wsph.kernels.neighbors`: neighbour lists (hash grid or refresh) and their transpose."""
+
+from __future__ import annotations
+
+import warp as wp
+
+from .base import Stage
+from .cell_grid import CellGridBuilder
+
+
+class NeighborSearch(Stage):
+    """Cell-grid candidates -> sorted fixed-capacity lists of ``source`` neighbours of ``query``."""
+
+    def __init__(self, ctx, name: str, query, source, capacity: int, overflow_slot: int):
+        from ..kernels import neighbors as k
+
+        self.k = k
+        self.kernels = (k.build_neighbor_lists,)
+        self.name = name
+        self.ctx = ctx
+        self.query = query
+        self.source = source
+        # cells as wide as the largest initial search radius; the grid wraps beyond its dims,
+        # which only adds candidates (the distance test is exact), never loses them
+        scale = max(float(query.radius_scale.numpy().max()), 1.0)
+        self.cell = float(scale * max(query.spacing.numpy().max(), source.spacing.numpy().max()))
+        self.grid = CellGridBuilder.over_domain(ctx.domain, ctx.scene.dim, self.cell, source.count,
+                                                len(ctx.scene.bodies), ctx.device, ctx.fault)
+        self.kernels = self.kernels + self.grid.kernels
+        self.overflow_slot = overflow_slot
+        self.count = wp.zeros(query.count, dtype=wp.int32, device=ctx.device)
+        self.allocate(capacity)
+
+    def allocate(self, capacity: int):
+        self.capacity = int(capacity)
+        self.neighbors = wp.zeros((self.query.count, self.capacity), dtype=wp.int32, device=self.ctx.device)
+
+    def launch(self):
+        self.build_exact()
+
+    def build_exact(self):
+        """Lists from a fresh cell-grid query at the current positions (every step, here)."""
+        self.grid.build(self.source.positions, self.source.body)
+        wp.launch(self.k.build_neighbor_lists, dim=self.query.count, device=self.ctx.device,
+                  inputs=[self.grid.grid, self.query.positions, self.query.spacing, self.query.radius_scale,
+                          self.query.body, self.source.positions, self.source.spacing, self.ctx.planes,
+                          self.neighbors, self.count, self.ctx.overflow, self.overflow_slot])
+
+
+class NeighborRefresh(NeighborSearch):
+    """The seed's candidate refresh: the same lists as :class:`NeighborSearch`, with the
+    candidates of a particle taken from the previous step's lists (the neighbours of the
+    neighbours of its neighbours) instead of a hash-grid query.
+
+    The middle hop maps the source set back to the query set: ``partner`` is the exact
+    transpose of these lists (:class:`TransposeLists`), the lists of the opposite relation
+    (a :class:`NeighborSearch`), or None for a relation of a set with itself (motion->motion).
+    The previous lists are copied aside first, because each thread reads other rows.
+
+    A refresh is only as good as the lists it starts from: whenever the host changes the
+    state or reallocates the lists (start, regrowth, restore), :meth:`build_exact` rebuilds
+    them from the hash grid, and the partner must then be rebuilt too
+    (:meth:`wsph.simulation.Simulation` does both). Within a run the lists equal the hash
+    grid's while no particle gains a neighbour that was more than three hops away in the
+    previous lists (tested over moving 2D and 3D scenes).
+    """
+
+    #: first two hops limited to this many spacings of the query particle (<= 0: the seed's
+    #: full three hops; see :func:`wsph.kernels.neighbors.refresh_lists_rows`)
+    hop_reach = 1.5
+
+    def __init__(self, ctx, name: str, query, source, capacity: int, overflow_slot: int, partner=None,
+                 bridge=None):
+        self.partner = partner
+        #: (transpose of the stress->motion lists, the stress->motion lists) for motion->motion
+        #: pairs: candidates through a shared stress particle are added to the three hops
+        self.bridge = bridge
+        super().__init__(ctx, name, query, source, capacity, overflow_slot)
+        from ..methods import get_method
+
+        reach = get_method(ctx.scene.method).hop_reach
+        if reach is not None:  # the method preset's hop reach (the seed's: all three hops)
+            self.hop_reach = float(reach)
+        self.kernels = (self.k.build_neighbor_lists, self.k.refresh_lists_rows, self.k.refresh_lists_transposed,
+                        self.k.refresh_add_bridged) + self.grid.kernels
+
+    def allocate(self, capacity: int):
+        super().allocate(capacity)
+        self.previous = wp.zeros_like(self.neighbors)
+        self.previous_count = wp.zeros_like(self.count)
+
+    def launch(self):
+        wp.copy(self.previous, self.neighbors)
+        wp.copy(self.previous_count, self.count)
+        self.refresh(self.previous, self.previous_count, self.neighbors, self.count)
+
+    def refresh(self, previous, previous_count, neighbors, count):
+        """Enqueue the refresh of ``previous``/``previous_count`` into ``neighbors``/``count``
+        (distinct arrays of this relation's shapes), through this stage's partner."""
+        common = [self.query.positions, self.query.spacing, self.query.radius_scale, self.source.positions,
+                  self.source.spacing, self.ctx.planes, float(self.hop_reach), neighbors, count,
+                  self.ctx.overflow, self.overflow_slot, self.ctx.fault]
+        if isinstance(self.partner, TransposeLists):
+            wp.launch(self.k.refresh_lists_transposed, dim=self.query.count, device=self.ctx.device,
+                      inputs=[previous, previous_count, self.partner.offsets, self.partner.values] + common)
+        else:
+            rows, rows_count = (previous, previous_count) if self.partner is None else \
+                (self.partner.neighbors, self.partner.count)
+            wp.launch(self.k.refresh_lists_rows, dim=self.query.count, device=self.ctx.device,
+                      inputs=[previous, previous_count, rows, rows_count] + common)
+        if self.bridge is not None:
+            transpose, stress_lists = self.bridge
+            wp.launch(self.k.refresh_add_bridged, dim=self.query.count, device=self.ctx.device,
+                      inputs=[transpose.offsets, transpose.values, stress_lists.neighbors, stress_lists.count,
+                              self.query.positions, self.query.spacing, self.query.radius_scale,
+                              self.source.positions, self.source.spacing, self.ctx.planes, neighbors, count,
+                              self.ctx.overflow, self.overflow_slot, self.ctx.fault])
+
+
+NEIGHBOR_SEARCHES = {"hash_grid": NeighborSearch, "refresh": NeighborRefresh}
+
+
+def refresh_partner(ctx, lists):
+    """The middle hop of a refresh of ``lists`` (one of ``ctx``'s relations): the transpose of
+    the stress->motion lists when the simulation builds one, else the opposite relation's
+    lists; None (the lists themselves) for motion->motion pairs."""
+    if lists is ctx.stress_lists:
+        return ctx.transpose if ctx.transpose is not None else ctx.motion_lists
+    if lists is ctx.motion_lists:
+        return ctx.stress_lists
+    return None
+
+
+def refresh_bridge(ctx, lists):
+    """For the motion->motion pairs: (transpose, stress->motion lists), the stress particles
+    that connect motion particles (see :func:`wsph.kernels.neighbors.refresh_add_bridged`)."""
+    if lists is ctx.pair_lists and ctx.transpose is not None:
+        return (ctx.transpose, ctx.stress_lists)
+    return None
+
+
+def link_refresh_partners(ctx):
+    """Give every :class:`NeighborRefresh` of ``ctx`` its middle hop (:func:`refresh_partner`)."""
+    for lists in (ctx.stress_lists, ctx.motion_lists, ctx.pair_lists):
+        if isinstance(lists, NeighborRefresh):
+            lists.partner = refresh_partner(ctx, lists)
+            lists.bridge = refresh_bridge(ctx, lists)
+
+
+class TransposeLists(Stage):
+    """Exact transpose of a neighbour relation: for each source particle, who lists it.
+
+    Used by the compatible momentum sweep: motion particle ``a`` gathers from every stress
+    particle whose list contains ``a``. Built by a stable radix sort of (neighbour, owner)
+    pairs and a binary search for the row offsets: no atomics, deterministic.
+    """
+
+    def __init__(self, ctx, name: str, lists: NeighborSearch, n_targets: int):
+        from ..kernels import neighbors as k
+
+        self.k = k
+        self.kernels = (k.transpose_keys, k.transpose_offsets)
+        self.name = name
+        self.ctx = ctx
+        self.lists = lists
+        self.n_targets = int(n_targets)
+        self.offsets = wp.zeros(self.n_targets + 1, dtype=wp.int32, device=ctx.device)
+        self.end_bit = max(int(self.n_targets).bit_length(), 1)
+        self.resize()
+
+    def resize(self):
+        """(Re)allocate for the lists' current capacity (call before capturing)."""
+        self.n_pairs = self.lists.query.count * self.lists.capacity
+        self.keys = wp.zeros(2 * self.n_pairs, dtype=wp.int32, device=self.ctx.device)
+        self.values = wp.zeros(2 * self.n_pairs, dtype=wp.int32, device=self.ctx.device)
+
+    def launch(self):
+        lists = self.lists
+        wp.launch(self.k.transpose_keys, dim=(lists.query.count, lists.capacity), device=self.ctx.device,
+                  inputs=[lists.neighbors, lists.count, self.n_targets, self.keys, self.values])
+        wp.utils.radix_sort_pairs(self.keys, self.values, self.n_pairs, 0, self.end_bit)
+        wp.launch(self.k.transpose_offsets, dim=self.n_targets + 1, device=self.ctx.device,
+                  inputs=[self.keys, self.n_pairs, self.offsets])

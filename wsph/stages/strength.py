@@ -1,0 +1,56 @@
+"""Launcher of :mod:`wsph.kernels.strength`: the deviatoric stress of a body with strength."""
+
+from __future__ import annotations
+
+import warp as wp
+
+from .base import Stage, _body_views
+
+
+class StrengthStage(Stage):
+    """Deviatoric stress of one body: Jaumann-rate elasticity, radial return, flow stress.
+
+    Runs after continuity (it needs rho^{n+1}) and before the body's EOS stage, which adds
+    the deviatoric work it leaves in ``deviatoric_work`` and assembles ``-p I + S``.
+    """
+
+    def __init__(self, ctx, body: int):
+        from ..kernels import strength as k
+        from ..materials import ElasticPerfectlyPlastic, JohnsonCook, LinearHardening, PowerLawHardening
+
+        self.k = k
+        self.kernels = (k.strength_update,)
+        self.ctx = ctx
+        self.body = body
+        self.name = f"strength[{ctx.scene.bodies[body].name}]"
+        self.views = _body_views(ctx, body, ("velocity_gradient", "density", "density_old", "deviatoric_stress",
+                                             "plastic_strain", "plastic_work", "deviatoric_work"))
+        a, b = ctx.stress.ranges[body]
+        self.n = b - a
+        model = ctx.scene.bodies[body].material.strength
+        if isinstance(model, JohnsonCook):
+            self.params = [model.A, model.B, model.n, model.C, model.m, model.T_room, model.T_melt,
+                           model.eps_dot_ref, model.taylor_quinney / model.specific_heat]
+        elif isinstance(model, ElasticPerfectlyPlastic):
+            # perfect plasticity: Y = A, no hardening, no rate or temperature dependence
+            self.params = [model.yield_stress, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
+        elif isinstance(model, LinearHardening):
+            # Y0 + H eps_p: Johnson-Cook with n = 1 and no rate or temperature terms; exact return
+            h = model.hardening_modulus
+            self.params = [model.yield_stress, h, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, h]
+        elif isinstance(model, PowerLawHardening):
+            self.params = [model.yield_stress, model.B, model.n, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
+        else:  # pragma: no cover - validated earlier
+            raise TypeError(f"unsupported strength model {type(model).__name__}")
+        if len(self.params) == 9:
+            self.params.append(0.0)  # hardening modulus: explicit return in the hardening
+        self.params = [float(model.shear_modulus)] + [float(p) for p in self.params]
+
+    def initialise(self):
+        pass  # S, eps_p and W_p start at zero (allocated so)
+
+    def launch(self):
+        v, ctx = self.views, self.ctx
+        wp.launch(self.k.strength_update, dim=self.n, device=ctx.device,
+                  inputs=[ctx.clock, v["velocity_gradient"], v["density"], v["density_old"]] + self.params
+                  + [v["deviatoric_stress"], v["plastic_strain"], v["plastic_work"], v["deviatoric_work"]])
