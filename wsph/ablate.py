@@ -84,10 +84,10 @@ def _variants(seed, default, base_search: str = "refresh"):
                 lambda s: setattr(s, "density_update", default.density_update))
     if isinstance(default.viscosity, SwitchedTensorViscosity):
         variant("+ switched viscosity", lambda s: setattr(s, "viscosity", copy.deepcopy(default.viscosity)))
-    plane = [bc for bc in default.boundary_conditions if isinstance(bc, FreeSurface) and bc.plane_stress]
+    plane = [bc for bc in default.boundary_conditions if bc.kind == "free_surface" and bc.plane_stress]
     if plane:
         def plane_stress(s):
-            s.boundary_conditions = [FreeSurface(bc.body, plane_stress=True) if isinstance(bc, FreeSurface) else bc
+            s.boundary_conditions = [FreeSurface(bc.body, plane_stress=True) if bc.kind == "free_surface" else bc
                                      for bc in s.boundary_conditions]
         variant("+ plane-stress surface", plane_stress)
     if any(isinstance(b.material, Solid) and isinstance(b.material.strength, JohnsonCook) for b in default.bodies):

@@ -148,7 +148,7 @@ class Method:
                                           name=f"{mat.name} (perfect plasticity)", source=mat.source)
         if self.plane_stress is not None:
             for i, bc in enumerate(scene.boundary_conditions):
-                if isinstance(bc, FreeSurface):
+                if bc.kind == "free_surface":
                     scene.boundary_conditions[i] = FreeSurface(bc.body, plane_stress=bool(self.plane_stress))
 
 

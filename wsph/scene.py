@@ -13,7 +13,10 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from .conditions import Contact, FixedVelocity, FreeSurface, ReflectingPlane, RigidWall, SymmetryAxis  # noqa: F401
 from .lattice import Lattice
+from .materials import IdealGas, StiffenedGas  # noqa: F401  (re-exported: `from wsph.scene import IdealGas`)
+from .validation import SceneError, _positive
 
 GEOMETRIES = {
     # name: (dimension, number of hoop directions)
@@ -24,38 +27,6 @@ GEOMETRIES = {
 }
 
 
-class SceneError(ValueError):
-    """Invalid scene input. ``field`` is the dotted name of the offending field."""
-
-    def __init__(self, field_name: str, message: str):
-        self.field = field_name
-        super().__init__(f"{field_name}: {message}")
-
-
-def _positive(value, name: str, allow_zero: bool = False):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise SceneError(name, f"must be a number (got {value!r})") from None
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise SceneError(name, f"must be {'>= 0' if allow_zero else '> 0'} and finite (got {value!r})")
-    return v
-
-
-# ---------------------------------------------------------------------------------------- materials
-@dataclass
-class IdealGas:
-    """Ideal gas, ``p = (gamma - 1) rho e``."""
-
-    gamma: float = 5.0 / 3.0
-    name: str = "ideal gas"
-
-    def validate(self, where: str):
-        g = _positive(self.gamma, f"{where}.gamma")
-        if g <= 1.0:
-            raise SceneError(f"{where}.gamma", f"must be > 1 (got {self.gamma})")
-
-
 # ---------------------------------------------------------------------------------------- bodies
 @dataclass
 class Body:
@@ -64,7 +35,8 @@ class Body:
     Attributes:
         name: label used in outputs.
         lattice: particle positions and volumes (:mod:`wsph.lattice`).
-        material: equation of state / material model: :class:`IdealGas`, or a
+        material: equation of state / material model, a registered material of
+            :mod:`wsph.materials`: :class:`IdealGas`, :class:`wsph.materials.StiffenedGas`, or a
             :class:`wsph.materials.Solid` (Mie-Grueneisen EOS plus an optional strength model).
         density: initial density [g/cc], scalar or (Ns,) per stress particle. With (Ns,) each
             motion particle gets the mass of its cell from the densities of the stress
@@ -77,7 +49,7 @@ class Body:
 
     name: str
     lattice: Lattice
-    material: IdealGas  # or wsph.materials.Solid (not imported here: it imports this module)
+    material: object  # a registered material (wsph.materials): IdealGas, StiffenedGas, Solid, ...
     density: float | np.ndarray = 1.0
     energy: float | np.ndarray = 0.0
     velocity: Sequence[float] | np.ndarray | Callable = (0.0, 0.0, 0.0)
@@ -117,7 +89,10 @@ class Body:
             if (np.asarray(arr) <= 0).any():
                 raise SceneError(f"{where}.lattice.{name}", "volumes must be > 0")
         if not callable(getattr(self.material, "validate", None)):
-            raise SceneError(f"{where}.material", f"must be IdealGas or wsph.materials.Solid "
+            from .materials import registered
+
+            names = " or ".join(c.__name__ for c in registered("material"))
+            raise SceneError(f"{where}.material", f"must be a material of wsph.materials: {names} "
                                                   f"(got {type(self.material).__name__})")
         self.material.validate(f"{where}.material")
         rho = self.stress_field(self.density, "density", where, allow_zero=False)
@@ -151,254 +126,6 @@ def _check_overlap(points: np.ndarray, spacing: float, name: str, fraction: floa
             dup = np.flatnonzero(counts[inverse.ravel()] > 1)[:2]
             raise SceneError(name, f"particles {dup[0]} and {dup[1]} overlap (closer than {fraction:g} spacing "
                                    f"at {points[dup[0]].tolist()})")
-
-
-# ---------------------------------------------------------------------------------------- conditions
-@dataclass
-class FixedVelocity:
-    """Prescribed velocity components [cm/us] on chosen particles of one body.
-
-    ``particles`` is ``"stress"`` or ``"motion"``; ``indices`` index that body's particles;
-    ``components`` is a string of axes among ``"xyz"`` (x is the radial axis in 1D and RZ).
-    ``velocity`` is one 3-vector for all chosen particles, an ``(len(indices), 3)`` array, or
-    a callable mapping their initial positions ``(K, 3)`` [cm] to ``(K, 3)`` velocities.
-    On stress particles it prescribes the interpolated velocity that moves them (a wall,
-    a piston, the centre of a spherical problem, an inflow boundary).
-    """
-
-    body: int
-    particles: str
-    indices: Sequence[int]
-    velocity: Sequence[float] | np.ndarray | Callable = (0.0, 0.0, 0.0)
-    components: str = "x"
-
-    def mask(self) -> int:
-        return sum(1 << "xyz".index(c) for c in self.components)
-
-    def values(self, positions: np.ndarray) -> np.ndarray:
-        """(K, 3) prescribed velocities for the chosen particles at ``positions`` (K, 3) [cm]."""
-        v = self.velocity(positions) if callable(self.velocity) else self.velocity
-        return np.broadcast_to(np.asarray(v, dtype=np.float64), positions.shape).copy()
-
-    def validate(self, where: str, bodies: list[Body]):
-        if not (0 <= int(self.body) < len(bodies)):
-            raise SceneError(f"{where}.body", f"no body {self.body} (scene has {len(bodies)})")
-        if self.particles not in ("stress", "motion"):
-            raise SceneError(f"{where}.particles", f"must be 'stress' or 'motion' (got {self.particles!r})")
-        if not self.components or any(c not in "xyz" for c in self.components):
-            raise SceneError(f"{where}.components", f"must be letters among 'xyz' (got {self.components!r})")
-        lat = bodies[self.body].lattice
-        n = lat.n_stress if self.particles == "stress" else lat.n_motion
-        idx = np.asarray(self.indices, dtype=np.int64).ravel()
-        if idx.size == 0 or idx.min() < -n or idx.max() >= n:
-            raise SceneError(f"{where}.indices", f"must index the body's {n} {self.particles} particles")
-        pos = (lat.stress_positions if self.particles == "stress" else lat.motion_positions)[idx]
-        try:
-            v = self.values(pos)
-        except ValueError:
-            raise SceneError(f"{where}.velocity", f"must be 3 numbers or one 3-vector per index "
-                                                  f"({idx.size}) (got shape {np.shape(self.velocity)})") from None
-        if not np.isfinite(v).all():
-            raise SceneError(f"{where}.velocity", "must be finite")
-
-
-@dataclass
-class ReflectingPlane:
-    """A plane ``x[axis] = position`` [cm] that no particle crosses: symmetry or a rigid wall.
-
-    Every stress particle lying on the plane (within ``tolerance`` spacings) gets zero
-    normal velocity and zero normal-shear stress (``sigma[axis, t] = 0`` for ``t != axis``).
-    In RZ, ``ReflectingPlane(axis=0)`` is the symmetry axis r = 0 (v_r = 0, s_rz = 0).
-    """
-
-    axis: int = 0
-    position: float = 0.0
-    tolerance: float = 1.0e-6
-
-    def on_plane(self, body: Body) -> np.ndarray:
-        """Indices of ``body``'s stress particles on the plane."""
-        y = body.lattice.stress_positions[:, self.axis]
-        return np.flatnonzero(np.abs(y - self.position) <= self.tolerance * body.lattice.spacing)
-
-    def validate(self, where: str, bodies: list[Body]):
-        if self.axis not in (0, 1, 2) or self.axis >= bodies[0].lattice.dim:
-            raise SceneError(f"{where}.axis", f"must be a used axis 0..{bodies[0].lattice.dim - 1} (got {self.axis})")
-        try:
-            float(self.position)
-        except (TypeError, ValueError):
-            raise SceneError(f"{where}.position", f"must be a number (got {self.position!r})") from None
-        _positive(self.tolerance, f"{where}.tolerance")
-        if not any(self.on_plane(b).size for b in bodies):
-            raise SceneError(f"{where}.position", f"no stress particle lies on the plane x[{self.axis}] = "
-                                                  f"{self.position} cm")
-
-
-def SymmetryAxis() -> ReflectingPlane:
-    """The axis r = 0 of an RZ problem: v_r = 0 and s_rz = 0 on the stress particles there."""
-    return ReflectingPlane(axis=0, position=0.0)
-
-
-@dataclass
-class FreeSurface:
-    """Traction-free surface of one body: the stress on its surface particles is projected so
-    that ``sigma n = 0`` (normal and normal-shear components zero) with ``n`` the outward
-    normal, recomputed every step. Surface segments lying in a :class:`ReflectingPlane` are
-    not free (a corner on a symmetry plane keeps the plane's constraint).
-
-    Attributes:
-        body: index of the body.
-        plane_stress: bodies with strength only: the surface particles are in plane stress.
-            Their pressure is the one that makes the normal stress zero, ``p = n.S.n`` (``S``
-            the deviatoric stress), and their density the one the equation of state gives for
-            that pressure at their energy, so ``sigma = S - p I`` keeps the deviator that the
-            radial return put on the yield surface. With ``False`` the projection alone removes
-            the normal stress and the pressure comes from the continuity density; at the free
-            edge of a Taylor impact face that density runs 2% low at every resolution (a
-            one-sided divergence), and the projected stress then sits at three times the flow
-            stress in hoop and axial tension (docs/taylor.md, "Free surfaces of solids").
-    """
-
-    body: int = 0
-    plane_stress: bool = True
-
-    def validate(self, where: str, bodies: list[Body]):
-        if not (0 <= int(self.body) < len(bodies)):
-            raise SceneError(f"{where}.body", f"no body {self.body} (scene has {len(bodies)})")
-        lat = bodies[self.body].lattice
-        if lat.dim == 2 and not lat.boundary_loops:
-            raise SceneError(f"{where}.body", "a 2D free surface needs the lattice's boundary_loops "
-                                              "(build it with wsph.lattice.grid_lattice)")
-
-
-def _contact_bodies(listed, name: str, bodies: list[Body], conditions, what: str, allow_3d: bool = False) -> list[int]:
-    """The body indices of a contact condition (``Contact``, ``RigidWall``), checked: integers
-    naming existing 2D bodies with surface loops (or, with ``allow_3d``, 3D bodies), each with a
-    :class:`FreeSurface`."""
-    try:
-        listed = list(listed)
-    except TypeError:
-        raise SceneError(name, f"must be a sequence of body indices (got {listed!r})") from None
-    if any(isinstance(b, bool) or not isinstance(b, (int, np.integer)) for b in listed):
-        raise SceneError(name, f"must be integer body indices (got {listed!r})")
-    ids = [int(b) for b in listed]
-    free = {int(c.body) for c in conditions if isinstance(c, FreeSurface)}
-    for b in ids:
-        if not 0 <= b < len(bodies):
-            raise SceneError(name, f"no body {b} (scene has {len(bodies)})")
-        lat = bodies[b].lattice
-        if allow_3d and lat.dim == 3:
-            pass
-        elif lat.dim != 2 or not lat.boundary_loops:
-            raise SceneError(name, f"body {b}: {what} needs a 2D lattice with boundary_loops "
-                                   "(build it with wsph.lattice.grid_lattice)")
-        if b not in free:
-            raise SceneError(name, f"body {b} needs a FreeSurface condition too "
-                                   f"({what} replaces it only where the surfaces touch)")
-    return ids
-
-
-@dataclass
-class Contact:
-    """Frictionless contact between the surfaces of two or more bodies (2D: planar or RZ; 3D
-    planar with meshless normals, :func:`wsph.kernels.contact.contact_detect_3d`).
-
-    Surface stress particles of each listed body are matched every step with the nearest
-    surface segment of another listed body (:mod:`wsph.kernels.contact`); where the gap is
-    closed (or closes within the step) and the acoustic Riemann normal stress
-    ``s* = (z_B s_A + z_A s_B + z_A z_B (u_B - u_A)) / (z_A + z_B)`` (``z = rho c``) is
-    compressive, the particle's normal velocity is set to
-    ``u* = (z_A u_A + z_B u_B + beta (s_B - s_A)) / (z_A + z_B)`` (the stress term relaxed,
-    ``beta <= 1``; plus the gap correction that closes a remaining gap at the end of the step)
-    and its normal traction to ``s*``, with zero shear traction. Elsewhere, and as soon as
-    ``s*`` would be tensile, the free surface holds. After each step's drift a keep-out puts
-    every particle (motion or stress) found inside another listed body back onto its surface,
-    with an inelastic, momentum-conserving normal impulse between a pushed motion particle and
-    the other body's nearest one; the kinetic energy it takes is the energy budget's
-    ``contact_absorbed``. Every listed body needs a :class:`FreeSurface`.
-
-    Attributes:
-        bodies: indices of the bodies that may touch (at least two).
-        tolerance: gap [spacings] below which a surface counts as closed.
-        search_scale: partner search radius [spacings].
-    """
-
-    bodies: Sequence[int] = (0, 1)
-    tolerance: float = 0.05
-    search_scale: float = 2.0
-
-    def validate(self, where: str, bodies: list[Body], conditions=()):
-        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "contact", allow_3d=True)
-        if len(set(ids)) < 2:
-            raise SceneError(f"{where}.bodies", f"needs at least two different bodies (got {list(self.bodies)})")
-        if not 0 < _positive(self.tolerance, f"{where}.tolerance") < 1:
-            raise SceneError(f"{where}.tolerance", f"must be in (0, 1) spacings (got {self.tolerance})")
-        if _positive(self.search_scale, f"{where}.search_scale") < 1.0:
-            raise SceneError(f"{where}.search_scale", f"must be >= 1 spacing (got {self.search_scale})")
-
-
-@dataclass
-class RigidWall:
-    """Rigid frictionless wall ``x[axis] = position`` that the surfaces of the listed bodies may
-    touch and leave again (2D: planar or RZ; 3D planar), such as the anvil of a Taylor test.
-
-    A particle carries one contact condition per step: at the corner of two walls (or of a wall
-    and another body) the first found holds, and the particle may pass the other until the
-    first lets go.
-
-    Unlike a :class:`ReflectingPlane`, which is a symmetry condition (its particles never leave
-    the plane, and it holds whatever normal stress the body puts on it, tension included), the
-    wall only pushes: it is :class:`Contact` against a body at rest with infinite impedance.
-    Where a surface particle touches the wall (or would reach it within the step) and the
-    normal stress ``s* = s_A - z_A u_A`` (``u_A`` the particle's velocity towards the wall,
-    ``z_A = rho c``) is compressive, the particle's velocity towards the wall is set to zero
-    (plus the gap correction) and its normal traction to ``s*`` with zero shear traction;
-    elsewhere the free surface holds. Each listed body must start on one side of the wall and
-    needs a :class:`FreeSurface`.
-
-    Attributes:
-        axis: the coordinate the wall is normal to (0 or 1 in 2D, 0, 1 or 2 in 3D).
-        position: the wall's coordinate [cm].
-        bodies: indices of the bodies that may touch it.
-        tolerance: gap [spacings] below which a surface counts as touching, measured as for
-            :class:`Contact` to the body's mirror image in the wall (twice the distance to the
-            wall), so that a body on the wall moves as each of two mirrored bodies meeting
-            head-on.
-    """
-
-    axis: int = 1
-    position: float = 0.0
-    bodies: Sequence[int] = (0,)
-    tolerance: float = 0.05
-
-    def side(self, body: Body) -> int:
-        """+1 when ``body`` lies on the side ``x[axis] > position``, -1 on the other."""
-        y = body.lattice.stress_positions[:, self.axis]
-        return 1 if float(np.mean(y)) > float(self.position) else -1
-
-    def validate(self, where: str, bodies: list[Body], conditions=()):
-        dim = bodies[0].lattice.dim
-        if isinstance(self.axis, bool) or not isinstance(self.axis, (int, np.integer)) or not 0 <= self.axis < dim:
-            raise SceneError(f"{where}.axis", f"must be an integer axis 0..{dim - 1} of the {dim}D bodies "
-                                              f"(got {self.axis!r})")
-        try:
-            position = float(self.position)
-        except (TypeError, ValueError):
-            raise SceneError(f"{where}.position", f"must be a number (got {self.position!r})") from None
-        if not math.isfinite(position):
-            raise SceneError(f"{where}.position", f"must be finite (got {self.position!r})")
-        if not 0 < _positive(self.tolerance, f"{where}.tolerance") < 1:
-            raise SceneError(f"{where}.tolerance", f"must be in (0, 1) spacings (got {self.tolerance})")
-        ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "a rigid wall", allow_3d=True)
-        if not ids or len(set(ids)) != len(ids):
-            raise SceneError(f"{where}.bodies", f"must list each body once, at least one (got {list(self.bodies)})")
-        for b in ids:
-            lat = bodies[b].lattice
-            side = self.side(bodies[b])
-            y = np.concatenate([lat.stress_positions[:, self.axis], lat.motion_positions[:, self.axis]])
-            past = side * (y - position) < -self.tolerance * lat.spacing
-            if past.any():
-                raise SceneError(f"{where}.position", f"body {b} lies on both sides of the wall x[{self.axis}] = "
-                                                      f"{position} cm ({int(past.sum())} particles behind it)")
 
 
 @dataclass
@@ -709,40 +436,25 @@ class Scene:
         if self.hourglass is not None:
             self.hourglass.validate("hourglass")
         for i, bc in enumerate(self.boundary_conditions):
-            if isinstance(bc, (Contact, RigidWall)):
-                bc.validate(f"boundary_conditions[{i}]", self.bodies, self.boundary_conditions)
-            else:
-                bc.validate(f"boundary_conditions[{i}]", self.bodies)
+            if not callable(getattr(bc, "validate", None)) or not isinstance(getattr(bc, "kind", None), str):
+                raise SceneError(f"boundary_conditions[{i}]", f"must be a condition of wsph.conditions "
+                                                              f"(got {type(bc).__name__})")
+            bc.validate(f"boundary_conditions[{i}]", self.bodies, self.boundary_conditions)
         self.mirror_planes()
         if self.domain is not None:
             lo, hi = (np.asarray(c, dtype=np.float64) for c in self.domain)
             if lo.shape != (3,) or hi.shape != (3,) or not (hi > lo).all():
                 raise SceneError("domain", "must be two 3-vectors (lo, hi) with hi > lo in every component")
 
+    def conditions(self, kind: str) -> list:
+        """The scene's boundary conditions of ``kind`` (``"free_surface"``, ``"contact"``, ...), in order."""
+        return [bc for bc in self.boundary_conditions if getattr(bc, "kind", None) == kind]
+
     def mirror_planes(self) -> tuple[np.ndarray, np.ndarray, int]:
-        """Reflecting planes as ``(lo, hi, flags)``: bit 2k of ``flags`` marks a plane
-        ``x_k = lo[k]`` below all particles, bit 2k+1 a plane ``x_k = hi[k]`` above them."""
-        lo, hi, flags = np.zeros(3), np.zeros(3), 0
-        for i, bc in enumerate(self.boundary_conditions):
-            if not isinstance(bc, ReflectingPlane):
-                continue
-            where = f"boundary_conditions[{i}]"
-            k, c = bc.axis, float(bc.position)
-            coords = np.concatenate([np.concatenate([b.lattice.stress_positions[:, k], b.lattice.motion_positions[:, k]])
-                                     for b in self.bodies])
-            tol = bc.tolerance * min(b.lattice.spacing for b in self.bodies)
-            if coords.min() >= c - tol:
-                bit, store = 2 * k, lo
-            elif coords.max() <= c + tol:
-                bit, store = 2 * k + 1, hi
-            else:
-                raise SceneError(f"{where}.position", f"the plane x[{k}] = {c} cm cuts through the bodies; a "
-                                                      "reflecting plane must bound them on one side")
-            if flags >> bit & 1 and store[k] != c:
-                raise SceneError(f"{where}.position", f"a second reflecting plane on the same side of axis {k}")
-            store[k] = c
-            flags |= 1 << bit
-        return lo, hi, flags
+        """Reflecting planes as ``(lo, hi, flags)`` (:func:`wsph.conditions.reflecting_plane.mirror_planes`)."""
+        from .conditions.reflecting_plane import mirror_planes
+
+        return mirror_planes(self)
 
     def search_domain(self) -> tuple[np.ndarray, np.ndarray]:
         """(lo, hi) corners [cm] of the box particles must stay inside."""

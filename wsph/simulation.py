@@ -23,8 +23,7 @@ import warp as wp
 from . import stages as st
 from .graph import StepGraph
 from .kernels import timestep as clock_slots
-from .materials import Solid
-from .scene import Contact, IdealGas, RigidWall, ScalarViscosity, Scene, SwitchedTensorViscosity, TensorViscosity
+from .scene import ScalarViscosity, Scene, SwitchedTensorViscosity, TensorViscosity
 from .state import MotionParticles, StressParticles
 
 FAULT_REASONS = {4: "non-finite value", 5: "non-positive density", 6: "time-step collapse",
@@ -225,7 +224,7 @@ class Simulation:
         self.timestep = st.TimeStep(self)
         self.fit = st.FitGeometry(self, self.stress_lists)
         self.motion_lists = self.transpose = self.pair_lists = None
-        contacts = [bc for bc in scene.boundary_conditions if isinstance(bc, (Contact, RigidWall))]
+        contacts = [bc for bc in scene.boundary_conditions if bc.kind in ("contact", "rigid_wall")]
         self.contact = st.ContactStage(self, self.fit, contacts) if contacts else None
         stages = [self.timestep]
         # both momentum forms gather over the transpose of the stress->motion lists
@@ -274,13 +273,8 @@ class Simulation:
         if self.support_tracker is not None:
             stages.append(self.support_tracker)
         self.eos_stages = []
-        for b, body in enumerate(scene.bodies):
-            if isinstance(body.material, IdealGas):
-                self.eos_stages.append(st.IdealGasStage(self, b))
-            elif isinstance(body.material, Solid):  # strength (if any), then EOS
-                self.eos_stages += st.solid_stages(self, b)
-            else:  # pragma: no cover - validated earlier
-                raise TypeError(f"bodies[{b}].material: unsupported material {type(body.material).__name__}")
+        for b, body in enumerate(scene.bodies):  # each material's EOS (and strength) stages
+            self.eos_stages += body.material.stages(self, b)
         stages += self.eos_stages
         if self.stress.has_surface_constraints:
             self.surface_stage = st.SurfaceStress(self, self.fit, self.contact)
@@ -289,12 +283,14 @@ class Simulation:
                 self.contact.surface_stage = self.surface_stage
         else:
             self.surface_stage = None
+        for bc in scene.boundary_conditions:  # the conditions' stages at the boundary-stress point
+            stages += bc.stages(self)
         stages.append(st.Drift(self))
         self.body_keep_out = None
-        if self.contact is not None and any(isinstance(bc, Contact) for bc in scene.boundary_conditions):
+        if self.contact is not None and scene.conditions("contact"):
             self.body_keep_out = st.BodyKeepOut(self, self.contact)
             stages.append(self.body_keep_out)
-        walls = [bc for bc in scene.boundary_conditions if isinstance(bc, RigidWall)]
+        walls = scene.conditions("rigid_wall")
         self.wall_keep_out = st.WallKeepOut(self, walls) if walls else None
         if self.wall_keep_out is not None:
             stages.append(self.wall_keep_out)

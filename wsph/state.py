@@ -193,16 +193,14 @@ def motion_masses(body, where: str) -> np.ndarray:
 
 def _needs_extra_layer(scene: Scene, boundary: np.ndarray) -> np.ndarray:
     """Surface stress particles whose neighbourhood stays one-sided once the mirror images in
-    reflecting planes are counted (a particle on a symmetry plane sees a full neighbourhood)."""
-    from .scene import ReflectingPlane
-
-    planes = [bc for bc in scene.boundary_conditions if isinstance(bc, ReflectingPlane)]
+    reflecting planes are counted (a particle on a symmetry plane sees a full neighbourhood;
+    :meth:`wsph.conditions.Condition.mirrored_particles`)."""
     out = []
     for body in scene.bodies:
         lat = body.lattice
         on = np.zeros(lat.n_stress, dtype=np.int64)
-        for bc in planes:
-            on[bc.on_plane(body)] += 1
+        for bc in scene.boundary_conditions:
+            on[bc.mirrored_particles(body)] += 1
         if lat.stress_cell_share is not None:
             out.append(lat.stress_cell_share * 2**on < 2**lat.dim)
         else:
@@ -216,71 +214,28 @@ def _ranges(sizes):
 
 
 def _fixed(scene: Scene, particles: str, n: int, ranges):
-    """Prescribed-velocity bits and values; reflecting planes prescribe v_normal = 0."""
-    from .scene import FixedVelocity, ReflectingPlane
-
+    """Prescribed-velocity bits and values of the ``particles`` set, from every condition in order
+    (:meth:`wsph.conditions.Condition.prescribe_velocity`: fixed velocities, and the zero normal
+    velocity of reflecting planes)."""
     mask = np.zeros(n, dtype=np.int32)
     value = np.zeros((n, 3))
     for bc in scene.boundary_conditions:
-        if isinstance(bc, FixedVelocity) and bc.particles == particles:
-            start, end = ranges[bc.body]
-            local = np.arange(end - start)[np.asarray(bc.indices, dtype=np.int64).ravel()]
-            lat = scene.bodies[bc.body].lattice
-            pos = (lat.stress_positions if particles == "stress" else lat.motion_positions)[local]
-            idx = start + local
-            bits = bc.mask()
-            mask[idx] |= bits
-            v = bc.values(pos)
-            for k in range(3):
-                if bits >> k & 1:
-                    value[idx, k] = v[:, k]
-        elif isinstance(bc, ReflectingPlane) and particles == "stress":
-            for b, body in enumerate(scene.bodies):
-                idx = ranges[b][0] + bc.on_plane(body)
-                mask[idx] |= 1 << bc.axis
-                value[idx, bc.axis] = 0.0
+        bc.prescribe_velocity(scene, particles, ranges, mask, value)
     return mask, value
 
 
 def surface_constraints(scene: Scene, n: int, ranges):
     """Per stress particle: reflecting-plane shear bits, free-surface flag and, in 2D, the
     previous/next particle along the body's surface polyline (-1 where that segment is not
-    free). Returns ``(shear_mask, free, prev, next)`` as int32 arrays of length ``n``."""
-    from .scene import FreeSurface, ReflectingPlane
-
+    free). Returns ``(shear_mask, free, prev, next)`` as int32 arrays of length ``n``. The planes
+    mark theirs first (:meth:`wsph.conditions.Condition.mark_planes`), then the surfaces
+    (:meth:`~wsph.conditions.Condition.mark_surface`), which leave out segments in a plane."""
     shear = np.zeros(n, dtype=np.int32)
     free = np.zeros(n, dtype=np.int32)
     prev = -np.ones(n, dtype=np.int32)
     nxt = -np.ones(n, dtype=np.int32)
-    planes = [bc for bc in scene.boundary_conditions if isinstance(bc, ReflectingPlane)]
-    on_planes = [np.zeros(n, dtype=np.int32) for _ in planes]
-    for p, bc in enumerate(planes):
-        for b, body in enumerate(scene.bodies):
-            idx = ranges[b][0] + bc.on_plane(body)
-            shear[idx] |= 1 << bc.axis
-            on_planes[p][idx] = 1
+    on_planes = [on for on in (bc.mark_planes(scene, ranges, shear) for bc in scene.boundary_conditions)
+                 if on is not None]
     for bc in scene.boundary_conditions:
-        if not isinstance(bc, FreeSurface):
-            continue
-        start, _ = ranges[bc.body]
-        lat = scene.bodies[bc.body].lattice
-        if lat.dim != 2:
-            surface = lat.stress_boundary == 1
-            if lat.stress_cell_share is not None and planes:
-                # 3D: a node on a reflecting plane whose cells, with their mirror images, surround it
-                # (the plane's interior) is not on the free surface: its -dbar would be round-off
-                on = sum(op[start:start + lat.n_stress] for op in on_planes)
-                surface &= lat.stress_cell_share * 2**on < 2**lat.dim
-            free[start + np.flatnonzero(surface)] = 1
-            continue
-        for loop in lat.boundary_loops:
-            ring = start + np.asarray(loop)
-            following = np.roll(ring, -1)
-            for a, b in zip(ring, following):
-                # a segment lying in a reflecting plane is constrained by the plane, not free
-                if any(op[a] and op[b] for op in on_planes):
-                    continue
-                nxt[a] = b
-                prev[b] = a
-                free[a] = free[b] = 1
+        bc.mark_surface(scene, ranges, on_planes, free, prev, nxt)
     return shear, free, prev, nxt
