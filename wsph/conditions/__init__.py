@@ -18,6 +18,7 @@ from .free_surface import FreeSurface
 from .fixed_velocity import FixedVelocity
 from .contact import Contact
 from .rigid_wall import RigidWall
+from .traction import Traction
 
 __all__ = ["REGISTRY", "Condition", "register", "ReflectingPlane", "SymmetryAxis", "FreeSurface", "FixedVelocity",
-           "Contact", "RigidWall"]
+           "Contact", "RigidWall", "Traction"]
