@@ -237,7 +237,7 @@ def body_with(material):
      "bodies[0].material.strength.T_melt: must be > T_room"),
     (Solid(IdealGas(1.4)), "bodies[0].material.eos: must be a MieGruneisen"),
     (Solid(IRON, IdealGas(1.4)), "bodies[0].material.strength: must be ElasticPerfectlyPlastic"),
-    ("iron", "bodies[0].material: must be a material of wsph.materials: IdealGas or Solid or StiffenedGas"),
+    ("iron", "bodies[0].material: must be a material of wsph.materials: IdealGas or Solid"),
 ])
 def test_material_validation_names_the_field(material, field):
     with pytest.raises(SceneError) as info:

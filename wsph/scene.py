@@ -15,7 +15,7 @@ import numpy as np
 
 from .conditions import Contact, FixedVelocity, FreeSurface, ReflectingPlane, RigidWall, SymmetryAxis  # noqa: F401
 from .lattice import Lattice
-from .materials import IdealGas, StiffenedGas  # noqa: F401  (re-exported: `from wsph.scene import IdealGas`)
+from .materials import IdealGas  # noqa: F401  (re-exported: `from wsph.scene import IdealGas`)
 from .validation import SceneError, _positive
 
 GEOMETRIES = {
