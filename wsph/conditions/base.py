@@ -10,7 +10,9 @@ from :class:`Condition`, registered by its ``kind`` with :func:`register` in its
 * ``validate(where, bodies, conditions)``: checks its fields (``conditions``: the scene's whole
   list, for conditions that need another, as contact needs a free surface);
 * ``stages(ctx) -> list[Stage]``: its stages at the step's "boundary stress" point (after the
-  surface-stress projection, before the drift; default none);
+  surface-stress projection, before the drift; default none); a condition whose stage needs
+  another stage's arrays names it in ``stage_links`` and takes it as a keyword argument
+  (``stages(ctx, fit=...)``), as stage constructors take their links;
 * ``describe() -> dict``: its kind and parameters, written with a run's state so that a
   restart can tell whether the conditions changed;
 * the hooks the particle sets are built from (:mod:`wsph.state`), each a no-op by default:
@@ -60,6 +62,10 @@ class Condition:
     """Base of the boundary conditions (module docstring)."""
 
     kind = "condition"
+
+    #: names of the step's stages that :meth:`stages` takes as keyword arguments (``"fit"``: the
+    #: :class:`wsph.stages.FitGeometry`); the step builder passes them. Empty: ``stages(ctx)``.
+    stage_links: tuple = ()
 
     def validate(self, where: str, bodies: list, conditions=()):  # pragma: no cover - interface
         raise NotImplementedError

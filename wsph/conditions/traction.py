@@ -99,8 +99,13 @@ class Traction(Condition):
         start, end = ranges[self.body]
         return (start + np.arange(end - start)[np.asarray(self.indices, dtype=np.int64).ravel()]).astype(np.int32)
 
-    def stages(self, ctx) -> list:
-        return [TractionStage(ctx, self)]
+    #: the stages this condition's stage needs, passed to :meth:`stages` by the step builder
+    stage_links = ("fit",)
+
+    def stages(self, ctx, fit=None) -> list:
+        """The traction stage; ``fit``: the step's :class:`wsph.stages.FitGeometry` (its MLS
+        coefficients and stress->motion lists give the surface particles' interpolation weights)."""
+        return [TractionStage(ctx, self, fit if fit is not None else ctx.fit)]
 
 
 # ---------------------------------------------------------------------------------------- kernels
@@ -204,12 +209,12 @@ class TractionStage(Stage):
     writes = ("stress.stress", "motion.velocity", "budget.constraint_work")
     kernels = (traction_stress, traction_impulse)
 
-    def __init__(self, ctx, condition: Traction, fit=None, lists=None):
+    def __init__(self, ctx, condition: Traction, fit):
         self.ctx = ctx
         self.name = f"traction[{ctx.scene.bodies[condition.body].name}]"
-        # the fit and the stress->motion lists of the step (the stage that owns them)
-        self.fit = fit if fit is not None else ctx.fit
-        self.lists = lists if lists is not None else self.fit.lists
+        # the step's fit and its stress->motion lists (the stages that own them)
+        self.fit = fit
+        self.lists = fit.lists
         self.particles = wp.array(condition.particles(ctx.stress.ranges), dtype=wp.int32, device=ctx.device)
         self.traction = wp.vec3d(*condition.vector())
         self.rise_time = float(condition.rise_time)
