@@ -176,7 +176,7 @@ def _refresh_twin(sim, lists, hop_reach):
     """A refresh stage for the relation of ``lists`` with arrays of its own (same capacity)."""
     from . import stages as st
 
-    twin = st.NeighborRefresh(sim, lists.name, lists.query, lists.source, lists.capacity, lists.overflow_slot,
+    twin = st.NeighborRefresh(sim.ctx, lists.name, lists.query, lists.source, lists.capacity, lists.overflow_slot,
                               partner=st.refresh_partner(sim, lists), bridge=st.refresh_bridge(sim, lists))
     if hop_reach is not None:
         twin.hop_reach = float(hop_reach)

@@ -35,8 +35,12 @@ class StepGraph:
             wp.load_module(module, device=self.device)
         return time.perf_counter() - start
 
-    def launch_eager(self):
+    def launch_eager(self, hook=None):
+        """Launch every stage in order; ``hook(stage)`` (if given) is called before each
+        stage's launch (a distributed run refreshes the ghost copies of ``stage.reads`` there)."""
         for stage in self.stages:
+            if hook is not None:
+                hook(stage)
             stage.launch()
 
     def capture(self):

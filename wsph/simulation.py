@@ -21,10 +21,11 @@ import numpy as np
 import warp as wp
 
 from . import stages as st
+from .context import StepContext, conditions_of, staggered_energy
 from .graph import StepGraph
 from .kernels import timestep as clock_slots
 from .materials import Solid
-from .scene import Contact, IdealGas, RigidWall, ScalarViscosity, Scene, SwitchedTensorViscosity, TensorViscosity
+from .scene import IdealGas, ScalarViscosity, Scene, SwitchedTensorViscosity, TensorViscosity
 from .state import MotionParticles, StressParticles
 
 FAULT_REASONS = {4: "non-finite value", 5: "non-positive density", 6: "time-step collapse",
@@ -79,6 +80,27 @@ def resolve_device(device: str | None) -> wp.context.Device:
     if name not in [d.alias for d in wp.get_devices()]:
         raise DeviceError(f"device: unknown device {name!r} (available: {[d.alias for d in wp.get_devices()]})")
     return wp.get_device(name)
+
+
+def material_stages(ctx, body: int) -> list:
+    """The EOS / strength stages of body ``body``: its material's ``stages(ctx, body)`` hook,
+    or (a material without the hook) the stages of the built-in ideal gas and solid."""
+    material = ctx.scene.bodies[body].material
+    hook = getattr(material, "stages", None)
+    if callable(hook):
+        return list(hook(ctx, body))
+    if isinstance(material, IdealGas):
+        return [st.IdealGasStage(ctx, body)]
+    if isinstance(material, Solid):  # strength (if any), then EOS
+        return st.solid_stages(ctx, body)
+    raise TypeError(f"bodies[{body}].material: unsupported material {type(material).__name__}")
+
+
+def condition_stages(ctx, condition) -> list:
+    """The stages a boundary condition adds at the boundary-stress point of the step (after
+    the surface stress, before the drift): its ``stages(ctx)`` hook, none without one."""
+    hook = getattr(condition, "stages", None)
+    return list(hook(ctx)) if callable(hook) else []
 
 
 @dataclass
@@ -136,6 +158,8 @@ class Simulation:
         neighbor_search: ``"hash_grid"`` (a hash-grid query every step) or ``"refresh"`` (the
             seed's candidates from the previous lists); both give the same lists. ``None``
             (default): the one the scene's method preset names (``hash_grid`` by default).
+        particles: ``(motion, stress)`` particle sets already built (e.g. one rank's owned and
+            ghost particles, :meth:`wsph.state.MotionParticles.subset`); None: built from the scene.
 
     Checkpoints: set ``sim.checkpoints`` to a :class:`wsph.io.hdf5.CheckpointWriter` to write
     restart files during :meth:`run`; :meth:`restore` (or :meth:`from_checkpoint`) continues
@@ -151,7 +175,8 @@ class Simulation:
 
     def __init__(self, scene: Scene, device=None, capture: bool = True, cadence: int = 50,
                  progress: bool = False, progress_seconds: float = 5.0, failure_path: str | None = None,
-                 neighbor_capacity: int | None = None, neighbor_search: str | None = None, on_compile=None):
+                 neighbor_capacity: int | None = None, neighbor_search: str | None = None, on_compile=None,
+                 particles=None):
         if isinstance(cadence, bool) or int(cadence) != cadence or int(cadence) < 1:
             raise ValueError(f"cadence: expected an integer >= 1 (steps between host checks), got {cadence!r}")
         if neighbor_search is None:  # the scene's method preset picks it (wsph.methods)
@@ -179,8 +204,10 @@ class Simulation:
         self.planes.lo = wp.vec3d(*lo)
         self.planes.hi = wp.vec3d(*hi)
         self.planes.flags = int(flags)
-        self.motion = MotionParticles(scene, d)
-        self.stress = StressParticles(scene, d)
+        if particles is None:
+            self.motion, self.stress = MotionParticles(scene, d), StressParticles(scene, d)
+        else:  # particle sets built by the caller (e.g. one rank's owned and ghost particles)
+            self.motion, self.stress = particles
         self.budget = EnergyBudgetArrays(self.motion.count, self.stress.count, d)
         clock = np.zeros(clock_slots.CLOCK_SIZE)
         clock[clock_slots.T_END] = scene.t_end
@@ -190,6 +217,9 @@ class Simulation:
                               dtype=wp.int32, device=d)
         self.fault_time = wp.zeros(1, dtype=wp.float64, device=d)
         self.overflow = wp.zeros(4, dtype=wp.int32, device=d)
+        #: what the stages receive (wsph.context)
+        self.ctx = StepContext(d, scene, self.motion, self.stress, self.clock, self.steps, self.fault,
+                               self.fault_time, self.overflow, self.planes, self.domain, self.budget)
         self._build_stages(neighbor_capacity)
         if on_compile is not None:  # tell people before a (possibly long) first compilation
             on_compile(self.graph.modules(), self.device)
@@ -205,7 +235,7 @@ class Simulation:
 
     # ------------------------------------------------------------------ graph assembly
     def _build_stages(self, capacity):
-        scene = self.scene
+        scene, ctx = self.scene, self.ctx
         guess = capacity or 32
         search = st.NEIGHBOR_SEARCHES[self.neighbor_search]
         self.support_tracker = None
@@ -217,88 +247,82 @@ class Simulation:
             if scene.support == "metric" and scene.integration_correction:
                 raise ValueError("support: 'metric' (deformed-metric weights) is not implemented with "
                                  "integration_correction (its fits keep the isotropic weight)")
-            self.stress_lists = StretchedNeighborSearch(self, "neighbors[stress->motion]", self.stress, self.motion,
+            self.stress_lists = StretchedNeighborSearch(ctx, "neighbors[stress->motion]", self.stress, self.motion,
                                                         guess, 1)
             self.support_tracker = self.stress_lists.tracker
         else:
-            self.stress_lists = search(self, "neighbors[stress->motion]", self.stress, self.motion, guess, 1)
-        self.timestep = st.TimeStep(self)
-        self.fit = st.FitGeometry(self, self.stress_lists)
+            self.stress_lists = search(ctx, "neighbors[stress->motion]", self.stress, self.motion, guess, 1)
+        self.fit = st.FitGeometry(ctx, self.stress_lists)
+        self.timestep = st.TimeStep(ctx, self.fit)
         self.motion_lists = self.transpose = self.pair_lists = None
-        contacts = [bc for bc in scene.boundary_conditions if isinstance(bc, (Contact, RigidWall))]
-        self.contact = st.ContactStage(self, self.fit, contacts) if contacts else None
+        pairs, walls = conditions_of(scene, "contact"), conditions_of(scene, "rigid_wall")
+        self.contact = st.ContactStage(ctx, self.fit, pairs, walls) if pairs or walls else None
         stages = [self.timestep]
         # both momentum forms gather over the transpose of the stress->motion lists
-        self.transpose = st.TransposeLists(self, "transpose[stress->motion]", self.stress_lists, self.motion.count)
+        self.transpose = st.TransposeLists(ctx, "transpose[stress->motion]", self.stress_lists, self.motion.count)
         # the stress work equals minus the force's work only with the compatible force
-        self.staggered_energy = scene.energy_scheme == "compatible" and scene.momentum == "compatible"
+        self.staggered_energy = staggered_energy(scene)
         self.correction = None
         if scene.momentum == "compatible":
             stages += [self.stress_lists, self.transpose, self.fit]
             if scene.integration_correction:
-                self.correction = st.IntegrationCorrection(self, self.stress_lists, self.transpose, self.fit,
-                                                           scene.integration_correction)
+                self.correction = st.IntegrationCorrection(ctx, self.stress_lists, self.transpose, self.fit,
+                                                           scene.integration_correction, self.contact)
                 stages.append(self.correction)
-            stages.append(st.CompatibleMomentum(self, self.transpose, self.fit,
+            stages.append(st.CompatibleMomentum(ctx, self.transpose, self.fit,
                                                 self.contact.normal if self.contact else None,
                                                 self.contact.face_e if self.contact else None,
                                                 self.correction))
         else:
-            stages += [self.stress_lists, self.transpose, self.fit, st.DirectMomentum(self, self.transpose)]
+            stages += [self.stress_lists, self.transpose, self.fit, st.DirectMomentum(ctx, self.transpose)]
         if scene.hourglass is not None:
             query = st.PairQuery(self.motion, scene.hourglass.support_scale, self.device)
-            self.pair_lists = search(self, "neighbors[motion->motion]", query, self.motion, guess, 2)
-            hourglass = st.Hourglass(self, self.transpose, self.pair_lists, self.stress_lists)
+            self.pair_lists = search(ctx, "neighbors[motion->motion]", query, self.motion, guess, 2)
+            hourglass = st.Hourglass(ctx, self.transpose, self.pair_lists, self.stress_lists)
             stages += [self.pair_lists, hourglass]
         self.stress_stress_lists = None
         if scene.density_update == "stress_lattice":
-            self.stress_stress_lists = search(self, "neighbors[stress->stress]", self.stress, self.stress, guess, 3)
+            self.stress_stress_lists = search(ctx, "neighbors[stress->stress]", self.stress, self.stress, guess, 3)
             stages.append(self.stress_stress_lists)
         if self.staggered_energy:
-            stages.append(st.StressPowerHeating(self, self.stress_lists, self.fit, self.correction, old=True))
-        stages.append(st.Kick(self))
+            stages.append(st.StressPowerHeating(ctx, self.stress_lists, self.fit, self.correction, old=True))
+        stages.append(st.Kick(ctx))
         if self.staggered_energy and scene.hourglass is not None:
-            stages.append(st.HourglassHeating(self, hourglass))
-        stages.append(st.Deformation(self, self.stress_lists, self.fit, self.correction))
+            stages.append(st.HourglassHeating(ctx, hourglass))
+        stages.append(st.Deformation(ctx, self.stress_lists, self.fit, self.correction))
         if self.contact is not None:
             stages.append(self.contact)
         if self.staggered_energy:
-            stages.append(st.StressPowerHeating(self, self.stress_lists, self.fit, self.correction))
+            stages.append(st.StressPowerHeating(ctx, self.stress_lists, self.fit, self.correction))
         if isinstance(scene.viscosity, ScalarViscosity):
-            stages.append(st.ScalarViscosityStage(self))
+            stages.append(st.ScalarViscosityStage(ctx))
         elif isinstance(scene.viscosity, TensorViscosity):
-            stages.append(st.TensorViscosityStage(self))
+            stages.append(st.TensorViscosityStage(ctx))
         elif isinstance(scene.viscosity, SwitchedTensorViscosity):
-            stages.append(st.SwitchedTensorViscosityStage(self))
-        stages.append(st.Continuity(self))
+            stages.append(st.SwitchedTensorViscosityStage(ctx, self.contact))
+        stages.append(st.Continuity(ctx, self.stress_stress_lists))
         if self.support_tracker is not None:
             stages.append(self.support_tracker)
-        self.eos_stages = []
-        for b, body in enumerate(scene.bodies):
-            if isinstance(body.material, IdealGas):
-                self.eos_stages.append(st.IdealGasStage(self, b))
-            elif isinstance(body.material, Solid):  # strength (if any), then EOS
-                self.eos_stages += st.solid_stages(self, b)
-            else:  # pragma: no cover - validated earlier
-                raise TypeError(f"bodies[{b}].material: unsupported material {type(body.material).__name__}")
+        self.eos_stages = [stage for b in range(len(scene.bodies)) for stage in material_stages(ctx, b)]
         stages += self.eos_stages
         if self.stress.has_surface_constraints:
-            self.surface_stage = st.SurfaceStress(self, self.fit, self.contact)
+            self.surface_stage = st.SurfaceStress(ctx, self.fit, self.contact)
             stages.append(self.surface_stage)
             if self.contact is not None:
                 self.contact.surface_stage = self.surface_stage
         else:
             self.surface_stage = None
-        stages.append(st.Drift(self))
+        for bc in scene.boundary_conditions:  # the conditions' own stages ("boundary stress")
+            stages += condition_stages(ctx, bc)
+        stages.append(st.Drift(ctx))
         self.body_keep_out = None
-        if self.contact is not None and any(isinstance(bc, Contact) for bc in scene.boundary_conditions):
-            self.body_keep_out = st.BodyKeepOut(self, self.contact)
+        if self.contact is not None and pairs:
+            self.body_keep_out = st.BodyKeepOut(ctx, self.contact)
             stages.append(self.body_keep_out)
-        walls = [bc for bc in scene.boundary_conditions if isinstance(bc, RigidWall)]
-        self.wall_keep_out = st.WallKeepOut(self, walls) if walls else None
+        self.wall_keep_out = st.WallKeepOut(ctx, walls) if walls else None
         if self.wall_keep_out is not None:
             stages.append(self.wall_keep_out)
-        stages.append(st.Guards(self))
+        stages.append(st.Guards(ctx))
         st.link_refresh_partners(self)
         self.graph = StepGraph(stages, self.device)
 

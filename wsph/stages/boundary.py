@@ -24,7 +24,7 @@ class SurfaceStress(Stage):
     def __init__(self, ctx, fit: FitGeometry, contact=None):
         from ..kernels import boundary as k
         from ..kernels import eos_mie_gruneisen as mg
-        from ..scene import FreeSurface
+        from ..context import conditions_of
 
         self.k = k
         self.mg = mg
@@ -40,7 +40,7 @@ class SurfaceStress(Stage):
         self.stress_change = wp.zeros(n, dtype=wp.mat33d, device=d)
         #: bodies with strength whose free-surface particles are in plane stress: (range, EOS params)
         self.plane_stress = []
-        plane = {int(c.body) for c in ctx.scene.boundary_conditions if isinstance(c, FreeSurface) and c.plane_stress}
+        plane = {int(c.body) for c in conditions_of(ctx.scene, "free_surface") if c.plane_stress}
         for b, body in enumerate(ctx.scene.bodies):
             material = body.material
             if b in plane and getattr(material, "strength", None) is not None:
@@ -51,6 +51,27 @@ class SurfaceStress(Stage):
             self.kernels = self.kernels + (mg.mie_gruneisen_plane_stress_surface,)
             self.no_contact = wp.zeros(n, dtype=wp.vec3d, device=d)
             self.updated_stress = wp.zeros(n, dtype=wp.mat33d, device=d)
+        surface = ("stress.free_surface", "stress.surface_prev", "stress.surface_next", "stress.shear_free_mask")
+        self.reads = ("stress.positions", "fit.dbar") + surface + ("stress.stress", "stress.viscous_stress")
+        self.writes = ("stress.normal", "surface.raw_stress", "surface.raw_viscous_stress", "stress.stress",
+                       "stress.viscous_stress")
+        if self.plane_stress:  # plane stress changes the pressure (and density) of the surface particles
+            self.reads += ("stress.deviatoric_stress", "stress.energy", "stress.density", "stress.pressure",
+                           "stress.sound_speed") + (("contact.normal", "contact.tangent") if contact else ())
+            self.writes += ("stress.density", "stress.pressure", "stress.sound_speed")
+        if contact is not None:  # the contact traction (ContactStage.launch_stress)
+            self.reads += ("contact.normal", "contact.tangent", "contact.partner", "contact.partner_t",
+                           "contact.normal_velocities", "stress.density", "stress.sound_speed")
+            self.writes += ("contact.traction",)
+        if not ctx.staggered_energy:  # the work of the projection into the energy (and its last change)
+            self.reads += ("run.clock", "stress.velocity_gradient", "stress.density", "stress.density_old",
+                           "stress.energy", "surface.stress_change")
+            self.writes += ("stress.energy", "surface.stress_change")
+        self.reads, self.writes = tuple(dict.fromkeys(self.reads)), tuple(dict.fromkeys(self.writes))
+
+    def fields(self) -> dict:
+        return {"surface.raw_stress": self.raw_stress, "surface.raw_viscous_stress": self.raw_viscous_stress,
+                "surface.stress_change": self.stress_change}
 
     def checkpoint_arrays(self):
         # the unprojected stresses of the last step are read by the next step's contact search

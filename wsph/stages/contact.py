@@ -29,24 +29,22 @@ class ContactStage(Stage):
 
     name = "contact"
 
-    def __init__(self, ctx, fit: FitGeometry, conditions):
+    def __init__(self, ctx, fit: FitGeometry, pairs, walls):
         from ..kernels import contact as k
-        from ..scene import Contact, RigidWall
 
+        # pairs: the scene's "contact" conditions; walls: its "rigid_wall" conditions
         self.k = k
         self.ctx = ctx
         self.fit = fit
         scene, s, d = ctx.scene, ctx.stress, ctx.device
         n = s.count
-        pairs = [c for c in conditions if isinstance(c, Contact)]
-        walls = [c for c in conditions if isinstance(c, RigidWall)]
         self.kernels = (k.contact_velocity, k.contact_stress)
         surface = np.zeros(n, dtype=np.int32)
         prev = np.arange(n, dtype=np.int32)
         nxt = np.arange(n, dtype=np.int32)
         paired = {int(i) for c in pairs for i in c.bodies}
         rings = {}  # body -> indices of its surface (loop) particles in the packed stress set
-        for b in sorted({int(i) for c in conditions for i in c.bodies}):
+        for b in sorted({int(i) for c in list(pairs) + list(walls) for i in c.bodies}):
             start, end = s.ranges[b]
             parts = []
             if scene.dim == 3:  # no polylines: the body's free-surface particles
@@ -94,9 +92,22 @@ class ContactStage(Stage):
             detect = k.contact_detect_3d if scene.dim == 3 else k.contact_detect
             self.kernels = (detect,) + self.kernels + self.grid.kernels
         self.surface_stage = None  # set by the simulation: its unprojected stresses feed the search
+        # the last step's unprojected stresses (SurfaceStress, later in the step) feed the Riemann state
+        self.reads = ("run.clock", "stress.positions", "stress.spacing", "stress.body", "contact.contact_surface",
+                      "stress.surface_prev", "stress.surface_next", "stress.shear_free_mask", "stress.velocity",
+                      "surface.raw_stress", "surface.raw_viscous_stress", "stress.density", "stress.sound_speed",
+                      "stress.mass", "fit.dbar", "fit.e", "stress.velocity_gradient", "run.fault")
+        self.writes = ("contact.normal", "contact.speed", "contact.tangent", "contact.partner", "contact.partner_t",
+                       "contact.normal_velocities", "contact.gap", "contact.face_e", "stress.velocity",
+                       "stress.velocity_gradient")
 
     def checkpoint_arrays(self):
         return {"normal": self.normal, "face_e": self.face_e}
+
+    def fields(self) -> dict:
+        return {f"contact.{f}": getattr(self, f) for f in ("normal", "tangent", "face_e", "speed", "partner",
+                                                          "partner_t", "normal_velocities", "gap", "traction",
+                                                          "contact_surface")}
 
     def launch(self, detect_only: bool = False):
         ctx, s = self.ctx, self.ctx.stress
@@ -184,9 +195,16 @@ class WallKeepOut(Stage):
             self.walls.append((sides[0], sides[1], int(wall.axis), float(wall.position)))
         self.absorbed = wp.zeros(m.count, dtype=wp.float64, device=d)
         self.unused = wp.zeros(s.count, dtype=wp.float64, device=d)
+        self.reads = ("motion.mass", "motion.positions", "motion.velocity", "stress.mass", "stress.positions",
+                      "stress.velocity", "wall_keep_out.absorbed")
+        self.writes = ("motion.positions", "motion.velocity", "stress.positions", "stress.velocity",
+                       "wall_keep_out.absorbed")
 
     def checkpoint_arrays(self):
         return {"absorbed": self.absorbed}
+
+    def fields(self) -> dict:
+        return {"wall_keep_out.absorbed": self.absorbed}
 
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
@@ -217,14 +235,14 @@ class BodyKeepOut(Stage):
     SWEEPS = 3
 
     def __init__(self, ctx, contact: "ContactStage"):
+        from ..context import conditions_of
         from ..kernels import contact as k
-        from ..scene import Contact
 
         self.k = k
         self.ctx = ctx
         self.contact = contact
         scene, m, s, d = ctx.scene, ctx.motion, ctx.stress, ctx.device
-        paired = sorted({int(i) for c in scene.boundary_conditions if isinstance(c, Contact) for i in c.bodies})
+        paired = sorted({int(i) for c in conditions_of(scene, "contact") for i in c.bodies})
         flags = []
         for particles in (m, s):
             flag = np.zeros(particles.count, dtype=np.int32)
@@ -245,9 +263,17 @@ class BodyKeepOut(Stage):
         self.absorbed = wp.zeros(m.count, dtype=wp.float64, device=d)
         self.kernels = ((k.keep_out_surface_closure, k.keep_out_stress, k.keep_out_motion_push,
                          k.keep_out_motion_apply) + self.stress_grid.kernels)
+        self.reads = ("stress.positions", "stress.body", "contact.contact_surface", "stress.surface_prev",
+                      "stress.surface_next", "stress.shear_free_mask", "stress.spacing", "motion.positions",
+                      "motion.velocity", "motion.mass", "motion.body", "motion.fixed_mask", "motion.spacing",
+                      "body_keep_out.absorbed", "run.fault")
+        self.writes = ("stress.positions", "motion.positions", "motion.velocity", "body_keep_out.absorbed")
 
     def checkpoint_arrays(self):
         return {"absorbed": self.absorbed}
+
+    def fields(self) -> dict:
+        return {"body_keep_out.absorbed": self.absorbed}
 
     def launch(self):
         ctx, m, s, k = self.ctx, self.ctx.motion, self.ctx.stress, self.k
@@ -313,11 +339,11 @@ def body_overlap(ctx, bodies=None) -> float:
     inside that body's surface polygon (boundary loops of its stress particles, even-odd),
     measured as the distance to its free surface segments (segments on reflecting planes, such as
     the RZ axis, are not surface). 2D only; 0 when no particle is inside."""
-    from ..scene import Contact
+    from ..context import conditions_of
 
     scene = ctx.scene
     if bodies is None:
-        bodies = sorted({int(i) for c in scene.boundary_conditions if isinstance(c, Contact) for i in c.bodies})
+        bodies = sorted({int(i) for c in conditions_of(scene, "contact") for i in c.bodies})
     ys = ctx.stress.positions.numpy()[:, :2]
     ym = ctx.motion.positions.numpy()[:, :2]
     nxt = ctx.stress.surface_next.numpy()

@@ -12,14 +12,14 @@ class Continuity(Stage):
 
     name = "continuity"
 
-    def __init__(self, ctx):
+    def __init__(self, ctx, lattice=None):
         from ..kernels import continuity as k
 
         self.k = k
         self.kernels = (k.continuity_and_drift,)
         self.ctx = ctx
         #: stress->stress lists when the density follows the stress particles' own motion
-        self.lattice = getattr(ctx, "stress_stress_lists", None)
+        self.lattice = lattice
         if self.lattice is not None:
             self.kernels = (k.stress_lattice_gradient, k.continuity_lattice_and_drift)
             self.lattice_gradient = wp.zeros(ctx.stress.count, dtype=wp.mat33d, device=ctx.device)
@@ -29,6 +29,13 @@ class Continuity(Stage):
         self.carried = carries_volume(ctx.scene)
         if self.carried:
             self.kernels = (k.continuity_carried_and_drift,)
+        self.reads = ("run.clock", "stress.velocity", "stress.velocity_gradient", "stress.density", "stress.spacing",
+                      "stress.positions")
+        if self.lattice is not None:
+            self.reads += (self.lattice.relation, "run.planes")
+        elif self.carried:
+            self.reads += ("stress.carried_volume",)
+        self.writes = ("stress.density", "stress.density_old", "stress.spacing", "stress.positions")
 
     def launch(self):
         ctx, s = self.ctx, self.ctx.stress

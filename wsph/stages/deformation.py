@@ -9,7 +9,7 @@ import numpy as np
 import warp as wp
 
 from .base import Stage
-from .quadrature import correction_arrays
+from .quadrature import CORRECTION_FIELDS, correction_arrays, fit_arrays
 
 if TYPE_CHECKING:  # annotations only (a runtime import would be circular)
     from .neighbors import NeighborSearch
@@ -38,11 +38,23 @@ class FitGeometry(Stage):
         #: per stress particle, the map applied to an offset before its MLS weight: the lists'
         #: own (the support that follows the stretch, wsph/stages/support.py) or the identity
         self.weight_map = getattr(lists, "weight_map", None)
+        #: the field the weight map is: the support's, or this stage's own identity (a constant)
+        self.weight_map_field = "support.weight_map" if self.weight_map is not None else "fit.weight_map"
         if self.weight_map is None:
             self.weight_map = wp.array(np.tile(np.eye(3), (n, 1, 1)), dtype=wp.mat33d, device=d)
+        self.reads = ("stress.positions", "stress.spacing", self.weight_map_field, lists.relation, "motion.positions",
+                      "run.planes")
+        self.writes = ("fit.b", "fit.minv", "fit.dbar", "fit.wsum", "fit.e", "fit.min_spacing")
 
     def arrays(self):
         return [self.b, self.minv, self.dbar, self.wsum, self.e]
+
+    def fields(self) -> dict:
+        out = {"fit.b": self.b, "fit.minv": self.minv, "fit.dbar": self.dbar, "fit.wsum": self.wsum, "fit.e": self.e,
+               "fit.min_spacing": self.min_spacing}
+        if self.weight_map_field == "fit.weight_map":  # the identity, not the support's
+            out["fit.weight_map"] = self.weight_map
+        return out
 
     def checkpoint_arrays(self) -> dict:
         # the next step's time step reads the smallest spacing of this step's fit
@@ -69,6 +81,10 @@ class Deformation(Stage):
         self.lists = lists
         self.fit = fit
         self.correction = correction_arrays(ctx, correction)
+        self.reads = (lists.relation,) + fit_arrays(fit) + (CORRECTION_FIELDS if correction is not None else ()) \
+            + ("motion.positions", "motion.velocity", "stress.positions", "stress.spacing", "stress.fixed_mask",
+               "stress.fixed_velocity", "run.planes")
+        self.writes = ("stress.velocity", "stress.velocity_gradient")
 
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
@@ -104,6 +120,18 @@ class StressPowerHeating(Stage):
         if old:
             self.velocity = wp.zeros(ctx.stress.count, dtype=wp.vec3d, device=ctx.device)
             self.velocity_gradient = wp.zeros(ctx.stress.count, dtype=wp.mat33d, device=ctx.device)
+        if old:  # the gradient of v^{n-1/2}, computed here
+            self.reads = (lists.relation,) + fit_arrays(fit) + (CORRECTION_FIELDS if correction is not None else ()) \
+                + ("motion.positions", "motion.velocity", "stress.positions", "stress.spacing", "stress.fixed_mask",
+                   "stress.fixed_velocity", "run.planes")
+        else:
+            self.reads = ("stress.velocity_gradient",)
+        self.reads += ("run.clock", "stress.stress", "stress.viscous_stress", "stress.density", "stress.mass",
+                       "stress.energy", "budget.stress_heat")
+        self.writes = ("stress.energy", "budget.stress_heat")
+        if self.continuity is not None:
+            self.reads += ("stress.carried_volume",)
+            self.writes += ("stress.carried_volume",)
 
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress

@@ -27,6 +27,10 @@ class IdealGasStage(Stage):
                                                       "density_old", "energy", "pressure", "sound_speed", "stress")}
         self.n = b - a
         self.gamma = float(ctx.scene.bodies[body].material.gamma)
+        self.reads = ("run.clock", "stress.velocity_gradient", "stress.viscous_stress", "stress.density",
+                      "stress.density_old", "stress.energy", "stress.pressure")
+        self.writes = ("stress.energy", "stress.pressure", "stress.sound_speed", "stress.stress",
+                       "stress.viscous_stress")
 
     def initialise(self):
         v, ctx = self.views, self.ctx

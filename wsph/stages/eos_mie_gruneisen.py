@@ -35,6 +35,11 @@ class MieGruneisenStage(Stage):
         self.n = b - a
         self.eos_params = mie_gruneisen_params(material.eos)
         self.shear_modulus = float(material.shear_modulus)
+        self.reads = ("run.clock", "stress.velocity_gradient", "stress.viscous_stress", "stress.density",
+                      "stress.density_old", "stress.energy", "stress.pressure")
+        if self.with_strength:  # the strength stage's deviator and its work of this step
+            self.reads += ("stress.deviatoric_stress", "stress.deviatoric_work")
+        self.writes = ("stress.energy", "stress.pressure", "stress.sound_speed", "stress.stress")
 
     def initialise(self):
         v, ctx = self.views, self.ctx

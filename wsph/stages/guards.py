@@ -11,6 +11,9 @@ class Guards(Stage):
     """Non-finite values, non-positive density, particles leaving the domain; then t += dt."""
 
     name = "guards"
+    reads = ("run.clock", "run.steps", "run.fault", "stress.positions", "stress.density", "stress.energy",
+             "stress.pressure", "motion.positions", "motion.velocity")
+    writes = ("run.fault", "run.fault_time", "run.clock", "run.steps")
 
     def __init__(self, ctx):
         from ..kernels import guards as k

@@ -15,6 +15,9 @@ if TYPE_CHECKING:  # annotations only (a runtime import would be circular)
 class PairQuery:
     """The motion particles seen as queries of the hourglass pair search (own radius scale)."""
 
+    #: the radius scale is this object's own constant, not the motion set's field
+    own_radius_scale = True
+
     def __init__(self, motion, radius_scale: float, device):
         self.motion = motion
         self.count = motion.count
@@ -45,6 +48,23 @@ class Hourglass(Stage):
         self.dissipation = wp.zeros(n, dtype=wp.float64, device=ctx.device)
         # compatible energy scheme: the heat is taken after the kick (HourglassHeating)
         self.acceleration_before = wp.zeros(n, dtype=wp.vec3d, device=ctx.device) if ctx.staggered_energy else None
+        self.reads = ("lists.transpose", pairs.relation, "stress.positions", "stress.spacing",
+                      "stress.velocity_gradient", "stress.sound_speed", "motion.positions", "motion.velocity",
+                      "motion.mass", "motion.acceleration", "run.planes")
+        self.writes = ("hourglass.velocity_gradient", "hourglass.sound_speed", "hourglass.owner_weight",
+                       "hourglass.dissipation", "motion.spacing", "motion.acceleration")
+        if self.acceleration_before is not None:
+            self.writes += ("hourglass.acceleration_before",)
+        else:  # the heat goes to the stress particles here
+            self.reads += (stress_lists.relation, "run.clock", "stress.mass", "stress.energy")
+            self.writes += ("stress.energy",)
+
+    def fields(self) -> dict:
+        out = {f"hourglass.{f}": getattr(self, f) for f in ("velocity_gradient", "sound_speed", "owner_weight",
+                                                           "dissipation")}
+        if self.acceleration_before is not None:
+            out["hourglass.acceleration_before"] = self.acceleration_before
+        return out
 
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress

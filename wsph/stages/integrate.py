@@ -11,6 +11,9 @@ class Kick(Stage):
     """Half-step velocities of motion particles, with prescribed components imposed."""
 
     name = "kick"
+    reads = ("run.clock", "motion.acceleration", "motion.fixed_mask", "motion.fixed_velocity", "motion.mass",
+             "motion.velocity", "budget.force_work", "budget.constraint_work")
+    writes = ("motion.velocity", "budget.force_work", "budget.constraint_work")
 
     def __init__(self, ctx):
         from ..kernels import integrate as k
@@ -39,6 +42,11 @@ class HourglassHeating(Stage):
         self.k = k
         self.kernels = (k.centred_dissipation, hourglass.k.hourglass_heating)
         self.ctx, self.hourglass = ctx, hourglass
+        self.reads = ("hourglass.acceleration_before", "hourglass.dissipation", "hourglass.owner_weight",
+                      hourglass.stress_lists.relation, "motion.acceleration", "motion.mass", "motion.velocity",
+                      "motion.positions", "stress.positions", "stress.spacing", "stress.mass", "stress.energy",
+                      "run.clock", "run.planes")
+        self.writes = ("hourglass.dissipation", "stress.energy")
 
     def launch(self):
         ctx, m, s, hg = self.ctx, self.ctx.motion, self.ctx.stress, self.hourglass
@@ -51,7 +59,11 @@ class HourglassHeating(Stage):
 
 
 class Drift(Stage):
+    """Positions of the motion particles at the next whole step (reflected at the mirror planes)."""
+
     name = "drift"
+    reads = ("run.clock", "run.planes", "motion.velocity", "motion.positions")
+    writes = ("motion.positions", "motion.velocity")
 
     def __init__(self, ctx):
         from ..kernels import integrate as k

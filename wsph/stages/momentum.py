@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import warp as wp
 
 from .base import Stage
-from .quadrature import correction_arrays
+from .quadrature import CORRECTION_FIELDS, correction_arrays, fit_arrays
 
 if TYPE_CHECKING:  # annotations only (a runtime import would be circular)
     from .deformation import FitGeometry
@@ -35,6 +35,15 @@ class CompatibleMomentum(Stage):
         # and the face vector that replaces the fit's e there (kernels.contact.face_gradient_vector)
         self.constraint_e = constraint_e if constraint_e is not None else \
             wp.zeros(ctx.stress.count, dtype=wp.vec3d, device=ctx.device)
+        self.reads = ("motion.positions", "motion.mass", "lists.transpose", "stress.positions", "stress.spacing",
+                      "stress.stress", "stress.viscous_stress", "stress.density", "stress.mass", "stress.fixed_mask") \
+            + fit_arrays(fit) + (CORRECTION_FIELDS if correction is not None else ()) + ("run.planes",)
+        # the contact stage's normal and face vector (of the previous step: it runs later)
+        if constraint_normal is not None:
+            self.reads += ("contact.normal",)
+        if constraint_e is not None:
+            self.reads += ("contact.face_e",)
+        self.writes = ("motion.acceleration",)
 
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
@@ -63,6 +72,10 @@ class DirectMomentum(Stage):
         self.kernels = (k.direct_acceleration,)
         self.ctx = ctx
         self.transpose = transpose
+        # the motion spacing is read, then replaced by the weighted mean of the neighbours'
+        self.reads = ("motion.positions", "motion.spacing", "lists.transpose", "stress.positions", "stress.stress",
+                      "stress.viscous_stress", "stress.density", "stress.spacing", "run.planes")
+        self.writes = ("motion.acceleration", "motion.density", "motion.spacing")
 
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress

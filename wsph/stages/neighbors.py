@@ -7,7 +7,6 @@ import warp as wp
 from .base import Stage
 from .cell_grid import CellGridBuilder
 
-
 class NeighborSearch(Stage):
     """Cell-grid candidates -> sorted fixed-capacity lists of ``source`` neighbours of ``query``."""
 
@@ -30,6 +29,30 @@ class NeighborSearch(Stage):
         self.overflow_slot = overflow_slot
         self.count = wp.zeros(query.count, dtype=wp.int32, device=ctx.device)
         self.allocate(capacity)
+        self.writes = (self.relation, "run.overflow")
+
+    @property
+    def sets(self) -> tuple[str, str]:
+        """(query set, source set) of the relation: ("stress", "motion") for stress->motion."""
+        query, _, source = self.name.partition("[")[2].rstrip("]").partition("->")
+        return query, source
+
+    @property
+    def reads(self) -> tuple:
+        q, s = self.sets
+        # the motion->motion query has a radius scale of its own (PairQuery, a constant of its own)
+        scale = () if getattr(self.query, "own_radius_scale", False) else (f"{q}.radius_scale",)
+        return (f"{q}.positions", f"{q}.spacing") + scale + (f"{q}.body", f"{s}.positions", f"{s}.spacing",
+                                                             f"{s}.body", "run.planes", "run.fault")
+
+    @property
+    def relation(self) -> str:
+        """The field name of these lists: ``"lists.stress_motion"`` for "neighbors[stress->motion]"."""
+        return "lists." + self.name.partition("[")[2].rstrip("]").replace("->", "_")
+
+    def fields(self) -> dict:
+        """The arrays this stage publishes, by field name (:mod:`wsph.fields`)."""
+        return {self.relation: (self.neighbors, self.count)}
 
     def allocate(self, capacity: int):
         self.capacity = int(capacity)
@@ -84,6 +107,18 @@ class NeighborRefresh(NeighborSearch):
         self.kernels = (self.k.build_neighbor_lists, self.k.refresh_lists_rows, self.k.refresh_lists_transposed,
                         self.k.refresh_add_bridged) + self.grid.kernels
 
+    @property
+    def reads(self) -> tuple:
+        # the previous step's lists (this relation's own, its partner's, the bridge's), not the grid
+        q, s = self.sets
+        hops = [self.relation]
+        for other in (self.partner, *(self.bridge or ())):
+            if other is not None and other.fields():
+                hops += [name for name in other.fields() if name not in hops]
+        scale = () if getattr(self.query, "own_radius_scale", False) else (f"{q}.radius_scale",)
+        return tuple(hops) + (f"{q}.positions", f"{q}.spacing") + scale + (f"{s}.positions", f"{s}.spacing",
+                                                                          "run.planes", "run.fault")
+
     def allocate(self, capacity: int):
         super().allocate(capacity)
         self.previous = wp.zeros_like(self.neighbors)
@@ -120,31 +155,32 @@ class NeighborRefresh(NeighborSearch):
 NEIGHBOR_SEARCHES = {"hash_grid": NeighborSearch, "refresh": NeighborRefresh}
 
 
-def refresh_partner(ctx, lists):
-    """The middle hop of a refresh of ``lists`` (one of ``ctx``'s relations): the transpose of
+def refresh_partner(sim, lists):
+    """The middle hop of a refresh of ``lists`` (one of ``sim``'s relations): the transpose of
     the stress->motion lists when the simulation builds one, else the opposite relation's
     lists; None (the lists themselves) for motion->motion pairs."""
-    if lists is ctx.stress_lists:
-        return ctx.transpose if ctx.transpose is not None else ctx.motion_lists
-    if lists is ctx.motion_lists:
-        return ctx.stress_lists
+    if lists is sim.stress_lists:
+        return sim.transpose if sim.transpose is not None else sim.motion_lists
+    if lists is sim.motion_lists:
+        return sim.stress_lists
     return None
 
 
-def refresh_bridge(ctx, lists):
+def refresh_bridge(sim, lists):
     """For the motion->motion pairs: (transpose, stress->motion lists), the stress particles
     that connect motion particles (see :func:`wsph.kernels.neighbors.refresh_add_bridged`)."""
-    if lists is ctx.pair_lists and ctx.transpose is not None:
-        return (ctx.transpose, ctx.stress_lists)
+    if lists is sim.pair_lists and sim.transpose is not None:
+        return (sim.transpose, sim.stress_lists)
     return None
 
 
-def link_refresh_partners(ctx):
-    """Give every :class:`NeighborRefresh` of ``ctx`` its middle hop (:func:`refresh_partner`)."""
-    for lists in (ctx.stress_lists, ctx.motion_lists, ctx.pair_lists):
+def link_refresh_partners(sim):
+    """Give every :class:`NeighborRefresh` of ``sim`` (the Simulation, which holds the lists)
+    its middle hop (:func:`refresh_partner`)."""
+    for lists in (sim.stress_lists, sim.motion_lists, sim.pair_lists):
         if isinstance(lists, NeighborRefresh):
-            lists.partner = refresh_partner(ctx, lists)
-            lists.bridge = refresh_bridge(ctx, lists)
+            lists.partner = refresh_partner(sim, lists)
+            lists.bridge = refresh_bridge(sim, lists)
 
 
 class TransposeLists(Stage):
@@ -165,8 +201,12 @@ class TransposeLists(Stage):
         self.lists = lists
         self.n_targets = int(n_targets)
         self.offsets = wp.zeros(self.n_targets + 1, dtype=wp.int32, device=ctx.device)
+        self.reads, self.writes = (lists.relation,), ("lists.transpose",)
         self.end_bit = max(int(self.n_targets).bit_length(), 1)
         self.resize()
+
+    def fields(self) -> dict:
+        return {"lists.transpose": (self.offsets, self.values)}
 
     def resize(self):
         """(Re)allocate for the lists' current capacity (call before capturing)."""

@@ -34,7 +34,8 @@ class IntegrationCorrection(Stage):
     chunk = 256
     max_partials = 1024
 
-    def __init__(self, ctx, lists: NeighborSearch, transpose: TransposeLists, fit: FitGeometry, iterations: int):
+    def __init__(self, ctx, lists: NeighborSearch, transpose: TransposeLists, fit: FitGeometry, iterations: int,
+                 contact=None):
         from ..kernels import deformation as kd
         from ..kernels import quadrature as k
 
@@ -43,6 +44,8 @@ class IntegrationCorrection(Stage):
                         k.finish_dot, k.step_solution, k.step_direction, k.shift_scalars, kd.correction_fit)
         self.ctx, self.lists, self.transpose, self.fit = ctx, lists, transpose, fit
         self.iterations = int(iterations)
+        #: the :class:`~wsph.stages.contact.ContactStage` whose faces close the constraint (or None)
+        self.contact = contact
         d, nm, ns = ctx.device, ctx.motion.count, ctx.stress.count
 
         def pair(n):
@@ -65,10 +68,17 @@ class IntegrationCorrection(Stage):
                                     dtype=wp.int32, device=d)
         # contact faces (the contact stage's normal and corner tangent; zero without contact)
         self.no_contact = wp.zeros(ns, dtype=wp.vec3d, device=d)
+        # xi and Xi start from the previous step's solution
+        self.reads = ("correction.xi", "correction.xi_moment", lists.relation, "lists.transpose") \
+            + fit_arrays(fit)[:-1] + ("motion.positions", "motion.fixed_mask", "stress.positions", "stress.spacing",
+                                      "stress.density", "stress.mass", "stress.fixed_mask", "run.planes")
+        if contact is not None:
+            self.reads += ("contact.normal", "contact.tangent", "contact.face_e")
+        self.writes = CORRECTION_FIELDS
 
     def _contact_arrays(self):
         """(normal, tangent, face vector) of the contact faces, read by the constraint."""
-        contact = self.ctx.contact
+        contact = self.contact
         if contact is None:
             return self.no_contact, self.no_contact, self.no_contact
         return contact.normal, contact.tangent, contact.face_e
@@ -79,6 +89,10 @@ class IntegrationCorrection(Stage):
 
     def checkpoint_arrays(self) -> dict:
         return {"xi": self.xi, "xi_moment": self.xi_m}
+
+    def fields(self) -> dict:
+        return {"correction.xi": self.xi, "correction.xi_moment": self.xi_m, "correction.mean": self.mean,
+                "correction.slope": self.slope}
 
     def state_arrays(self) -> list:
         return [self.xi, self.xi_m]
@@ -180,17 +194,26 @@ def open_stress_particles(scene, fixed_mask: np.ndarray) -> np.ndarray:
     """1 for stress particles whose neighbourhood is open: surface particles that stay one-sided
     once the mirror images in reflecting planes are counted, and particles with a velocity
     prescribed by a :class:`~wsph.scene.FixedVelocity` (not by a reflecting plane)."""
-    from ..scene import FixedVelocity
+    from ..context import conditions_of
     from ..state import _needs_extra_layer
 
     boundary = np.concatenate([b.lattice.stress_boundary for b in scene.bodies]).astype(np.int32)
     out = _needs_extra_layer(scene, boundary).astype(np.int32)
     starts = np.concatenate([[0], np.cumsum([b.lattice.n_stress for b in scene.bodies])]).astype(int)
-    for bc in scene.boundary_conditions:
-        if isinstance(bc, FixedVelocity) and bc.particles == "stress":
+    for bc in conditions_of(scene, "fixed_velocity"):
+        if bc.particles == "stress":
             local = np.arange(scene.bodies[bc.body].lattice.n_stress)[np.asarray(bc.indices, dtype=np.int64).ravel()]
             out[starts[bc.body] + local] = 1
     return out
+
+
+#: the fields of the correction the corrected sweeps read
+CORRECTION_FIELDS = ("correction.xi", "correction.xi_moment", "correction.mean", "correction.slope")
+
+
+def fit_arrays(fit) -> tuple:
+    """The field names of ``fit.arrays()`` and of the weight map the fit's users read."""
+    return ("fit.b", "fit.minv", "fit.dbar", "fit.wsum", "fit.e", fit.weight_map_field)
 
 
 def correction_arrays(ctx, correction) -> list:

@@ -45,6 +45,10 @@ class StrengthStage(Stage):
         if len(self.params) == 9:
             self.params.append(0.0)  # hardening modulus: explicit return in the hardening
         self.params = [float(model.shear_modulus)] + [float(p) for p in self.params]
+        self.reads = ("run.clock", "stress.velocity_gradient", "stress.density", "stress.density_old",
+                      "stress.deviatoric_stress", "stress.plastic_strain", "stress.plastic_work")
+        self.writes = ("stress.deviatoric_stress", "stress.plastic_strain", "stress.plastic_work",
+                       "stress.deviatoric_work")
 
     def initialise(self):
         pass  # S, eps_p and W_p start at zero (allocated so)

@@ -53,6 +53,10 @@ class StretchedNeighborSearch(NeighborSearch):
         self.follows = wp.array(follows.astype(np.int32), dtype=wp.int32, device=d)
         self.tracker = StretchTracking(ctx, self)
 
+    @property
+    def reads(self) -> tuple:
+        return super().reads + ("support.unit_metric", "support.reach")
+
     def build_exact(self):
         self.grid.build(self.source.positions, self.source.body)
         wp.launch(self.ks.build_neighbor_lists_stretched, dim=self.query.count, device=self.ctx.device,
@@ -72,6 +76,14 @@ class StretchTracking(Stage):
         self.search = search
         self.ks = search.ks
         self.kernels = (self.ks.follow_stretch,)
+        self.reads = ("run.clock", "stress.velocity_gradient", "support.follows", "support.left_stretch")
+        # the weight map too (left the identity unless the weights follow: support="metric")
+        self.writes = ("support.left_stretch", "support.unit_metric", "support.reach", "support.weight_map")
+
+    def fields(self) -> dict:
+        s = self.search
+        return {"support.left_stretch": s.left_stretch, "support.unit_metric": s.unit_metric,
+                "support.reach": s.reach, "support.weight_map": s.weight_map, "support.follows": s.follows}
 
     def checkpoint_arrays(self) -> dict:
         s = self.search

@@ -18,12 +18,14 @@ class TimeStep(Stage):
     #: for the single thread that reduces them
     max_partials = 2048
 
-    def __init__(self, ctx, chunk: int = 256):
+    def __init__(self, ctx, fit, chunk: int = 256):
         from ..kernels import timestep as k
 
         self.k = k
         self.kernels = (k.stable_step_partial, k.acceleration_step_partial, k.choose_step)
         self.ctx = ctx
+        #: the :class:`~wsph.stages.deformation.FitGeometry` whose smallest spacing sets the step
+        self.fit = fit
         n = ctx.stress.count
         # one partial per `chunk` particles, capped
         self.partial = wp.zeros(max(1, min(self.max_partials, (n + chunk - 1) // chunk)), dtype=wp.float64,
@@ -36,13 +38,18 @@ class TimeStep(Stage):
         visc = ctx.scene.viscosity
         self.c1 = float(visc.c_linear) if visc is not None else 0.0
         self.c2 = float(visc.c_quadratic) if visc is not None else 0.0
+        self.reads = ("fit.min_spacing", "stress.sound_speed", "stress.velocity", "stress.velocity_gradient")
+        if self.acceleration_cfl > 0.0:
+            self.reads += ("motion.spacing", "motion.acceleration", "motion.fixed_mask")
+        self.reads += ("run.clock", "run.fault", "run.overflow", "run.steps")
+        self.writes = ("run.clock", "run.fault", "run.fault_time")
 
     def launch(self):
         ctx, s = self.ctx, self.ctx.stress
         # the smallest principal spacing of each neighbourhood (from the last fit): under
         # anisotropic compression it is far below the isotropic spacing
         wp.launch(self.k.stable_step_partial, dim=self.partial.shape[0], device=ctx.device,
-                  inputs=[ctx.fit.min_spacing, s.sound_speed, s.velocity, s.velocity_gradient, ctx.scene.dim,
+                  inputs=[self.fit.min_spacing, s.sound_speed, s.velocity, s.velocity_gradient, ctx.scene.dim,
                           float(ctx.scene.cfl), self.c1, self.c2, float(ctx.scene.max_volume_change), self.partial])
         if self.acceleration_cfl > 0.0:
             # the acceleration of the last force evaluation (on the first step, the initial state's)

@@ -11,6 +11,8 @@ class ScalarViscosityStage(Stage):
     """1D scalar von Neumann-Richtmyer viscous stress from the velocity gradient."""
 
     name = "viscosity"
+    reads = ("stress.velocity_gradient", "stress.density", "stress.sound_speed", "stress.spacing")
+    writes = ("stress.viscous_stress",)
 
     def __init__(self, ctx):
         from ..kernels import viscosity as k

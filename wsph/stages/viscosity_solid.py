@@ -12,7 +12,7 @@ class SwitchedTensorViscosityStage(Stage):
 
     name = "viscosity (switched tensor)"
 
-    def __init__(self, ctx):
+    def __init__(self, ctx, contact=None):
         from ..kernels import viscosity_solid as k
 
         self.k = k
@@ -20,9 +20,11 @@ class SwitchedTensorViscosityStage(Stage):
         self.ctx = ctx
         n, d = ctx.stress.count, ctx.device
         # this step's contact state (the contact stage runs before): zero without contact
-        contact = ctx.contact
         self.contact_normal = contact.normal if contact is not None else wp.zeros(n, dtype=wp.vec3d, device=d)
         self.contact_tangent = contact.tangent if contact is not None else wp.zeros(n, dtype=wp.vec3d, device=d)
+        self.reads = ("stress.velocity_gradient", "stress.density", "stress.sound_speed", "stress.spacing",
+                      "stress.free_surface") + (("contact.normal", "contact.tangent") if contact is not None else ())
+        self.writes = ("stress.viscous_stress",)
 
     def launch(self):
         ctx, s, v = self.ctx, self.ctx.stress, self.ctx.scene.viscosity

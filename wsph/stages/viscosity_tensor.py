@@ -11,6 +11,8 @@ class TensorViscosityStage(Stage):
     """Tensor von Neumann-Richtmyer viscosity (principal directions of D)."""
 
     name = "viscosity (tensor)"
+    reads = ("stress.velocity_gradient", "stress.density", "stress.sound_speed", "stress.spacing")
+    writes = ("stress.viscous_stress",)
 
     def __init__(self, ctx):
         from ..kernels import viscosity_tensor as k
