@@ -105,7 +105,9 @@ class Traction(Condition):
     def stages(self, ctx, fit=None) -> list:
         """The traction stage; ``fit``: the step's :class:`wsph.stages.FitGeometry` (its MLS
         coefficients and stress->motion lists give the surface particles' interpolation weights)."""
-        return [TractionStage(ctx, self, fit if fit is not None else ctx.fit)]
+        if fit is None:
+            raise ValueError("traction: the step's FitGeometry stage must be passed as fit=")
+        return [TractionStage(ctx, self, fit)]
 
 
 # ---------------------------------------------------------------------------------------- kernels
@@ -204,9 +206,6 @@ class TractionStage(Stage):
     """The traction of one :class:`Traction` condition: its surface stress, and its external work
     as an impulse on the motion neighbours (module docstring). Runs at the boundary-stress point."""
 
-    reads = ("run.clock", "stress.normal", "stress.positions", "stress.spacing", "motion.positions", "motion.mass",
-             "motion.fixed_mask", "fit.minv", "fit.dbar", "fit.wsum", "fit.weight_map", "lists.stress_motion")
-    writes = ("stress.stress", "motion.velocity", "budget.constraint_work")
     kernels = (traction_stress, traction_impulse)
 
     def __init__(self, ctx, condition: Traction, fit):
@@ -215,6 +214,12 @@ class TractionStage(Stage):
         # the step's fit and its stress->motion lists (the stages that own them)
         self.fit = fit
         self.lists = fit.lists
+        self.reads = ("run.clock", "stress.normal", "stress.stress", "stress.positions", "stress.spacing",
+                      getattr(fit, "weight_map_field", "fit.weight_map"), getattr(self.lists, "relation",
+                                                                               "lists.stress_motion"),
+                      "fit.minv", "fit.dbar", "fit.wsum", "motion.positions", "run.planes", "motion.mass",
+                      "motion.fixed_mask", "motion.velocity", "budget.constraint_work")
+        self.writes = ("stress.stress", "motion.velocity", "budget.constraint_work")
         self.particles = wp.array(condition.particles(ctx.stress.ranges), dtype=wp.int32, device=ctx.device)
         self.traction = wp.vec3d(*condition.vector())
         self.rise_time = float(condition.rise_time)

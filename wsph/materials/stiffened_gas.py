@@ -159,12 +159,12 @@ def stiffened_gas_state(
 class StiffenedGasStage(Stage):
     """Energy update and stiffened-gas pressure on one body's stress particles.
 
-    Reads ``stress.velocity_gradient``, ``stress.viscous_stress``, ``stress.density``,
+    Reads the clock, ``stress.velocity_gradient``, ``stress.viscous_stress``, ``stress.density``,
     ``stress.density_old``, ``stress.energy``, ``stress.pressure``; writes ``stress.energy``,
     ``stress.pressure``, ``stress.sound_speed``, ``stress.stress`` (this body's slice)."""
 
-    reads = ("stress.velocity_gradient", "stress.viscous_stress", "stress.density", "stress.density_old",
-             "stress.energy", "stress.pressure")
+    reads = ("run.clock", "stress.velocity_gradient", "stress.viscous_stress", "stress.density",
+             "stress.density_old", "stress.energy", "stress.pressure")
     writes = ("stress.energy", "stress.pressure", "stress.sound_speed", "stress.stress")
     kernels = (stiffened_gas_update, stiffened_gas_state)
 
