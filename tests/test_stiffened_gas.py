@@ -71,6 +71,48 @@ def test_riemann_star_is_the_ideal_one_in_shifted_pressure():
     assert riemann_star(LEFT, RIGHT, g, p_inf=q, p_inf_right=0.0).p != star.p
 
 
+@pytest.mark.parametrize("left, right, gamma, gamma_right, p_inf, p_inf_right", [
+    (LEFT, RIGHT, 4.4, None, 6.0e-3, None),                                  # the water tube
+    ((1.0, 0.0, 1.0e-6), (1.0, 0.0, 1.0e-2), 4.4, None, 6.0e-3, None),       # mirrored
+    ((1.0, 0.0, 1.0e-2), (1.0e-3, 0.0, 1.0e-6), 4.4, 1.4, 6.0e-3, 0.0),      # water | air
+    ((1.0, 0.05, 2.0e-3), (1.2, -0.05, 1.0e-3), 4.4, 2.8, 6.0e-3, 1.0e-3),   # two stiffened gases
+])
+def test_riemann_solution_conserves(left, right, gamma, gamma_right, p_inf, p_inf_right):
+    """The sampled solution holds the initial mass, momentum and total energy (stiffened-gas
+    internal energy ``rho e = (p + gamma p_inf)/(gamma - 1)``), up to the fluxes of the end states
+    through the window: checks the shock and fan formulas in the shifted pressure, and a
+    different ``p_inf`` on each side, independently of the solver."""
+    n = 400_000
+    x = -4.0 + 8.0 / n * (np.arange(n) + 0.5)
+    gr = gamma if gamma_right is None else gamma_right
+    qr = p_inf if p_inf_right is None else p_inf_right
+
+    def densities(sol):
+        # e of the gas at each point (the contact has moved: left of it is the left gas)
+        rho, u, e = sol["rho"], sol["u"], sol["e"]
+        return np.array([rho, rho * u, rho * e + 0.5 * rho * u * u])
+
+    def integrals(sol):
+        return densities(sol).sum(axis=1) * (8.0 / n)
+
+    def flux(state, g, q):
+        rho, u, p = state
+        energy = (p + g * q) / (g - 1.0) + 0.5 * rho * u * u
+        return np.array([rho * u, rho * u * u + p, u * (energy + p)])
+
+    t = 1.0
+    sol = riemann_solution(x, t, left, right, gamma, gamma_right=gamma_right, p_inf=p_inf, p_inf_right=p_inf_right)
+    star = sol["star"]
+    assert max(abs(star.left_head), abs(star.right_head)) * t < 4.0  # the waves stay in the window
+    start = integrals(riemann_solution(x, 0.0, left, right, gamma, gamma_right=gamma_right, p_inf=p_inf,
+                                       p_inf_right=p_inf_right))
+    # what the window holds changes only by the fluxes of the undisturbed states through its ends
+    expected = start + t * (flux(left, gamma, p_inf) - flux(right, gr, qr))
+    # sampling: each of the (at most 4) jumps is placed to within one cell
+    bound = 4.0 * (8.0 / n) * np.abs(densities(sol)).max(axis=1) + 1e-12 * np.abs(expected)
+    assert np.all(np.abs(integrals(sol) - expected) <= bound), (integrals(sol), expected)
+
+
 def water_tube(cells: int) -> Scene:
     """The water tube on ``cells`` uniform cells (the diaphragm on a node, whose dual cell is half
     left, half right: it takes the mean internal energy)."""
@@ -116,3 +158,16 @@ def test_water_shock_tube_against_exact_solution():
     assert fine["l1"] < 0.75 * coarse["l1"]  # converging
     assert abs(fine["shock"] - fine["shock_exact"]) < 1.0 * h
     assert fine["p_star"] == pytest.approx(fine["p_star_exact"], rel=0.01)
+
+
+def test_captured_step_equals_eager_bit_for_bit():
+    out = []
+    for capture in (True, False):
+        sim = Simulation(water_tube(100), device="cpu", capture=capture)
+        sim.advance(60)
+        out.append((sim.fields(), sim.clock.numpy()))
+    (a, clock_a), (b, clock_b) = out
+    assert clock_a[0] > 0 and np.array_equal(clock_a, clock_b)
+    for group in a:
+        for name in a[group]:
+            assert np.array_equal(a[group][name], b[group][name]), f"{group}.{name} differs"

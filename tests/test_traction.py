@@ -100,3 +100,16 @@ def test_traction_validation_and_description():
     assert scene.conditions("traction")[0].describe() == {"kind": "traction", "body": 0, "indices": [-1],
                                                           "traction": [T, 0.0, 0.0], "rise_time": 0.0}
     assert [c.kind for c in scene.boundary_conditions] == ["free_surface", "traction"]
+
+
+def test_captured_step_equals_eager_bit_for_bit():
+    out = []
+    for capture in (True, False):
+        sim = Simulation(bar(T), device="cpu", capture=capture)
+        sim.advance(60)
+        out.append((sim.fields(), sim.clock.numpy()))
+    (a, clock_a), (b, clock_b) = out
+    assert clock_a[0] > 0 and np.array_equal(clock_a, clock_b)
+    for group in a:
+        for name in a[group]:
+            assert np.array_equal(a[group][name], b[group][name]), f"{group}.{name} differs"

@@ -123,6 +123,30 @@ def _wave_function(p: float, rho: float, pk: float, g: float) -> tuple[float, fl
     return 2.0 * c / (g - 1.0) * (ratio**z - 1.0), ratio ** (-0.5 * (g + 1.0) / g) / (rho * c)
 
 
+def _newton_bisection(f, lo: float, hi: float, guess: float, tolerance: float, max_iterations: int):
+    """Root ``p`` in the bracket ``[lo, hi]`` of the increasing ``f`` (``f(p) -> (value, slope)``), by
+    Newton's method from ``guess`` with bisection in ``log p`` where a step leaves the bracket."""
+    p = guess if lo < guess < hi else math.sqrt(lo * hi)
+    iterations = 0
+    for iterations in range(1, max_iterations + 1):
+        value, slope = f(p)
+        if value == 0.0:
+            break
+        if value < 0.0:
+            lo = p
+        else:
+            hi = p
+        step = p - value / slope if slope > 0.0 else -1.0
+        if abs(step - p) <= tolerance * p or hi - lo <= tolerance * p:
+            p = step if lo <= step <= hi else p
+            break
+        # a Newton step that leaves the bracket is replaced by bisection in log p
+        p = step if lo < step < hi else math.sqrt(lo * hi)
+    else:
+        raise RuntimeError(f"riemann_star: no convergence in {max_iterations} iterations (p in [{lo}, {hi}])")
+    return p, iterations
+
+
 def riemann_star(left, right, gamma: float = 1.4, gamma_right: float | None = None,
                  tolerance: float = 1.0e-15, max_iterations: int = 400, p_inf: float = 0.0,
                  p_inf_right: float | None = None) -> RiemannStar:
@@ -175,24 +199,7 @@ def riemann_star(left, right, gamma: float = 1.4, gamma_right: float | None = No
         guess = ((cl + cr - 0.5 * (gl - 1.0) * du) / (cl / big_pl**z + cr / big_pr**z)) ** (1.0 / z)
     else:
         guess = math.sqrt(lo * hi)
-    p = guess if lo < guess < hi else math.sqrt(lo * hi)
-    iterations = 0
-    for iterations in range(1, max_iterations + 1):
-        value, slope = f(p)
-        if value == 0.0:
-            break
-        if value < 0.0:
-            lo = p
-        else:
-            hi = p
-        step = p - value / slope if slope > 0.0 else -1.0
-        if abs(step - p) <= tolerance * p or hi - lo <= tolerance * p:
-            p = step if lo <= step <= hi else p
-            break
-        # a Newton step that leaves the bracket is replaced by bisection in log p
-        p = step if lo < step < hi else math.sqrt(lo * hi)
-    else:
-        raise RuntimeError(f"riemann_star: no convergence in {max_iterations} iterations (p in [{lo}, {hi}])")
+    p, iterations = _newton_bisection(f, lo, hi, guess, tolerance, max_iterations)
     fl, _ = _wave_function(p + sl_, rl, big_pl, gl)
     fr, _ = _wave_function(p + sr_, rr, big_pr, gr)
     u = 0.5 * (ul + ur) + 0.5 * (fr - fl)
