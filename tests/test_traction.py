@@ -15,7 +15,8 @@ import pytest
 from wsph.conditions import Traction
 from wsph.lattice import grid_lattice, line_lattice
 from wsph.materials import ElasticPerfectlyPlastic, LinearEOS, Solid
-from wsph.scene import Body, FreeSurface, ScalarViscosity, Scene, SceneError
+from wsph.scene import (Body, FreeSurface, HourglassControl, ReflectingPlane, ScalarViscosity, Scene, SceneError,
+                        TensorViscosity)
 from wsph.simulation import Simulation
 
 RHO0, K, G, T = 7.85, 1.64, 0.80, 1.0e-3
@@ -92,8 +93,8 @@ def test_traction_validation_and_description():
         bar(T, [FreeSurface(0), Traction(0, [-1], (math.nan, 0.0, 0.0))])
     with pytest.raises(SceneError, match=r"boundary_conditions\[1\]\.rise_time"):
         bar(T, [FreeSurface(0), Traction(0, [-1], (T, 0.0, 0.0), rise_time=-1.0)])
-    lat = grid_lattice((0.0, 0.0), (1.0, 1.0), 0.25)
-    with pytest.raises(SceneError, match=r"boundary_conditions\[1\]\.body: a traction is implemented on 1D"):
+    lat = grid_lattice((0.0, 0.0, 0.0), (1.0, 1.0, 1.0), 0.25)
+    with pytest.raises(SceneError, match=r"boundary_conditions\[1\]\.body: a traction is implemented on 1D and 2D"):
         Scene("x", "planar", [Body("b", lat, Solid(LinearEOS(RHO0, K)), density=RHO0)], t_end=1.0,
               boundary_conditions=[FreeSurface(0), Traction(0, [0], (T, 0.0, 0.0))])
     scene = bar(T)
@@ -113,3 +114,49 @@ def test_captured_step_equals_eager_bit_for_bit():
     for group in a:
         for name in a[group]:
             assert np.array_equal(a[group][name], b[group][name]), f"{group}.{name} differs"
+
+
+def test_pulled_plate_2d():
+    """2D planar: a plate 2 cm x 0.25 cm (spacing 0.025 cm, 891 stress particles) between
+    reflecting planes y = 0 and y = 0.25 (uniaxial strain again), pulled at x = 2 along its edge's
+    normal; tensor viscosity and hourglass control as in the solid scenes. Each edge particle
+    carries half of each loaded segment next to it."""
+    length, width, h = 2.0, 0.25, 0.025
+    lattice = grid_lattice((0.0, 0.0), (length, width), h)
+    edge = np.flatnonzero(np.abs(lattice.stress_positions[:, 0] - length) < 1e-9)
+    solid = Solid(LinearEOS(RHO0, K), ElasticPerfectlyPlastic(G, 0.1))
+    scene = Scene("pulled_plate", "planar", [Body("plate", lattice, solid, density=RHO0)], t_end=0.6 * length / C_L,
+                  boundary_conditions=[FreeSurface(0), ReflectingPlane(1, 0.0), ReflectingPlane(1, width),
+                                       Traction(0, edge, (T, 0.0, 0.0))],
+                  viscosity=TensorViscosity(0.3, 0.25), hourglass=HourglassControl(0.1), cfl=0.5)
+    sim = Simulation(scene, device="cpu")
+
+    def mean_front():
+        s = sim.fields()["stress"]
+        rows = []
+        for y in np.unique(np.round(s["positions"][:, 1], 9)):
+            row = np.abs(s["positions"][:, 1] - y) < 1e-9
+            order = np.argsort(s["positions"][row, 0])
+            rows.append(front(s["positions"][row, 0][order], s["stress"][row, 0, 0][order], 0.5 * T))
+        return float(np.mean(rows))
+
+    sim.run(until=0.3 * length / C_L)
+    t1, x1 = sim.time_now(), mean_front()
+    sim.run()
+    t2, x2 = sim.time_now(), mean_front()
+    f = sim.fields()
+    x, sigma = f["stress"]["positions"][:, 0], f["stress"]["stress"][:, 0, 0]
+    behind = (x > length - C_L * t2 + 0.2) & (x < length - 0.1)
+    mx, mu = f["motion"]["positions"][:, 0], f["motion"]["velocity"][:, 0]
+    moving = (mx > length - C_L * t2 + 0.2) & (mx < length - 0.1)
+    u0 = T / (RHO0 * C_L)
+    budget = sim.energy_budget()
+    speed = (x1 - x2) / (t2 - t1)
+    print(f"pulled plate: front speed {speed / C_L:.4f} c_L; sigma behind / T {sigma[behind].mean() / T:.4f}; "
+          f"u / u0 {mu[moving].mean() / u0:.4f}; energy / (T u0 t W) {budget['total'] / (T * u0 * t2 * width):.4f}")
+    assert speed == pytest.approx(C_L, rel=0.03)  # 0.988 measured
+    assert sigma[behind].mean() == pytest.approx(T, rel=0.02)  # 1.008
+    assert mu[moving].mean() == pytest.approx(u0, rel=0.02)  # 1.005
+    assert budget["total"] == pytest.approx(T * u0 * t2 * width, rel=0.01)  # 1.002: the edge's area shares
+    np.testing.assert_allclose(f["stress"]["stress"][edge, 0, 0], T, rtol=1e-12)
+    assert abs(budget["residual"]) < 1e-12 * budget["total"]

@@ -19,9 +19,12 @@ body: the stress particle's velocity is the MLS intercept ``v_s = sum_a phi_sa v
 half-step velocities after the kick (the step's own gradient was taken before it; the next
 one sees it), with the kinetic energy it adds booked as boundary work
 (``work_prescribed_motion`` of :meth:`wsph.simulation.Simulation.energy_budget`). ``A`` is the
-particle's share of the surface: 1 per unit area in planar 1D, ``2 pi r`` (cylindrical) and
-``4 pi r^2`` (spherical), the weights of :func:`wsph.lattice.radial_volume`. 1D bodies only
-for now (a 2D surface needs the segment lengths of its polyline).
+particle's share of the surface, in the weights of :mod:`wsph.lattice`'s volumes: in 1D, 1
+(planar, per unit area), ``2 pi r`` (cylindrical), ``4 pi r^2`` (spherical); in 2D, half of
+each surface segment to a listed neighbour along the polyline (``surface_prev/next``), its
+length (planar, per unit depth) or its length times its mean radius (RZ, per radian), so a
+segment to a particle that is not listed (the edge of the loaded part) adds nothing. 3D
+surfaces are refused for now.
 
 Units: traction [Mbar], time [us], area [cm^2 per the geometry's weight].
 """
@@ -41,8 +44,8 @@ from ..kernels.mls import mls_weight
 from ..stages import Stage
 from .base import Condition, SceneError, _positive, register
 
-#: the surface weight ``A(r)`` of each 1D geometry: (constant, power of r)
-_AREA = {"planar": (1.0, 0), "cylindrical": (2.0 * math.pi, 1), "spherical": (4.0 * math.pi, 2)}
+#: the surface weight ``A(r)`` of each 1D geometry: (constant, power of r); 2D: (unused, 1 in RZ)
+_AREA = {"planar": (1.0, 0), "cylindrical": (2.0 * math.pi, 1), "spherical": (4.0 * math.pi, 2), "rz": (1.0, 1)}
 
 
 # ---------------------------------------------------------------------------------------- condition
@@ -52,7 +55,7 @@ class Traction(Condition):
     """A prescribed traction ``sigma n = t(time)`` [Mbar] on surface stress particles of one body.
 
     Attributes:
-        body: index of the body (1D; it needs a :class:`~wsph.conditions.FreeSurface`).
+        body: index of the body (1D or 2D; it needs a :class:`~wsph.conditions.FreeSurface`).
         indices: the body's stress particles that carry it (surface particles).
         traction: ``t`` (3 numbers) [Mbar] in the global frame, tension positive along the outward
             normal: ``(T, 0, 0)`` pulls the right end of a bar with ``T > 0``; ``-p n`` is a pressure.
@@ -74,9 +77,9 @@ class Traction(Condition):
                 or not 0 <= int(self.body) < len(bodies):
             raise SceneError(f"{where}.body", f"no body {self.body!r} (scene has {len(bodies)})")
         lat = bodies[self.body].lattice
-        if lat.dim != 1:
-            raise SceneError(f"{where}.body", f"a traction is implemented on 1D bodies only (body {self.body} is "
-                                              f"{lat.dim}D)")
+        if lat.dim == 3:
+            raise SceneError(f"{where}.body", f"a traction is implemented on 1D and 2D bodies only (body "
+                                              f"{self.body} is 3D)")
         idx = np.asarray(self.indices, dtype=np.int64).ravel()
         n = lat.n_stress
         if idx.size == 0 or idx.min() < -n or idx.max() >= n:
@@ -126,6 +129,23 @@ def set_traction(sig: wp.mat33d, n: wp.vec3d, t: wp.vec3d) -> wp.mat33d:
     return p * sig * p + wp.outer(t, n) + wp.outer(n, t) - wp.dot(t, n) * wp.outer(n, n)
 
 
+@wp.func
+def half_segment(s: int, other: int, positions: wp.array(dtype=wp.vec3d), listed: wp.array(dtype=wp.int32),
+                 rz: int) -> wp.float64:
+    """Half the area [cm per unit depth, or cm^2 per radian in RZ] of the surface segment from ``s``
+    to ``other`` when both carry the traction (0 otherwise)."""
+    if other < 0:
+        return wp.float64(0.0)
+    if listed[other] == 0:
+        return wp.float64(0.0)
+    a = positions[s]
+    b = positions[other]
+    half = wp.float64(0.5) * wp.length(b - a)
+    if rz != 0:
+        half = half * wp.float64(0.5) * (wp.abs(a[0]) + wp.abs(b[0]))
+    return half
+
+
 @wp.kernel
 def traction_stress(
     clock: wp.array(dtype=wp.float64),
@@ -159,6 +179,10 @@ def traction_impulse(
     fit_wsum: wp.array(dtype=wp.float64),
     motion_positions: wp.array(dtype=wp.vec3d),
     planes: MirrorPlanes,
+    surface_prev: wp.array(dtype=wp.int32),
+    surface_next: wp.array(dtype=wp.int32),
+    listed: wp.array(dtype=wp.int32),
+    dim: int,
     motion_mass: wp.array(dtype=wp.float64),
     fixed_mask: wp.array(dtype=wp.int32),
     traction: wp.vec3d,
@@ -178,9 +202,14 @@ def traction_impulse(
         s = particles[i]
         ys = stress_positions[s]
         hs = stress_spacing[s]
-        area = area_constant
-        for _k in range(area_power):
-            area = area * wp.abs(ys[0])
+        area = wp.float64(0.0)
+        if dim == 1:
+            area = area_constant
+            for _k in range(area_power):
+                area = area * wp.abs(ys[0])
+        else:
+            area = half_segment(s, surface_prev[s], stress_positions, listed, area_power) + half_segment(
+                s, surface_next[s], stress_positions, listed, area_power)
         impulse = dt_avg * area * t
         n = wp.min(neighbor_count[s], neighbors.shape[1])
         for k in range(n):
@@ -217,10 +246,16 @@ class TractionStage(Stage):
         self.reads = ("run.clock", "stress.normal", "stress.stress", "stress.positions", "stress.spacing",
                       getattr(fit, "weight_map_field", "fit.weight_map"), getattr(self.lists, "relation",
                                                                                "lists.stress_motion"),
-                      "fit.minv", "fit.dbar", "fit.wsum", "motion.positions", "run.planes", "motion.mass",
+                      "fit.minv", "fit.dbar", "fit.wsum", "motion.positions", "run.planes", "stress.surface_prev",
+                      "stress.surface_next", "motion.mass",
                       "motion.fixed_mask", "motion.velocity", "budget.constraint_work")
         self.writes = ("stress.stress", "motion.velocity", "budget.constraint_work")
-        self.particles = wp.array(condition.particles(ctx.stress.ranges), dtype=wp.int32, device=ctx.device)
+        particles = condition.particles(ctx.stress.ranges)
+        self.particles = wp.array(particles, dtype=wp.int32, device=ctx.device)
+        listed = np.zeros(ctx.stress.count, dtype=np.int32)
+        listed[particles] = 1
+        #: 1 on the stress particles that carry this traction (the 2D surface shares)
+        self.listed = wp.array(listed, dtype=wp.int32, device=ctx.device)
         self.traction = wp.vec3d(*condition.vector())
         self.rise_time = float(condition.rise_time)
         self.area_constant, self.area_power = _AREA[ctx.scene.geometry]
@@ -232,5 +267,5 @@ class TractionStage(Stage):
         wp.launch(traction_impulse, dim=1, device=ctx.device,
                   inputs=[ctx.clock, self.particles, s.positions, s.spacing, self.fit.weight_map, self.lists.neighbors,
                           self.lists.count, self.fit.minv, self.fit.dbar, self.fit.wsum, m.positions, ctx.planes,
-                          m.mass, m.fixed_mask, self.traction, self.rise_time, float(self.area_constant),
+                          s.surface_prev, s.surface_next, self.listed, ctx.scene.dim, m.mass, m.fixed_mask, self.traction, self.rise_time, float(self.area_constant),
                           int(self.area_power), m.velocity, ctx.budget.constraint_work])
