@@ -21,11 +21,10 @@ import numpy as np
 import warp as wp
 
 from . import stages as st
-from .context import StepContext, conditions_of, staggered_energy
+from .context import StepContext, staggered_energy
 from .graph import StepGraph
 from .kernels import timestep as clock_slots
-from .materials import Solid
-from .scene import IdealGas, ScalarViscosity, Scene, SwitchedTensorViscosity, TensorViscosity
+from .scene import Scene
 from .state import MotionParticles, StressParticles
 
 FAULT_REASONS = {4: "non-finite value", 5: "non-positive density", 6: "time-step collapse",
@@ -80,27 +79,6 @@ def resolve_device(device: str | None) -> wp.context.Device:
     if name not in [d.alias for d in wp.get_devices()]:
         raise DeviceError(f"device: unknown device {name!r} (available: {[d.alias for d in wp.get_devices()]})")
     return wp.get_device(name)
-
-
-def material_stages(ctx, body: int) -> list:
-    """The EOS / strength stages of body ``body``: its material's ``stages(ctx, body)`` hook,
-    or (a material without the hook) the stages of the built-in ideal gas and solid."""
-    material = ctx.scene.bodies[body].material
-    hook = getattr(material, "stages", None)
-    if callable(hook):
-        return list(hook(ctx, body))
-    if isinstance(material, IdealGas):
-        return [st.IdealGasStage(ctx, body)]
-    if isinstance(material, Solid):  # strength (if any), then EOS
-        return st.solid_stages(ctx, body)
-    raise TypeError(f"bodies[{body}].material: unsupported material {type(material).__name__}")
-
-
-def condition_stages(ctx, condition) -> list:
-    """The stages a boundary condition adds at the boundary-stress point of the step (after
-    the surface stress, before the drift): its ``stages(ctx)`` hook, none without one."""
-    hook = getattr(condition, "stages", None)
-    return list(hook(ctx)) if callable(hook) else []
 
 
 @dataclass
@@ -235,96 +213,40 @@ class Simulation:
 
     # ------------------------------------------------------------------ graph assembly
     def _build_stages(self, capacity):
-        scene, ctx = self.scene, self.ctx
-        guess = capacity or 32
-        search = st.NEIGHBOR_SEARCHES[self.neighbor_search]
-        self.support_tracker = None
-        if scene.support in ("stretch", "metric"):  # the support follows the deformation (wsph/stages/support.py)
-            from .stages.support import StretchedNeighborSearch
+        """The scene's step (wsph/step.py), checked, and the fields it carries from step to step."""
+        from .step import StepBuilder, check_step
 
-            if self.neighbor_search != "hash_grid":
-                raise ValueError(f"support: {scene.support!r} needs the hash_grid neighbour search")
-            if scene.support == "metric" and scene.integration_correction:
-                raise ValueError("support: 'metric' (deformed-metric weights) is not implemented with "
-                                 "integration_correction (its fits keep the isotropic weight)")
-            self.stress_lists = StretchedNeighborSearch(ctx, "neighbors[stress->motion]", self.stress, self.motion,
-                                                        guess, 1)
-            self.support_tracker = self.stress_lists.tracker
-        else:
-            self.stress_lists = search(ctx, "neighbors[stress->motion]", self.stress, self.motion, guess, 1)
-        self.fit = st.FitGeometry(ctx, self.stress_lists)
-        self.timestep = st.TimeStep(ctx, self.fit)
-        self.motion_lists = self.transpose = self.pair_lists = None
-        pairs, walls = conditions_of(scene, "contact"), conditions_of(scene, "rigid_wall")
-        self.contact = st.ContactStage(ctx, self.fit, pairs, walls) if pairs or walls else None
-        stages = [self.timestep]
-        # both momentum forms gather over the transpose of the stress->motion lists
-        self.transpose = st.TransposeLists(ctx, "transpose[stress->motion]", self.stress_lists, self.motion.count)
-        # the stress work equals minus the force's work only with the compatible force
-        self.staggered_energy = staggered_energy(scene)
-        self.correction = None
-        if scene.momentum == "compatible":
-            stages += [self.stress_lists, self.transpose, self.fit]
-            if scene.integration_correction:
-                self.correction = st.IntegrationCorrection(ctx, self.stress_lists, self.transpose, self.fit,
-                                                           scene.integration_correction, self.contact)
-                stages.append(self.correction)
-            stages.append(st.CompatibleMomentum(ctx, self.transpose, self.fit,
-                                                self.contact.normal if self.contact else None,
-                                                self.contact.face_e if self.contact else None,
-                                                self.correction))
-        else:
-            stages += [self.stress_lists, self.transpose, self.fit, st.DirectMomentum(ctx, self.transpose)]
-        if scene.hourglass is not None:
-            query = st.PairQuery(self.motion, scene.hourglass.support_scale, self.device)
-            self.pair_lists = search(ctx, "neighbors[motion->motion]", query, self.motion, guess, 2)
-            hourglass = st.Hourglass(ctx, self.transpose, self.pair_lists, self.stress_lists)
-            stages += [self.pair_lists, hourglass]
-        self.stress_stress_lists = None
-        if scene.density_update == "stress_lattice":
-            self.stress_stress_lists = search(ctx, "neighbors[stress->stress]", self.stress, self.stress, guess, 3)
-            stages.append(self.stress_stress_lists)
-        if self.staggered_energy:
-            stages.append(st.StressPowerHeating(ctx, self.stress_lists, self.fit, self.correction, old=True))
-        stages.append(st.Kick(ctx))
-        if self.staggered_energy and scene.hourglass is not None:
-            stages.append(st.HourglassHeating(ctx, hourglass))
-        stages.append(st.Deformation(ctx, self.stress_lists, self.fit, self.correction))
-        if self.contact is not None:
-            stages.append(self.contact)
-        if self.staggered_energy:
-            stages.append(st.StressPowerHeating(ctx, self.stress_lists, self.fit, self.correction))
-        if isinstance(scene.viscosity, ScalarViscosity):
-            stages.append(st.ScalarViscosityStage(ctx))
-        elif isinstance(scene.viscosity, TensorViscosity):
-            stages.append(st.TensorViscosityStage(ctx))
-        elif isinstance(scene.viscosity, SwitchedTensorViscosity):
-            stages.append(st.SwitchedTensorViscosityStage(ctx, self.contact))
-        stages.append(st.Continuity(ctx, self.stress_stress_lists))
-        if self.support_tracker is not None:
-            stages.append(self.support_tracker)
-        self.eos_stages = [stage for b in range(len(scene.bodies)) for stage in material_stages(ctx, b)]
-        stages += self.eos_stages
-        if self.stress.has_surface_constraints:
-            self.surface_stage = st.SurfaceStress(ctx, self.fit, self.contact)
-            stages.append(self.surface_stage)
-            if self.contact is not None:
-                self.contact.surface_stage = self.surface_stage
-        else:
-            self.surface_stage = None
-        for bc in scene.boundary_conditions:  # the conditions' own stages ("boundary stress")
-            stages += condition_stages(ctx, bc)
-        stages.append(st.Drift(ctx))
-        self.body_keep_out = None
-        if self.contact is not None and pairs:
-            self.body_keep_out = st.BodyKeepOut(ctx, self.contact)
-            stages.append(self.body_keep_out)
-        self.wall_keep_out = st.WallKeepOut(ctx, walls) if walls else None
-        if self.wall_keep_out is not None:
-            stages.append(self.wall_keep_out)
-        stages.append(st.Guards(ctx))
+        builder = StepBuilder(self.ctx, self.neighbor_search, capacity or 32)
+        stages = builder.stages()
+        self.staggered_energy = staggered_energy(self.scene)
+        for key in ("timestep", "stress_lists", "transpose", "fit", "contact", "correction", "pair_lists",
+                    "stress_stress_lists", "body_keep_out", "wall_keep_out"):
+            setattr(self, key, builder.get(key))
+        self.motion_lists = None
+        self.support_tracker = builder.get("support")
+        self.surface_stage = builder.get("surface")
+        self.eos_stages = builder.get("materials")
         st.link_refresh_partners(self)
         self.graph = StepGraph(stages, self.device)
+        named = self.named_arrays()
+        #: the step's carried and constant fields (wsph.step.check_step)
+        self.step_plan = check_step(stages, lambda name: name in named)
+
+    def named_arrays(self) -> dict:
+        """Every registered field this run holds, ``{name: array}`` (a neighbour relation:
+        ``(lists, counts)``): the particle sets, the run records, the budget, the stages' own."""
+        out = {}
+        for set_name, particles in (("motion", self.motion), ("stress", self.stress)):
+            out.update({f"{set_name}.{attr}": getattr(particles, attr) for attr in particles.allocated})
+        out.update({f"run.{attr}": getattr(self, attr) for attr in ("clock", "steps", "fault", "fault_time",
+                                                                    "overflow", "planes")})
+        out.update({f"budget.{attr}": arr for attr, arr in self.budget.checkpoint_arrays().items()})
+        for stage in self.graph.stages:
+            owned = getattr(stage, "fields", None)
+            if owned is not None:
+                for name, arr in owned().items():
+                    out.setdefault(name, arr)
+        return out
 
     def _all_lists(self):
         return [l for l in (self.motion_lists, self.stress_lists, self.pair_lists, self.stress_stress_lists)
@@ -366,17 +288,10 @@ class Simulation:
                     stage.launch()
 
     def _state_arrays(self) -> list:
-        m, s = self.motion, self.stress
-        return ([getattr(m, f) for f in m.state_fields] + [getattr(s, f) for f in s.state_fields]
-                + [self.fit.min_spacing, self.clock, self.steps]
-                + (list(self.surface_stage.checkpoint_arrays().values()) if self.surface_stage is not None else [])
-                + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else [])
-                + (list(self.support_tracker.checkpoint_arrays().values()) if self.support_tracker is not None
-                   else [])
-                + (self.correction.state_arrays() if self.correction is not None else [])
-                + self.budget.arrays()
-                + ([self.wall_keep_out.absorbed] if self.wall_keep_out is not None else [])
-                + ([self.body_keep_out.absorbed] if self.body_keep_out is not None else []))
+        """The arrays of the last good state: the step's carried fields (but the lists, which
+        are rebuilt from the positions)."""
+        named = self.named_arrays()
+        return [named[name] for name in self.step_plan.kept()]
 
     # ------------------------------------------------------------------ running
     def _keep_good_state(self):
@@ -511,22 +426,26 @@ class Simulation:
     def checkpoint_arrays(self) -> dict:
         """Every device array that carries information from one step to the next.
 
-        ``{"motion": {name: array}, "stress": {name: array}, "stages": {stage: {name: array}}}``.
-        The particle sets' ``state_fields`` plus the arrays a step overwrites before reading
-        (kept so a state file is a complete picture); a stage that keeps arrays between steps
-        lists them in a ``checkpoint_arrays()`` method of its own. Clock, step counter and
-        neighbour capacities are written beside these (:func:`wsph.io.hdf5.write_state`).
+        ``{"motion": {name: array}, "stress": {name: array}, "stages": {group: {name: array}}}``:
+        the step's carried fields (:attr:`step_plan`, derived from the stages' reads and
+        writes), particle-set fields by attribute, the others under the name of the stage
+        that owns them ("energy budget" for the budget). Clock, step counter and neighbour
+        capacities are written beside these (:func:`wsph.io.hdf5.write_state`); the lists
+        are rebuilt from the positions.
         """
-        m, s = self.motion, self.stress
-        motion = dict.fromkeys(tuple(m.state_fields) + ("acceleration", "density"))
-        stress = dict.fromkeys(tuple(s.state_fields) + ("density_old",))
-        stages = {"energy budget": self.budget.checkpoint_arrays()}
+        named = self.named_arrays()
+        owner = {"budget": "energy budget"}
         for stage in self.graph.stages:
-            kept = getattr(stage, "checkpoint_arrays", None)
-            if kept is not None:
-                stages[stage.name] = dict(kept())
-        return {"motion": {f: getattr(m, f) for f in motion}, "stress": {f: getattr(s, f) for f in stress},
-                "stages": stages}
+            for name in (stage.fields() if hasattr(stage, "fields") else ()):
+                owner.setdefault(name.partition(".")[0], stage.name)
+        out = {"motion": {}, "stress": {}, "stages": {}}
+        for name in self.step_plan.kept():
+            group, _, attr = name.partition(".")
+            if group in ("motion", "stress"):
+                out[group][attr] = named[name]
+            elif group != "run":
+                out["stages"].setdefault(owner[group], {})[attr] = named[name]
+        return out
 
     def neighbor_capacities(self) -> dict:
         return {lists.name: lists.capacity for lists in self._all_lists()}
@@ -590,15 +509,13 @@ class Simulation:
 
     # ------------------------------------------------------------------ diagnostics
     def fields(self) -> dict:
-        """Host copies of the state, ``{"motion": {...}, "stress": {...}}`` (numpy arrays)."""
-        m, s = self.motion, self.stress
-        motion = {f: getattr(m, f).numpy() for f in ("positions", "velocity", "acceleration", "mass", "spacing",
-                                                     "density")}
-        stress = {f: getattr(s, f).numpy() for f in ("positions", "velocity", "velocity_gradient", "density",
-                                                     "energy", "pressure", "sound_speed", "stress",
-                                                     "viscous_stress", "mass", "spacing", "boundary")}
-        stress.update({f: getattr(s, f).numpy() for f in s.solid_fields})
-        return {"motion": motion, "stress": stress}
+        """Host copies of the state, ``{"motion": {...}, "stress": {...}}`` (numpy arrays): the
+        registry's output fields (wsph/fields.py) the run allocates."""
+        from .fields import set_fields
+
+        return {name: {f.attribute: getattr(particles, f.attribute).numpy()
+                       for f in set_fields(name, self.scene) if f.output}
+                for name, particles in (("motion", self.motion), ("stress", self.stress))}
 
     def energy_budget(self) -> dict:
         """Kinetic, internal and total energy [Mbar cc] (geometry-weighted, see wsph.lattice),

@@ -14,7 +14,64 @@ import warp as wp
 from .scene import Scene
 
 
-class MotionParticles:
+class ParticleSet:
+    """What both particle sets share: allocation from the field registry and subsets.
+
+    Every array of the set is a field of :mod:`wsph.fields` (``"<set>.<attribute>"``): the set
+    allocates those whose predicate holds for the scene, from the initial values its
+    constructor computes (zeros for the others).
+    """
+
+    #: the registry's name of this set ("motion" / "stress")
+    set_name = ""
+
+    def _allocate(self, scene, initial: dict, device):
+        from .fields import set_fields
+
+        self.allocated = []
+        for f in set_fields(self.set_name, scene):
+            value = initial.get(f.attribute)
+            arr = wp.zeros(self.count, dtype=f.dtype, device=device) if value is None else \
+                wp.array(value, dtype=f.dtype, device=device)
+            setattr(self, f.attribute, arr)
+            self.allocated.append(f.attribute)
+
+    def subset(self, indices, device) -> "ParticleSet":
+        """A new set of the same class holding every allocated field at ``indices`` (global
+        indices, kept in the given order) on ``device``. Index-valued fields into this set
+        are renumbered to the subset (-1 where the partner is not in it); ``count``,
+        ``ranges`` (bodies must stay contiguous) and the flags are recomputed."""
+        from .fields import REGISTRY
+
+        idx = np.asarray(indices, dtype=np.int64).ravel()
+        out = type(self).__new__(type(self))
+        out.count = len(idx)
+        renumber = np.full(self.count, -1, dtype=np.int64)
+        renumber[idx] = np.arange(len(idx))
+        out.allocated = list(self.allocated)
+        for name in self.allocated:
+            f = REGISTRY[f"{self.set_name}.{name}"]
+            values = getattr(self, name).numpy()[idx]
+            if f.index == self.set_name:
+                values = np.where(values >= 0, renumber[np.maximum(values, 0)], -1).astype(values.dtype)
+            setattr(out, name, wp.array(values, dtype=f.dtype, device=device))
+        body = out.body.numpy()
+        n_bodies = len(self.ranges)
+        out.ranges = []
+        for b in range(n_bodies):
+            where = np.flatnonzero(body == b)
+            if len(where) and where[-1] - where[0] + 1 != len(where):
+                raise ValueError(f"indices: body {b}'s particles are not contiguous in the subset")
+            start = int(where[0]) if len(where) else (out.ranges[-1][1] if out.ranges else 0)
+            out.ranges.append((start, start + len(where)))
+        out._flags()
+        return out
+
+    def _flags(self):
+        """Flags computed from the arrays (recomputed for a subset)."""
+
+
+class MotionParticles(ParticleSet):
     """Particles that carry velocity.
 
     Attributes (N = number of motion particles):
@@ -32,33 +89,25 @@ class MotionParticles:
         fixed_velocity: (N,) vec3d [cm/us], the prescribed values.
     """
 
-    #: arrays that evolve and make up a restartable state (the acceleration too: the next
-    #: step's time step reads it)
-    state_fields = ("positions", "velocity", "spacing", "acceleration")
+    set_name = "motion"
 
     def __init__(self, scene: Scene, device):
         bodies = scene.bodies
         pos = np.concatenate([b.lattice.motion_positions for b in bodies])
-        vel = np.concatenate([b.initial_velocity(f"bodies[{i}]") for i, b in enumerate(bodies)])
-        mass = np.concatenate([motion_masses(b, f"bodies[{i}]") for i, b in enumerate(bodies)])
-        spacing = np.concatenate([b.lattice.motion_spacing for b in bodies])
-        body = np.concatenate([np.full(b.lattice.n_motion, i, dtype=np.int32) for i, b in enumerate(bodies)])
         self.count = len(pos)
         self.ranges = _ranges([b.lattice.n_motion for b in bodies])
-        self.positions = wp.array(pos, dtype=wp.vec3d, device=device)
-        self.velocity = wp.array(vel, dtype=wp.vec3d, device=device)
-        self.acceleration = wp.zeros(self.count, dtype=wp.vec3d, device=device)
-        self.mass = wp.array(mass, dtype=wp.float64, device=device)
-        self.spacing = wp.array(spacing, dtype=wp.float64, device=device)
-        self.density = wp.zeros(self.count, dtype=wp.float64, device=device)
-        self.radius_scale = wp.full(self.count, scene.support_scale, dtype=wp.float64, device=device)
-        self.body = wp.array(body, dtype=wp.int32, device=device)
         mask, value = _fixed(scene, "motion", self.count, self.ranges)
-        self.fixed_mask = wp.array(mask, dtype=wp.int32, device=device)
-        self.fixed_velocity = wp.array(value, dtype=wp.vec3d, device=device)
+        self._allocate(scene, {
+            "positions": pos,
+            "velocity": np.concatenate([b.initial_velocity(f"bodies[{i}]") for i, b in enumerate(bodies)]),
+            "mass": np.concatenate([motion_masses(b, f"bodies[{i}]") for i, b in enumerate(bodies)]),
+            "spacing": np.concatenate([b.lattice.motion_spacing for b in bodies]),
+            "radius_scale": np.full(self.count, scene.support_scale, dtype=np.float64),
+            "body": np.concatenate([np.full(b.lattice.n_motion, i, dtype=np.int32) for i, b in enumerate(bodies)]),
+            "fixed_mask": mask, "fixed_velocity": value}, device)
 
 
-class StressParticles:
+class StressParticles(ParticleSet):
     """Particles that carry stress, density and energy.
 
     Attributes (N = number of stress particles):
@@ -94,21 +143,14 @@ class StressParticles:
         deviatoric_work: (N,) float64 [Mbar cc/g], scratch: deviatoric work of the current step.
 
     Only with the compatible energy scheme and the gradient density (:func:`carries_volume`;
-    ``carried_fields`` is then in ``state_fields``):
+    the registry allocates it then):
         carried_volume: (N,) float64 [cc/g], specific volume at half steps, ``nu^{n+1/2}``,
             updated with the same velocity gradients as the carried energy
             (:func:`wsph.kernels.continuity.carried_volume_increment`); ``density`` is the
             whole-step density predicted from it.
     """
 
-    #: the fields of the compatible energy scheme
-    carried_fields = ("carried_volume",)
-
-    #: the strength fields (allocated only for scenes with strength)
-    solid_fields = ("deviatoric_stress", "plastic_strain", "plastic_work")
-
-    state_fields = ("positions", "velocity", "velocity_gradient", "density", "energy", "pressure",
-                    "sound_speed", "stress", "viscous_stress", "spacing")
+    set_name = "stress"
 
     def __init__(self, scene: Scene, device):
         bodies = scene.bodies
@@ -117,50 +159,25 @@ class StressParticles:
         e = np.concatenate([b.stress_field(b.energy, "energy", f"bodies[{i}]", True) for i, b in enumerate(bodies)])
         vol = np.concatenate([b.lattice.stress_volume for b in bodies])
         boundary = np.concatenate([b.lattice.stress_boundary for b in bodies]).astype(np.int32)
-        spacing = np.concatenate([b.lattice.stress_spacing for b in bodies])
-        body = np.concatenate([np.full(b.lattice.n_stress, i, dtype=np.int32) for i, b in enumerate(bodies)])
-        self.count = len(pos)
+        self.count = n = len(pos)
         self.ranges = _ranges([b.lattice.n_stress for b in bodies])
-        n = self.count
-        self.positions = wp.array(pos, dtype=wp.vec3d, device=device)
-        self.velocity = wp.zeros(n, dtype=wp.vec3d, device=device)
-        self.velocity_gradient = wp.zeros(n, dtype=wp.mat33d, device=device)
-        self.density = wp.array(rho, dtype=wp.float64, device=device)
-        self.density_old = wp.array(rho, dtype=wp.float64, device=device)
-        self.energy = wp.array(e, dtype=wp.float64, device=device)
-        if carries_volume(scene):
-            self.carried_volume = wp.array(1.0 / rho, dtype=wp.float64, device=device)
-            self.state_fields = self.state_fields + StressParticles.carried_fields
-        self.pressure = wp.zeros(n, dtype=wp.float64, device=device)
-        self.sound_speed = wp.zeros(n, dtype=wp.float64, device=device)
-        self.stress = wp.zeros(n, dtype=wp.mat33d, device=device)
-        self.viscous_stress = wp.zeros(n, dtype=wp.mat33d, device=device)
-        self.mass = wp.array(vol * rho, dtype=wp.float64, device=device)
-        self.spacing = wp.array(spacing, dtype=wp.float64, device=device)
-        self.boundary = wp.array(boundary, dtype=wp.int32, device=device)
-        scale = np.where(_needs_extra_layer(scene, boundary), scene.boundary_support_scale, scene.support_scale)
-        self.radius_scale = wp.array(scale, dtype=wp.float64, device=device)
-        self.body = wp.array(body, dtype=wp.int32, device=device)
         mask, value = _fixed(scene, "stress", n, self.ranges)
-        self.fixed_mask = wp.array(mask, dtype=wp.int32, device=device)
-        self.fixed_velocity = wp.array(value, dtype=wp.vec3d, device=device)
         shear, free, prev, nxt = surface_constraints(scene, n, self.ranges)
+        self._allocate(scene, {
+            "positions": pos, "density": rho, "density_old": rho,
+            "energy": e, "carried_volume": 1.0 / rho, "mass": vol * rho,
+            "spacing": np.concatenate([b.lattice.stress_spacing for b in bodies]), "boundary": boundary,
+            "radius_scale": np.where(_needs_extra_layer(scene, boundary), scene.boundary_support_scale,
+                                     scene.support_scale),
+            "body": np.concatenate([np.full(b.lattice.n_stress, i, dtype=np.int32) for i, b in enumerate(bodies)]),
+            "fixed_mask": mask, "fixed_velocity": value, "shear_free_mask": shear, "free_surface": free,
+            "surface_prev": prev, "surface_next": nxt}, device)
+        self._flags()
+
+    def _flags(self):
         #: any surface constraint on the stress itself (then a boundary-stress stage exists)
-        self.has_surface_constraints = bool(shear.any() or free.any())
-        self.shear_free_mask = wp.array(shear, dtype=wp.int32, device=device)
-        self.free_surface = wp.array(free, dtype=wp.int32, device=device)
-        self.surface_prev = wp.array(prev, dtype=wp.int32, device=device)
-        self.surface_next = wp.array(nxt, dtype=wp.int32, device=device)
-        self.normal = wp.zeros(n, dtype=wp.vec3d, device=device)
-        self.has_strength = any(getattr(b.material, "strength", None) is not None for b in bodies)
-        if self.has_strength:
-            self.deviatoric_stress = wp.zeros(n, dtype=wp.mat33d, device=device)
-            self.plastic_strain = wp.zeros(n, dtype=wp.float64, device=device)
-            self.plastic_work = wp.zeros(n, dtype=wp.float64, device=device)
-            self.deviatoric_work = wp.zeros(n, dtype=wp.float64, device=device)
-            self.state_fields = self.state_fields + StressParticles.solid_fields
-        else:
-            self.solid_fields = ()
+        self.has_surface_constraints = bool(self.shear_free_mask.numpy().any() or self.free_surface.numpy().any())
+        self.has_strength = "deviatoric_stress" in self.allocated
 
 
 def carries_volume(scene: Scene) -> bool:

@@ -37,17 +37,12 @@ import re
 import h5py
 import numpy as np
 
+from ..fields import units
+
 FORMAT = "wsph-state-2"
 
-UNITS = {
-    "positions": "cm", "velocity": "cm/us", "acceleration": "cm/us^2", "mass": "g (geometry-weighted)",
-    "spacing": "cm", "density": "g/cm^3", "density_old": "g/cm^3", "energy": "Mbar*cm^3/g", "pressure": "Mbar",
-    "sound_speed": "cm/us", "stress": "Mbar (tension positive)", "viscous_stress": "Mbar",
-    "velocity_gradient": "1/us", "boundary": "1 = surface particle",
-    "deviatoric_stress": "Mbar (tension positive, stress = -p I + S)", "plastic_strain": "1 (equivalent plastic strain)",
-    "plastic_work": "Mbar*cm^3/g (plastic work per unit mass, part of energy)",
-    "carried_volume": "cm^3/g (specific volume at half steps, compatible energy scheme)",
-}
+#: units of the particle-set datasets, ``{"motion": {name: unit}, "stress": {...}}`` (from the registry)
+UNITS = units()
 
 
 class RestartError(ValueError):
@@ -115,7 +110,7 @@ def write_state(path: str, sim, extra: dict | None = None) -> str:
             data.update({name: arr.numpy() for name, arr in exact[group].items()})
             for name, arr in data.items():
                 d = g.create_dataset(name, data=np.asarray(arr))
-                d.attrs["unit"] = UNITS.get(name, "")
+                d.attrs["unit"] = UNITS[group].get(name, "")
         lists = f.create_group("neighbors")
         for name, capacity in sim.neighbor_capacities().items():
             lists.attrs[name] = int(capacity)

@@ -1,0 +1,276 @@
+"""The step, declared: which stages run, in which order, for which scenes; and its check.
+
+:data:`STEP` is the ordered list of :class:`Entry` (a key, the factory that builds the
+entry's stage or stages, and the predicate that includes it). :class:`StepBuilder` builds the
+included entries in that order; a factory that needs another entry's stage asks the builder
+for it by key (``b["fit"]``), which builds that entry first (once), so every link between
+stages is written in the factory that makes it. Building then checks the step against the
+field registry (:func:`check_step`: every field a stage reads is registered and allocated, and
+has an earlier writer in the step unless it may be carried or is constant) and derives the
+*carried* fields: those read before they are written within the step, so their value crosses
+from one step to the next. The carried fields are what the last good state keeps, what a
+checkpoint writes and what a restart restores (:class:`StepPlan`).
+
+``wsph graph SCENE`` prints the built step (:func:`describe`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+from . import stages as st
+from .context import conditions_of, staggered_energy
+from .fields import REGISTRY
+
+
+class StepError(ValueError):
+    """A step that does not hold together; the message names the stage and the field."""
+
+
+def _always(b) -> bool:
+    return True
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One place in the step: ``build(b)`` returns a stage, a list of stages or None;
+    ``when(b)`` says whether the scene has it (``b.scene``, ``b.ctx``: see StepBuilder)."""
+
+    key: str
+    build: Callable
+    when: Callable = _always
+    doc: str = ""
+
+
+# ------------------------------------------------------------------------------- factories
+def _search(b, name, query, source, slot):
+    return st.NEIGHBOR_SEARCHES[b.neighbor_search](b.ctx, name, query, source, b.capacity, slot)
+
+
+def _stress_lists(b):
+    scene = b.scene
+    if scene.support not in ("stretch", "metric"):
+        return _search(b, "neighbors[stress->motion]", b.ctx.stress, b.ctx.motion, 1)
+    # the support follows the deformation (wsph/stages/support.py)
+    if b.neighbor_search != "hash_grid":
+        raise ValueError(f"support: {scene.support!r} needs the hash_grid neighbour search")
+    if scene.support == "metric" and scene.integration_correction:
+        raise ValueError("support: 'metric' (deformed-metric weights) is not implemented with "
+                         "integration_correction (its fits keep the isotropic weight)")
+    return st.StretchedNeighborSearch(b.ctx, "neighbors[stress->motion]", b.ctx.stress, b.ctx.motion, b.capacity, 1)
+
+
+def _contact(b):
+    pairs, walls = conditions_of(b.scene, "contact"), conditions_of(b.scene, "rigid_wall")
+    return st.ContactStage(b.ctx, b["fit"], pairs, walls)
+
+
+def _correction(b):
+    return st.IntegrationCorrection(b.ctx, b["stress_lists"], b["transpose"], b["fit"],
+                                    b.scene.integration_correction, b.get("contact"))
+
+
+def _momentum(b):
+    if b.scene.momentum != "compatible":
+        return st.DirectMomentum(b.ctx, b["transpose"])
+    contact = b.get("contact")
+    return st.CompatibleMomentum(b.ctx, b["transpose"], b["fit"], contact.normal if contact else None,
+                                 contact.face_e if contact else None, b.get("correction"))
+
+
+def _pair_lists(b):
+    query = st.PairQuery(b.ctx.motion, b.scene.hourglass.support_scale, b.ctx.device)
+    return _search(b, "neighbors[motion->motion]", query, b.ctx.motion, 2)
+
+
+def _viscosity(b):
+    from .scene import ScalarViscosity, SwitchedTensorViscosity, TensorViscosity
+
+    visc = b.scene.viscosity
+    if isinstance(visc, ScalarViscosity):
+        return st.ScalarViscosityStage(b.ctx)
+    if isinstance(visc, TensorViscosity):
+        return st.TensorViscosityStage(b.ctx)
+    if isinstance(visc, SwitchedTensorViscosity):
+        return st.SwitchedTensorViscosityStage(b.ctx, b.get("contact"))
+    raise TypeError(f"viscosity: unsupported {type(visc).__name__}")  # pragma: no cover - validated earlier
+
+
+def material_stages(ctx, body: int) -> list:
+    """The EOS / strength stages of body ``body``: its material's ``stages(ctx, body)`` hook,
+    or (a material without the hook) the stages of the built-in ideal gas and solid."""
+    from .materials import Solid
+    from .scene import IdealGas
+
+    material = ctx.scene.bodies[body].material
+    hook = getattr(material, "stages", None)
+    if callable(hook):
+        return list(hook(ctx, body))
+    if isinstance(material, IdealGas):
+        return [st.IdealGasStage(ctx, body)]
+    if isinstance(material, Solid):  # strength (if any), then EOS
+        return st.solid_stages(ctx, body)
+    raise TypeError(f"bodies[{body}].material: unsupported material {type(material).__name__}")
+
+
+def condition_stages(ctx, condition) -> list:
+    """The stages a boundary condition adds at the boundary-stress point of the step (after
+    the surface stress, before the drift): its ``stages(ctx)`` hook, none without one."""
+    hook = getattr(condition, "stages", None)
+    return list(hook(ctx)) if callable(hook) else []
+
+
+def _surface(b):
+    surface = st.SurfaceStress(b.ctx, b["fit"], b.get("contact"))
+    if b.get("contact") is not None:  # the contact search reads the surface stage's unprojected stresses
+        b["contact"].surface_stage = surface
+    return surface
+
+
+def _has_contact(b) -> bool:
+    return bool(conditions_of(b.scene, "contact") or conditions_of(b.scene, "rigid_wall"))
+
+
+def _staggered(b) -> bool:
+    return staggered_energy(b.scene)
+
+
+STEP = (
+    Entry("timestep", lambda b: st.TimeStep(b.ctx, b["fit"]), doc="stable dt into the clock"),
+    Entry("stress_lists", _stress_lists, doc="stress->motion neighbour lists"),
+    Entry("transpose", lambda b: st.TransposeLists(b.ctx, "transpose[stress->motion]", b["stress_lists"],
+                                                   b.ctx.motion.count), doc="both momentum forms gather over it"),
+    Entry("fit", lambda b: st.FitGeometry(b.ctx, b["stress_lists"]), doc="MLS fit geometry"),
+    Entry("correction", _correction, lambda b: b.scene.momentum == "compatible" and bool(b.scene.integration_correction)),
+    Entry("momentum", _momentum, doc="acceleration of the motion particles"),
+    Entry("pair_lists", _pair_lists, lambda b: b.scene.hourglass is not None),
+    Entry("hourglass", lambda b: st.Hourglass(b.ctx, b["transpose"], b["pair_lists"], b["stress_lists"]),
+          lambda b: b.scene.hourglass is not None),
+    Entry("stress_stress_lists", lambda b: _search(b, "neighbors[stress->stress]", b.ctx.stress, b.ctx.stress, 3),
+          lambda b: b.scene.density_update == "stress_lattice"),
+    Entry("stress_work_old", lambda b: st.StressPowerHeating(b.ctx, b["stress_lists"], b["fit"], b.get("correction"),
+                                                             old=True), _staggered),
+    Entry("kick", lambda b: st.Kick(b.ctx)),
+    Entry("hourglass_heat", lambda b: st.HourglassHeating(b.ctx, b["hourglass"]),
+          lambda b: _staggered(b) and b.scene.hourglass is not None),
+    Entry("deformation", lambda b: st.Deformation(b.ctx, b["stress_lists"], b["fit"], b.get("correction"))),
+    Entry("contact", _contact, _has_contact),
+    Entry("stress_work", lambda b: st.StressPowerHeating(b.ctx, b["stress_lists"], b["fit"], b.get("correction")),
+          _staggered),
+    Entry("viscosity", _viscosity, lambda b: b.scene.viscosity is not None),
+    Entry("continuity", lambda b: st.Continuity(b.ctx, b.get("stress_stress_lists"))),
+    Entry("support", lambda b: b["stress_lists"].tracker, lambda b: b.scene.support in ("stretch", "metric")),
+    Entry("materials", lambda b: [s for i in range(len(b.scene.bodies)) for s in material_stages(b.ctx, i)],
+          doc="EOS and strength of each body (material hooks)"),
+    Entry("surface", _surface, lambda b: b.ctx.stress.has_surface_constraints),
+    Entry("conditions", lambda b: [s for bc in b.scene.boundary_conditions for s in condition_stages(b.ctx, bc)],
+          doc="the boundary conditions' own stages (condition hooks)"),
+    Entry("drift", lambda b: st.Drift(b.ctx)),
+    Entry("body_keep_out", lambda b: st.BodyKeepOut(b.ctx, b["contact"]),
+          lambda b: bool(conditions_of(b.scene, "contact"))),
+    Entry("wall_keep_out", lambda b: st.WallKeepOut(b.ctx, conditions_of(b.scene, "rigid_wall")),
+          lambda b: bool(conditions_of(b.scene, "rigid_wall"))),
+    Entry("guards", lambda b: st.Guards(b.ctx)),
+)
+
+
+class StepBuilder:
+    """Builds the entries of ``step`` that the scene includes; ``b[key]`` / ``b.get(key)``
+    give an entry's built stage(s) (``get``: None when the scene does not include it)."""
+
+    def __init__(self, ctx, neighbor_search: str, capacity: int, step=STEP):
+        self.ctx, self.scene = ctx, ctx.scene
+        self.neighbor_search, self.capacity = neighbor_search, int(capacity)
+        self.entries = {e.key: e for e in step}
+        self.order = list(step)
+        self.built = {}
+        self._building = []
+
+    def get(self, key: str):
+        entry = self.entries[key]
+        if not entry.when(self):
+            return None
+        if key not in self.built:
+            if key in self._building:
+                raise StepError(f"step: entries {' -> '.join(self._building + [key])} need each other to be built")
+            self._building.append(key)
+            self.built[key] = entry.build(self)
+            self._building.pop()
+        return self.built[key]
+
+    def __getitem__(self, key: str):
+        out = self.get(key)
+        if out is None:
+            raise StepError(f"step: entry {key!r} is needed but not part of this scene's step")
+        return out
+
+    def stages(self) -> list:
+        """The step's stages in order (entries building lists contribute each stage)."""
+        out = []
+        for entry in self.order:
+            built = self.get(entry.key)
+            if built is None:
+                continue
+            out += list(built) if isinstance(built, (list, tuple)) else [built]
+        return out
+
+
+@dataclass
+class StepPlan:
+    """What the check of a step found: ``carried`` (field names, step order of first read)
+    and ``constant`` (read, never written)."""
+
+    carried: list = field(default_factory=list)
+    constant: list = field(default_factory=list)
+
+    def kept(self) -> list:
+        """Carried fields the host keeps itself (backup, checkpoint): not the rebuilt lists."""
+        return [n for n in self.carried if not REGISTRY[n].rebuilt]
+
+
+def check_step(stages, allocated: Callable[[str], bool] = lambda name: True) -> StepPlan:
+    """Check ``stages`` (in step order) against the registry; raise :class:`StepError` naming
+    the stage and the field, else return the :class:`StepPlan`.
+
+    ``allocated(name)`` says whether the run holds field ``name`` (a particle-set field the
+    scene does not allocate, such as strength fields of a gas, is an error to read or write)."""
+    written = set(n for s in stages for n in s.writes)
+    for stage in stages:
+        for name in tuple(stage.reads) + tuple(stage.writes):
+            if name not in REGISTRY:
+                raise StepError(f"stage {stage.name!r}: field {name!r} is not in the registry (wsph/fields.py)")
+            if not allocated(name):
+                raise StepError(f"stage {stage.name!r}: field {name!r} is not allocated for this scene")
+        for name in stage.writes:
+            if REGISTRY[name].kind == "constant":
+                raise StepError(f"stage {stage.name!r} writes {name!r}, a constant of the run")
+    before, plan = set(), StepPlan()
+    for stage in stages:
+        for name in stage.reads:
+            if name in before or name in plan.carried or name in plan.constant:
+                continue
+            kind = REGISTRY[name].kind
+            if kind == "scratch":
+                raise StepError(f"stage {stage.name!r} reads {name!r}, which no earlier stage of the step writes "
+                                f"(a value of this step only)")
+            if name not in written:
+                plan.constant.append(name)
+            elif kind == "state":
+                plan.carried.append(name)
+        before |= set(stage.writes)
+    return plan
+
+
+def describe(stages, plan: StepPlan | None = None) -> str:
+    """The step in plain text: each stage, its kernels, reads and writes; then the carried fields."""
+    lines = []
+    for i, stage in enumerate(stages):
+        kernels = ", ".join(getattr(k, "key", getattr(k, "__name__", str(k))) for k in stage.kernels)
+        lines.append(f"{i:2d}  {stage.name}  [{type(stage).__name__}]")
+        lines.append(f"      kernels: {kernels or '-'}")
+        lines.append(f"      reads:   {', '.join(stage.reads) or '-'}")
+        lines.append(f"      writes:  {', '.join(stage.writes) or '-'}")
+    if plan is not None:
+        lines.append(f"carried from step to step: {', '.join(plan.carried) or '-'}")
+    return "\n".join(lines)
