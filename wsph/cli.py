@@ -201,10 +201,17 @@ def main(argv=None) -> int:
                     help="wall-clock allowance per row [s]: a row that uses it stops and says where (default: none)")
     ab.add_argument("--skip", nargs="+", default=None, metavar="TEXT",
                     help="leave out the rows whose label contains TEXT (they are listed as not run)")
+    gr = sub.add_parser("graph", help="print a scene's step: stages in order, kernels, reads and writes "
+                                      "(flags after the name go to the scene)")
+    gr.add_argument("scene")
     pc = sub.add_parser("precompile", help="compile every kernel module for CUDA ahead of time (no GPU needed)")
     pc.add_argument("--arch", type=int, nargs="+", default=[90], help="CUDA architectures (default 90: H100/H200)")
     pc.add_argument("--cache", default=None, help="kernel-cache folder to fill (default: Warp's current one)")
     args, rest = parser.parse_known_args(argv)
+    if args.command == "graph":
+        from .step import graph_main
+
+        return graph_main(args.scene, rest)
     if args.command == "precompile":
         from .precompile import precompile
 

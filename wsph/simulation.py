@@ -21,11 +21,10 @@ import numpy as np
 import warp as wp
 
 from . import stages as st
-from .context import StepContext, staggered_energy
+from .context import FAULT_START, DeviceError, StepContext, resolve_device, staggered_energy  # noqa: F401
 from .graph import StepGraph
 from .kernels import timestep as clock_slots
 from .scene import Scene
-from .state import MotionParticles, StressParticles
 
 FAULT_REASONS = {4: "non-finite value", 5: "non-positive density", 6: "time-step collapse",
                  7: "particle left the neighbour-search domain"}
@@ -41,10 +40,6 @@ class RunInterrupted(RuntimeError):
         self.reason, self.time, self.step = reason, time, step
 
 
-class DeviceError(RuntimeError):
-    """The requested Warp device does not exist here."""
-
-
 class SimulationFault(RuntimeError):
     """A run stopped on a guard; ``info`` holds particle, position, step, time, and the
     path of the last good state written to HDF5."""
@@ -52,33 +47,6 @@ class SimulationFault(RuntimeError):
     def __init__(self, message: str, info: dict):
         super().__init__(message)
         self.info = info
-
-
-def resolve_device(device: str | None) -> wp.context.Device:
-    """The Warp device for ``device`` ("cpu", "cuda", "cuda:0", None = Warp's default).
-
-    An absent CUDA device is a clear :class:`DeviceError`, never a crash inside Warp.
-    Warp's own start-up and per-module load messages are silenced (set
-    ``WSPH_WARP_VERBOSE=1`` to see them); wsph reports compilation time itself.
-    """
-    import os
-
-    if not os.environ.get("WSPH_WARP_VERBOSE"):
-        wp.config.quiet = True
-        wp.config.log_level = max(wp.config.log_level, wp.LOG_WARNING)
-    wp.init()
-    if device is None:
-        return wp.get_device()
-    name = str(device)
-    if name.startswith("cuda"):
-        if not wp.is_cuda_available():
-            raise DeviceError(f"device: {name!r} was requested but no CUDA device is available "
-                              f"(available: {[d.alias for d in wp.get_devices()]}); use --device cpu")
-        if name == "cuda":
-            name = "cuda:0"
-    if name not in [d.alias for d in wp.get_devices()]:
-        raise DeviceError(f"device: unknown device {name!r} (available: {[d.alias for d in wp.get_devices()]})")
-    return wp.get_device(name)
 
 
 @dataclass
@@ -101,26 +69,6 @@ class RunResult:
     @property
     def particle_steps_per_second(self) -> float:
         return (self.n_motion + self.n_stress) * self.steps / max(self.wall_run, 1e-12)
-
-
-class EnergyBudgetArrays:
-    """Cumulative per-particle terms of the energy budget [Mbar cc] (device arrays, summed on
-    the host by :meth:`Simulation.energy_budget`): ``force_work`` (motion: the work of all
-    forces with the time-centred velocity of each kick), ``constraint_work`` (motion: the rest
-    of the kinetic-energy change, done by prescribed velocities), ``stress_heat`` (stress: the
-    stress work put into the internal energy by the compatible energy scheme)."""
-
-    def __init__(self, n_motion: int, n_stress: int, device):
-        self.force_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
-        self.constraint_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
-        self.stress_heat = wp.zeros(n_stress, dtype=wp.float64, device=device)
-
-    def arrays(self) -> list:
-        return [self.force_work, self.constraint_work, self.stress_heat]
-
-    def checkpoint_arrays(self) -> dict:
-        return {"force_work": self.force_work, "constraint_work": self.constraint_work,
-                "stress_heat": self.stress_heat}
 
 
 class Simulation:
@@ -173,31 +121,11 @@ class Simulation:
         self.failure_path = failure_path or f"{scene.name}_failure.h5"
         self.regrows = 0
         t0 = time.perf_counter()
-        d = self.device
-        self.domain = scene.search_domain()
-        from .kernels.mirror import MirrorPlanes
-
-        lo, hi, flags = scene.mirror_planes()
-        self.planes = MirrorPlanes()
-        self.planes.lo = wp.vec3d(*lo)
-        self.planes.hi = wp.vec3d(*hi)
-        self.planes.flags = int(flags)
-        if particles is None:
-            self.motion, self.stress = MotionParticles(scene, d), StressParticles(scene, d)
-        else:  # particle sets built by the caller (e.g. one rank's owned and ghost particles)
-            self.motion, self.stress = particles
-        self.budget = EnergyBudgetArrays(self.motion.count, self.stress.count, d)
-        clock = np.zeros(clock_slots.CLOCK_SIZE)
-        clock[clock_slots.T_END] = scene.t_end
-        self.clock = wp.array(clock, dtype=wp.float64, device=d)
-        self.steps = wp.zeros(1, dtype=wp.int32, device=d)
-        self.fault = wp.array(np.array([0, 2**31 - 1, 2**31 - 1, 2**31 - 1, 0, 0, 0, 0], dtype=np.int32),
-                              dtype=wp.int32, device=d)
-        self.fault_time = wp.zeros(1, dtype=wp.float64, device=d)
-        self.overflow = wp.zeros(4, dtype=wp.int32, device=d)
-        #: what the stages receive (wsph.context)
-        self.ctx = StepContext(d, scene, self.motion, self.stress, self.clock, self.steps, self.fault,
-                               self.fault_time, self.overflow, self.planes, self.domain, self.budget)
+        #: what the stages receive (wsph.context); its parts are this run's attributes too
+        self.ctx = StepContext.build(scene, self.device, particles)
+        for name in ("motion", "stress", "clock", "steps", "fault", "fault_time", "overflow", "planes", "domain",
+                     "budget"):
+            setattr(self, name, getattr(self.ctx, name))
         self._build_stages(neighbor_capacity)
         if on_compile is not None:  # tell people before a (possibly long) first compilation
             on_compile(self.graph.modules(), self.device)
@@ -214,10 +142,9 @@ class Simulation:
     # ------------------------------------------------------------------ graph assembly
     def _build_stages(self, capacity):
         """The scene's step (wsph/step.py), checked, and the fields it carries from step to step."""
-        from .step import StepBuilder, check_step
+        from .step import build_step
 
-        builder = StepBuilder(self.ctx, self.neighbor_search, capacity or 32)
-        stages = builder.stages()
+        builder, stages, plan = build_step(self.ctx, self.neighbor_search, capacity or 32)
         self.staggered_energy = staggered_energy(self.scene)
         for key in ("timestep", "stress_lists", "transpose", "fit", "contact", "correction", "pair_lists",
                     "stress_stress_lists", "body_keep_out", "wall_keep_out"):
@@ -226,27 +153,15 @@ class Simulation:
         self.support_tracker = builder.get("support")
         self.surface_stage = builder.get("surface")
         self.eos_stages = builder.get("materials")
-        st.link_refresh_partners(self)
         self.graph = StepGraph(stages, self.device)
-        named = self.named_arrays()
         #: the step's carried and constant fields (wsph.step.check_step)
-        self.step_plan = check_step(stages, lambda name: name in named)
+        self.step_plan = plan
 
     def named_arrays(self) -> dict:
-        """Every registered field this run holds, ``{name: array}`` (a neighbour relation:
-        ``(lists, counts)``): the particle sets, the run records, the budget, the stages' own."""
-        out = {}
-        for set_name, particles in (("motion", self.motion), ("stress", self.stress)):
-            out.update({f"{set_name}.{attr}": getattr(particles, attr) for attr in particles.allocated})
-        out.update({f"run.{attr}": getattr(self, attr) for attr in ("clock", "steps", "fault", "fault_time",
-                                                                    "overflow", "planes")})
-        out.update({f"budget.{attr}": arr for attr, arr in self.budget.checkpoint_arrays().items()})
-        for stage in self.graph.stages:
-            owned = getattr(stage, "fields", None)
-            if owned is not None:
-                for name, arr in owned().items():
-                    out.setdefault(name, arr)
-        return out
+        """Every registered field this run holds, ``{name: array}`` (:func:`wsph.step.named_arrays`)."""
+        from .step import named_arrays
+
+        return named_arrays(self.ctx, self.graph.stages)
 
     def _all_lists(self):
         return [l for l in (self.motion_lists, self.stress_lists, self.pair_lists, self.stress_stress_lists)
@@ -424,28 +339,13 @@ class Simulation:
 
     # ------------------------------------------------------------------ checkpoint / restart
     def checkpoint_arrays(self) -> dict:
-        """Every device array that carries information from one step to the next.
+        """Every device array that carries information from one step to the next:
+        ``{"motion": {name: array}, "stress": {name: array}, "stages": {group: {name: array}}}``,
+        the step's carried fields (:func:`wsph.step.checkpoint_groups`). Clock, step counter
+        and neighbour capacities are written beside these (:func:`wsph.io.hdf5.write_state`)."""
+        from .step import checkpoint_groups
 
-        ``{"motion": {name: array}, "stress": {name: array}, "stages": {group: {name: array}}}``:
-        the step's carried fields (:attr:`step_plan`, derived from the stages' reads and
-        writes), particle-set fields by attribute, the others under the name of the stage
-        that owns them ("energy budget" for the budget). Clock, step counter and neighbour
-        capacities are written beside these (:func:`wsph.io.hdf5.write_state`); the lists
-        are rebuilt from the positions.
-        """
-        named = self.named_arrays()
-        owner = {"budget": "energy budget"}
-        for stage in self.graph.stages:
-            for name in (stage.fields() if hasattr(stage, "fields") else ()):
-                owner.setdefault(name.partition(".")[0], stage.name)
-        out = {"motion": {}, "stress": {}, "stages": {}}
-        for name in self.step_plan.kept():
-            group, _, attr = name.partition(".")
-            if group in ("motion", "stress"):
-                out[group][attr] = named[name]
-            elif group != "run":
-                out["stages"].setdefault(owner[group], {})[attr] = named[name]
-        return out
+        return checkpoint_groups(self.graph.stages, self.step_plan, self.named_arrays())
 
     def neighbor_capacities(self) -> dict:
         return {lists.name: lists.capacity for lists in self._all_lists()}
@@ -484,7 +384,7 @@ class Simulation:
                 arr.assign(data["stages"][stage_name][name])
         self.clock.assign(data["clock"])
         self.steps.assign(data["steps"])
-        self.fault.assign(np.array([0, 2**31 - 1, 2**31 - 1, 2**31 - 1, 0, 0, 0, 0], dtype=np.int32))
+        self.fault.assign(np.array(FAULT_START, dtype=np.int32))
         self.fault_time.zero_()
         self.overflow.zero_()
         attrs = data["attrs"]

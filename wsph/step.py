@@ -262,6 +262,97 @@ def check_step(stages, allocated: Callable[[str], bool] = lambda name: True) -> 
     return plan
 
 
+def named_arrays(ctx, stages) -> dict:
+    """Every registered field a run holds, ``{name: array}`` (a neighbour relation: ``(lists,
+    counts)``): the particle sets' allocated fields, the run records, the budget, and what
+    each stage publishes in its ``fields()``."""
+    out = {}
+    for set_name, particles in (("motion", ctx.motion), ("stress", ctx.stress)):
+        out.update({f"{set_name}.{attr}": getattr(particles, attr) for attr in particles.allocated})
+    out.update({f"run.{attr}": getattr(ctx, attr) for attr in ("clock", "steps", "fault", "fault_time", "overflow",
+                                                               "planes")})
+    out.update({f"budget.{attr}": arr for attr, arr in ctx.budget.checkpoint_arrays().items()})
+    for stage in stages:
+        owned = getattr(stage, "fields", None)
+        if owned is not None:
+            for name, arr in owned().items():
+                out.setdefault(name, arr)
+    return out
+
+
+def checkpoint_groups(stages, plan: StepPlan, named: dict) -> dict:
+    """The kept carried fields of ``plan`` as a state file groups them: particle-set fields by
+    attribute under "motion" / "stress", the others under the name of the stage that owns them
+    ("energy budget" for the budget); the run's clock and step count are written apart."""
+    owner = {"budget": "energy budget"}
+    for stage in stages:
+        for name in (stage.fields() if hasattr(stage, "fields") else ()):
+            owner.setdefault(name.partition(".")[0], stage.name)
+    out = {"motion": {}, "stress": {}, "stages": {}}
+    for name in plan.kept():
+        group, _, attr = name.partition(".")
+        if group in ("motion", "stress"):
+            out[group][attr] = named[name]
+        elif group != "run":
+            out["stages"].setdefault(owner[group], {})[attr] = named[name]
+    return out
+
+
+def build_step(ctx, neighbor_search: str, capacity: int = 32):
+    """Build and check the step of ``ctx.scene``: ``(builder, stages, plan)``."""
+    builder = StepBuilder(ctx, neighbor_search, capacity)
+    stages = builder.stages()
+    # the refresh's middle hop (the transpose or the opposite relation) of each list
+    from types import SimpleNamespace
+
+    st.link_refresh_partners(SimpleNamespace(stress_lists=builder.get("stress_lists"), motion_lists=None,
+                                             pair_lists=builder.get("pair_lists"), transpose=builder.get("transpose")))
+    named = named_arrays(ctx, stages)
+    return builder, stages, check_step(stages, lambda name: name in named)
+
+
+def scene_from_flags(name: str, argv):
+    """The scene ``name`` with its command-line flags ``argv``, as ``wsph run`` builds it (the
+    method preset, energy scheme and integration correction applied after the build);
+    returns ``(scene, neighbor_search or None)``."""
+    from .runner import make_parser, scene_module
+
+    module = scene_module(name)
+    args = make_parser(module).parse_args(list(argv))
+    scene = module.build(args)
+    if getattr(args, "method", "default") != "default":
+        from .methods import apply_method
+
+        scene = apply_method(scene, args.method)
+    if getattr(args, "energy_scheme", None) is not None:
+        scene.energy_scheme = args.energy_scheme
+    if getattr(args, "integration_correction", None) is not None:
+        scene.integration_correction = int(args.integration_correction)
+    scene.validate()
+    return scene, getattr(args, "neighbor_search", None)
+
+
+def graph_main(name: str, argv) -> int:
+    """``wsph graph SCENE [flags]``: print the scene's step (no kernel is compiled or run)."""
+    import sys
+
+    from .context import StepContext
+    from .methods import get_method
+    from .runner import UsageError
+    from .simulation import resolve_device
+
+    try:
+        scene, search = scene_from_flags(name, argv)
+    except (UsageError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    search = search or get_method(scene.method).neighbor_search
+    _, stages, plan = build_step(StepContext.build(scene, resolve_device("cpu")), search)
+    print(f"step of {scene.name} ({len(stages)} stages, neighbour search {search}):")
+    print(describe(stages, plan))
+    return 0
+
+
 def describe(stages, plan: StepPlan | None = None) -> str:
     """The step in plain text: each stage, its kernels, reads and writes; then the carried fields."""
     lines = []
