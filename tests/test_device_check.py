@@ -31,7 +31,7 @@ def test_a_difference_is_traced_to_the_stage_that_makes_it(tmp_path):
     first_label, first_found = other["findings"][0]
     assert "motion.velocity" in {name for _, name, _ in first_found}
     later = {label: {name for _, name, _ in found} for label, found in other["findings"][1:]}
-    assert any("timestep" in label and "clock" in names for label, names in later.items())
+    assert any("timestep" in label and "run.clock" in names for label, names in later.items())
     assert other["agreement"] > 1e-6
 
 

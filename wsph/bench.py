@@ -55,33 +55,10 @@ def build_scene(cells: int, extra_args=()):
 
 
 def device_arrays(sim) -> list:
-    """Every ``wp.array`` reachable from the simulation, its particle sets and its stages."""
-    found, seen = [], set()
+    """Every ``wp.array`` the simulation holds (:func:`wsph.memory.device_arrays`)."""
+    from .memory import device_arrays as held
 
-    def visit(obj, depth):
-        if isinstance(obj, wp.array):
-            if id(obj) not in seen:
-                seen.add(id(obj))
-                found.append(obj)
-            return
-        if depth > 2 or id(obj) in seen:
-            return
-        seen.add(id(obj))
-        if isinstance(obj, dict):
-            items = obj.values()
-        elif isinstance(obj, (list, tuple)):
-            items = obj
-        elif hasattr(obj, "__dict__") and not isinstance(obj, type):
-            items = vars(obj).values()
-        else:
-            return
-        for item in items:
-            visit(item, depth + 1)
-
-    visit(sim, 0)
-    for stage in sim.graph.stages:
-        visit(stage, 1)
-    return found
+    return list(held(sim).values())
 
 
 def array_bytes(arrays) -> int:

@@ -23,18 +23,11 @@ import warp as wp
 
 
 def _arrays(sim) -> dict:
-    out = {}
-    for owner_name, owner in (("motion", sim.motion), ("stress", sim.stress)):
-        for k, v in vars(owner).items():
-            if isinstance(v, wp.array):
-                out[f"{owner_name}.{k}"] = v
-    for index, stage in enumerate(sim.graph.stages):
-        for k, v in vars(stage).items():
-            if isinstance(v, wp.array):
-                out[f"{index}:{stage.name}.{k}"] = v
-    for k in ("clock", "overflow", "fault", "steps"):
-        out[k] = getattr(sim, k)
-    return out
+    """Every array the run holds, the registered fields under their registry names
+    (:func:`wsph.memory.named_device_arrays`)."""
+    from .memory import named_device_arrays
+
+    return named_device_arrays(sim)
 
 
 def snapshots(sim, steps: int):

@@ -30,6 +30,53 @@ import time
 PROBE_RESOLUTION = {1: 100, 2: 12, 3: 6}
 
 
+def named_device_arrays(sim) -> dict:
+    """Every device array ``sim`` holds, by name: the registered fields by their registry name
+    (:meth:`wsph.simulation.Simulation.named_arrays`; a neighbour relation as ``NAME[0]``,
+    ``NAME[1]``), then the stages' own work arrays (partial sums, sort keys, grid cells), which
+    are not fields, as ``"<index>:<stage name>.<attribute>"``. Each array once."""
+    out, seen = {}, set()
+    for name, value in sim.named_arrays().items():
+        parts = value if isinstance(value, tuple) else (value,)
+        for k, arr in enumerate(parts):
+            if hasattr(arr, "ptr") and id(arr) not in seen:
+                seen.add(id(arr))
+                out[name if len(parts) == 1 else f"{name}[{k}]"] = arr
+    for index, stage in enumerate(sim.graph.stages):
+        _walk(stage, f"{index}:{stage.name}", out, seen, 0)
+    return out
+
+
+def _walk(obj, path: str, out: dict, seen: set, depth: int):
+    """Arrays under ``obj`` (wsph objects, dicts, lists) into ``out`` by attribute path; other
+    stages and the particle sets are not entered (their arrays are named where they live)."""
+    import warp as wp
+
+    from .stages import Stage
+    from .state import ParticleSet
+
+    if depth > 0 and isinstance(obj, (Stage, ParticleSet)):
+        return
+    if isinstance(obj, wp.array):
+        if id(obj) not in seen:
+            seen.add(id(obj))
+            out[path] = obj
+        return
+    if depth > 8 or id(obj) in seen:
+        return
+    seen.add(id(obj))
+    if isinstance(obj, dict):
+        items = [(str(k), v) for k, v in obj.items()]
+    elif isinstance(obj, (list, tuple)):
+        items = [(str(i), v) for i, v in enumerate(obj)]
+    elif hasattr(obj, "__dict__") and type(obj).__module__.startswith("wsph"):
+        items = list(vars(obj).items())
+    else:
+        return
+    for key, value in items:
+        _walk(value, f"{path}.{key}", out, seen, depth + 1)
+
+
 def device_arrays(sim) -> dict:
     """Every ``wp.array`` reachable from ``sim`` through wsph objects, dicts, lists: {id: array}."""
     import warp as wp
