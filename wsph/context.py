@@ -60,10 +60,8 @@ class EnergyBudgetArrays:
         self.constraint_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
         self.stress_heat = wp.zeros(n_stress, dtype=wp.float64, device=device)
 
-    def arrays(self) -> list:
-        return [self.force_work, self.constraint_work, self.stress_heat]
-
     def checkpoint_arrays(self) -> dict:
+        """The arrays by attribute (the registry's ``budget.*`` fields)."""
         return {"force_work": self.force_work, "constraint_work": self.constraint_work,
                 "stress_heat": self.stress_heat}
 

@@ -73,11 +73,6 @@ class SurfaceStress(Stage):
         return {"surface.raw_stress": self.raw_stress, "surface.raw_viscous_stress": self.raw_viscous_stress,
                 "surface.stress_change": self.stress_change}
 
-    def checkpoint_arrays(self):
-        # the unprojected stresses of the last step are read by the next step's contact search
-        return {"stress_change": self.stress_change, "raw_stress": self.raw_stress,
-                "raw_viscous_stress": self.raw_viscous_stress}
-
     def launch(self):
         ctx, s = self.ctx, self.ctx.stress
         wp.launch(self.k.surface_normals, dim=s.count, device=ctx.device,

@@ -101,9 +101,6 @@ class ContactStage(Stage):
                        "contact.normal_velocities", "contact.gap", "contact.face_e", "stress.velocity",
                        "stress.velocity_gradient")
 
-    def checkpoint_arrays(self):
-        return {"normal": self.normal, "face_e": self.face_e}
-
     def fields(self) -> dict:
         return {f"contact.{f}": getattr(self, f) for f in ("normal", "tangent", "face_e", "speed", "partner",
                                                           "partner_t", "normal_velocities", "gap", "traction",
@@ -200,9 +197,6 @@ class WallKeepOut(Stage):
         self.writes = ("motion.positions", "motion.velocity", "stress.positions", "stress.velocity",
                        "wall_keep_out.absorbed")
 
-    def checkpoint_arrays(self):
-        return {"absorbed": self.absorbed}
-
     def fields(self) -> dict:
         return {"wall_keep_out.absorbed": self.absorbed}
 
@@ -268,9 +262,6 @@ class BodyKeepOut(Stage):
                       "motion.velocity", "motion.mass", "motion.body", "motion.fixed_mask", "motion.spacing",
                       "body_keep_out.absorbed", "run.fault")
         self.writes = ("stress.positions", "motion.positions", "motion.velocity", "body_keep_out.absorbed")
-
-    def checkpoint_arrays(self):
-        return {"absorbed": self.absorbed}
 
     def fields(self) -> dict:
         return {"body_keep_out.absorbed": self.absorbed}

@@ -56,10 +56,6 @@ class FitGeometry(Stage):
             out["fit.weight_map"] = self.weight_map
         return out
 
-    def checkpoint_arrays(self) -> dict:
-        # the next step's time step reads the smallest spacing of this step's fit
-        return {"min_spacing": self.min_spacing}
-
     def launch(self):
         ctx, s, m = self.ctx, self.ctx.stress, self.ctx.motion
         wp.launch(self.k.stress_fit_geometry, dim=s.count, device=ctx.device,

@@ -87,15 +87,9 @@ class IntegrationCorrection(Stage):
         """What the momentum and deformation sweeps take: xi, Xi, their fit (mean, slope), on."""
         return [self.xi, self.xi_m, self.mean, self.slope, 1]
 
-    def checkpoint_arrays(self) -> dict:
-        return {"xi": self.xi, "xi_moment": self.xi_m}
-
     def fields(self) -> dict:
         return {"correction.xi": self.xi, "correction.xi_moment": self.xi_m, "correction.mean": self.mean,
                 "correction.slope": self.slope}
-
-    def state_arrays(self) -> list:
-        return [self.xi, self.xi_m]
 
     def _dot(self, x, xm, y, ym, slot):
         wp.launch(self.k.partial_dot, dim=self.partial.shape[0], device=self.ctx.device,

@@ -85,13 +85,6 @@ class StretchTracking(Stage):
         return {"support.left_stretch": s.left_stretch, "support.unit_metric": s.unit_metric,
                 "support.reach": s.reach, "support.weight_map": s.weight_map, "support.follows": s.follows}
 
-    def checkpoint_arrays(self) -> dict:
-        s = self.search
-        out = {"left_stretch": s.left_stretch, "unit_metric": s.unit_metric, "reach": s.reach}
-        if s.weights_follow:
-            out["weight_map"] = s.weight_map
-        return out
-
     def launch(self):
         ctx, s = self.ctx, self.search
         wp.launch(self.ks.follow_stretch, dim=ctx.stress.count, device=ctx.device,
