@@ -54,33 +54,10 @@ def build_scene(cells: int, scene_values: dict | None = None):
 
 
 def device_arrays(sim) -> list:
-    """Every ``wp.array`` reachable from the simulation, its particle sets and its stages."""
-    found, seen = [], set()
+    """Every ``wp.array`` the simulation holds (:func:`wsph.memory.device_arrays`)."""
+    from .memory import device_arrays as held
 
-    def visit(obj, depth):
-        if isinstance(obj, wp.array):
-            if id(obj) not in seen:
-                seen.add(id(obj))
-                found.append(obj)
-            return
-        if depth > 2 or id(obj) in seen:
-            return
-        seen.add(id(obj))
-        if isinstance(obj, dict):
-            items = obj.values()
-        elif isinstance(obj, (list, tuple)):
-            items = obj
-        elif hasattr(obj, "__dict__") and not isinstance(obj, type):
-            items = vars(obj).values()
-        else:
-            return
-        for item in items:
-            visit(item, depth + 1)
-
-    visit(sim, 0)
-    for stage in sim.graph.stages:
-        visit(stage, 1)
-    return found
+    return list(held(sim).values())
 
 
 def array_bytes(arrays) -> int:
@@ -175,7 +152,7 @@ def _refresh_twin(sim, lists, hop_reach):
     """A refresh stage for the relation of ``lists`` with arrays of its own (same capacity)."""
     from . import stages as st
 
-    twin = st.NeighborRefresh(sim, lists.name, lists.query, lists.source, lists.capacity, lists.overflow_slot,
+    twin = st.NeighborRefresh(sim.ctx, lists.name, lists.query, lists.source, lists.capacity, lists.overflow_slot,
                               partner=st.refresh_partner(sim, lists), bridge=st.refresh_bridge(sim, lists))
     if hop_reach is not None:
         twin.hop_reach = float(hop_reach)

@@ -21,11 +21,10 @@ import numpy as np
 import warp as wp
 
 from . import stages as st
+from .context import FAULT_START, DeviceError, StepContext, resolve_device, staggered_energy  # noqa: F401
 from .graph import StepGraph
 from .kernels import timestep as clock_slots
-from .materials import Solid
-from .scene import Contact, IdealGas, RigidWall, ScalarViscosity, Scene, SwitchedTensorViscosity, TensorViscosity
-from .state import MotionParticles, StressParticles
+from .scene import Scene
 
 FAULT_REASONS = {4: "non-finite value", 5: "non-positive density", 6: "time-step collapse",
                  7: "particle left the neighbour-search domain"}
@@ -41,10 +40,6 @@ class RunInterrupted(RuntimeError):
         self.reason, self.time, self.step = reason, time, step
 
 
-class DeviceError(RuntimeError):
-    """The requested Warp device does not exist here."""
-
-
 class SimulationFault(RuntimeError):
     """A run stopped on a guard; ``info`` holds particle, position, step, time, and the
     path of the last good state written to HDF5."""
@@ -52,33 +47,6 @@ class SimulationFault(RuntimeError):
     def __init__(self, message: str, info: dict):
         super().__init__(message)
         self.info = info
-
-
-def resolve_device(device: str | None) -> wp.context.Device:
-    """The Warp device for ``device`` ("cpu", "cuda", "cuda:0", None = Warp's default).
-
-    An absent CUDA device is a clear :class:`DeviceError`, never a crash inside Warp.
-    Warp's own start-up and per-module load messages are silenced (set
-    ``WSPH_WARP_VERBOSE=1`` to see them); wsph reports compilation time itself.
-    """
-    import os
-
-    if not os.environ.get("WSPH_WARP_VERBOSE"):
-        wp.config.quiet = True
-        wp.config.log_level = max(wp.config.log_level, wp.LOG_WARNING)
-    wp.init()
-    if device is None:
-        return wp.get_device()
-    name = str(device)
-    if name.startswith("cuda"):
-        if not wp.is_cuda_available():
-            raise DeviceError(f"device: {name!r} was requested but no CUDA device is available "
-                              f"(available: {[d.alias for d in wp.get_devices()]}); use --device cpu")
-        if name == "cuda":
-            name = "cuda:0"
-    if name not in [d.alias for d in wp.get_devices()]:
-        raise DeviceError(f"device: unknown device {name!r} (available: {[d.alias for d in wp.get_devices()]})")
-    return wp.get_device(name)
 
 
 @dataclass
@@ -103,26 +71,6 @@ class RunResult:
         return (self.n_motion + self.n_stress) * self.steps / max(self.wall_run, 1e-12)
 
 
-class EnergyBudgetArrays:
-    """Cumulative per-particle terms of the energy budget [Mbar cc] (device arrays, summed on
-    the host by :meth:`Simulation.energy_budget`): ``force_work`` (motion: the work of all
-    forces with the time-centred velocity of each kick), ``constraint_work`` (motion: the rest
-    of the kinetic-energy change, done by prescribed velocities), ``stress_heat`` (stress: the
-    stress work put into the internal energy by the compatible energy scheme)."""
-
-    def __init__(self, n_motion: int, n_stress: int, device):
-        self.force_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
-        self.constraint_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
-        self.stress_heat = wp.zeros(n_stress, dtype=wp.float64, device=device)
-
-    def arrays(self) -> list:
-        return [self.force_work, self.constraint_work, self.stress_heat]
-
-    def checkpoint_arrays(self) -> dict:
-        return {"force_work": self.force_work, "constraint_work": self.constraint_work,
-                "stress_heat": self.stress_heat}
-
-
 class Simulation:
     """One run of a scene on one device.
 
@@ -136,6 +84,8 @@ class Simulation:
         neighbor_search: ``"hash_grid"`` (a hash-grid query every step) or ``"refresh"`` (the
             seed's candidates from the previous lists); both give the same lists. ``None``
             (default): the one the scene's method preset names (``hash_grid`` by default).
+        particles: ``(motion, stress)`` particle sets already built (e.g. one rank's owned and
+            ghost particles, :meth:`wsph.state.MotionParticles.subset`); None: built from the scene.
 
     Checkpoints: set ``sim.checkpoints`` to a :class:`wsph.io.hdf5.CheckpointWriter` to write
     restart files during :meth:`run`; :meth:`restore` (or :meth:`from_checkpoint`) continues
@@ -151,7 +101,8 @@ class Simulation:
 
     def __init__(self, scene: Scene, device=None, capture: bool = True, cadence: int = 50,
                  progress: bool = False, progress_seconds: float = 5.0, failure_path: str | None = None,
-                 neighbor_capacity: int | None = None, neighbor_search: str | None = None, on_compile=None):
+                 neighbor_capacity: int | None = None, neighbor_search: str | None = None, on_compile=None,
+                 particles=None):
         if isinstance(cadence, bool) or int(cadence) != cadence or int(cadence) < 1:
             raise ValueError(f"cadence: expected an integer >= 1 (steps between host checks), got {cadence!r}")
         if neighbor_search is None:  # the scene's method preset picks it (wsph.methods)
@@ -170,26 +121,11 @@ class Simulation:
         self.failure_path = failure_path or f"{scene.name}_failure.h5"
         self.regrows = 0
         t0 = time.perf_counter()
-        d = self.device
-        self.domain = scene.search_domain()
-        from .kernels.mirror import MirrorPlanes
-
-        lo, hi, flags = scene.mirror_planes()
-        self.planes = MirrorPlanes()
-        self.planes.lo = wp.vec3d(*lo)
-        self.planes.hi = wp.vec3d(*hi)
-        self.planes.flags = int(flags)
-        self.motion = MotionParticles(scene, d)
-        self.stress = StressParticles(scene, d)
-        self.budget = EnergyBudgetArrays(self.motion.count, self.stress.count, d)
-        clock = np.zeros(clock_slots.CLOCK_SIZE)
-        clock[clock_slots.T_END] = scene.t_end
-        self.clock = wp.array(clock, dtype=wp.float64, device=d)
-        self.steps = wp.zeros(1, dtype=wp.int32, device=d)
-        self.fault = wp.array(np.array([0, 2**31 - 1, 2**31 - 1, 2**31 - 1, 0, 0, 0, 0], dtype=np.int32),
-                              dtype=wp.int32, device=d)
-        self.fault_time = wp.zeros(1, dtype=wp.float64, device=d)
-        self.overflow = wp.zeros(4, dtype=wp.int32, device=d)
+        #: what the stages receive (wsph.context); its parts are this run's attributes too
+        self.ctx = StepContext.build(scene, self.device, particles)
+        for name in ("motion", "stress", "clock", "steps", "fault", "fault_time", "overflow", "planes", "domain",
+                     "budget"):
+            setattr(self, name, getattr(self.ctx, name))
         self._build_stages(neighbor_capacity)
         if on_compile is not None:  # tell people before a (possibly long) first compilation
             on_compile(self.graph.modules(), self.device)
@@ -205,102 +141,27 @@ class Simulation:
 
     # ------------------------------------------------------------------ graph assembly
     def _build_stages(self, capacity):
-        scene = self.scene
-        guess = capacity or 32
-        search = st.NEIGHBOR_SEARCHES[self.neighbor_search]
-        self.support_tracker = None
-        if scene.support in ("stretch", "metric"):  # the support follows the deformation (wsph/support.py)
-            from .support import StretchedNeighborSearch
+        """The scene's step (wsph/step.py), checked, and the fields it carries from step to step."""
+        from .step import build_step
 
-            if self.neighbor_search != "hash_grid":
-                raise ValueError(f"support: {scene.support!r} needs the hash_grid neighbour search")
-            if scene.support == "metric" and scene.integration_correction:
-                raise ValueError("support: 'metric' (deformed-metric weights) is not implemented with "
-                                 "integration_correction (its fits keep the isotropic weight)")
-            self.stress_lists = StretchedNeighborSearch(self, "neighbors[stress->motion]", self.stress, self.motion,
-                                                        guess, 1)
-            self.support_tracker = self.stress_lists.tracker
-        else:
-            self.stress_lists = search(self, "neighbors[stress->motion]", self.stress, self.motion, guess, 1)
-        self.timestep = st.TimeStep(self)
-        self.fit = st.FitGeometry(self, self.stress_lists)
-        self.motion_lists = self.transpose = self.pair_lists = None
-        contacts = [bc for bc in scene.boundary_conditions if isinstance(bc, (Contact, RigidWall))]
-        self.contact = st.ContactStage(self, self.fit, contacts) if contacts else None
-        stages = [self.timestep]
-        # both momentum forms gather over the transpose of the stress->motion lists
-        self.transpose = st.TransposeLists(self, "transpose[stress->motion]", self.stress_lists, self.motion.count)
-        # the stress work equals minus the force's work only with the compatible force
-        self.staggered_energy = scene.energy_scheme == "compatible" and scene.momentum == "compatible"
-        self.correction = None
-        if scene.momentum == "compatible":
-            stages += [self.stress_lists, self.transpose, self.fit]
-            if scene.integration_correction:
-                self.correction = st.IntegrationCorrection(self, self.stress_lists, self.transpose, self.fit,
-                                                           scene.integration_correction)
-                stages.append(self.correction)
-            stages.append(st.CompatibleMomentum(self, self.transpose, self.fit,
-                                                self.contact.normal if self.contact else None,
-                                                self.contact.face_e if self.contact else None,
-                                                self.correction))
-        else:
-            stages += [self.stress_lists, self.transpose, self.fit, st.DirectMomentum(self, self.transpose)]
-        if scene.hourglass is not None:
-            query = st.PairQuery(self.motion, scene.hourglass.support_scale, self.device)
-            self.pair_lists = search(self, "neighbors[motion->motion]", query, self.motion, guess, 2)
-            hourglass = st.Hourglass(self, self.transpose, self.pair_lists, self.stress_lists)
-            stages += [self.pair_lists, hourglass]
-        self.stress_stress_lists = None
-        if scene.density_update == "stress_lattice":
-            self.stress_stress_lists = search(self, "neighbors[stress->stress]", self.stress, self.stress, guess, 3)
-            stages.append(self.stress_stress_lists)
-        if self.staggered_energy:
-            stages.append(st.StressPowerHeating(self, self.stress_lists, self.fit, self.correction, old=True))
-        stages.append(st.Kick(self))
-        if self.staggered_energy and scene.hourglass is not None:
-            stages.append(st.HourglassHeating(self, hourglass))
-        stages.append(st.Deformation(self, self.stress_lists, self.fit, self.correction))
-        if self.contact is not None:
-            stages.append(self.contact)
-        if self.staggered_energy:
-            stages.append(st.StressPowerHeating(self, self.stress_lists, self.fit, self.correction))
-        if isinstance(scene.viscosity, ScalarViscosity):
-            stages.append(st.ScalarViscosityStage(self))
-        elif isinstance(scene.viscosity, TensorViscosity):
-            stages.append(st.TensorViscosityStage(self))
-        elif isinstance(scene.viscosity, SwitchedTensorViscosity):
-            stages.append(st.SwitchedTensorViscosityStage(self))
-        stages.append(st.Continuity(self))
-        if self.support_tracker is not None:
-            stages.append(self.support_tracker)
-        self.eos_stages = []
-        for b, body in enumerate(scene.bodies):
-            if isinstance(body.material, IdealGas):
-                self.eos_stages.append(st.IdealGasStage(self, b))
-            elif isinstance(body.material, Solid):  # strength (if any), then EOS
-                self.eos_stages += st.solid_stages(self, b)
-            else:  # pragma: no cover - validated earlier
-                raise TypeError(f"bodies[{b}].material: unsupported material {type(body.material).__name__}")
-        stages += self.eos_stages
-        if self.stress.has_surface_constraints:
-            self.surface_stage = st.SurfaceStress(self, self.fit, self.contact)
-            stages.append(self.surface_stage)
-            if self.contact is not None:
-                self.contact.surface_stage = self.surface_stage
-        else:
-            self.surface_stage = None
-        stages.append(st.Drift(self))
-        self.body_keep_out = None
-        if self.contact is not None and any(isinstance(bc, Contact) for bc in scene.boundary_conditions):
-            self.body_keep_out = st.BodyKeepOut(self, self.contact)
-            stages.append(self.body_keep_out)
-        walls = [bc for bc in scene.boundary_conditions if isinstance(bc, RigidWall)]
-        self.wall_keep_out = st.WallKeepOut(self, walls) if walls else None
-        if self.wall_keep_out is not None:
-            stages.append(self.wall_keep_out)
-        stages.append(st.Guards(self))
-        st.link_refresh_partners(self)
+        builder, stages, plan = build_step(self.ctx, self.neighbor_search, capacity or 32)
+        self.staggered_energy = staggered_energy(self.scene)
+        for key in ("timestep", "stress_lists", "transpose", "fit", "contact", "correction", "pair_lists",
+                    "stress_stress_lists", "body_keep_out", "wall_keep_out"):
+            setattr(self, key, builder.get(key))
+        self.motion_lists = None
+        self.support_tracker = builder.get("support")
+        self.surface_stage = builder.get("surface")
+        self.eos_stages = builder.get("materials")
         self.graph = StepGraph(stages, self.device)
+        #: the step's carried and constant fields (wsph.step.check_step)
+        self.step_plan = plan
+
+    def named_arrays(self) -> dict:
+        """Every registered field this run holds, ``{name: array}`` (:func:`wsph.step.named_arrays`)."""
+        from .step import named_arrays
+
+        return named_arrays(self.ctx, self.graph.stages)
 
     def _all_lists(self):
         return [l for l in (self.motion_lists, self.stress_lists, self.pair_lists, self.stress_stress_lists)
@@ -342,17 +203,10 @@ class Simulation:
                     stage.launch()
 
     def _state_arrays(self) -> list:
-        m, s = self.motion, self.stress
-        return ([getattr(m, f) for f in m.state_fields] + [getattr(s, f) for f in s.state_fields]
-                + [self.fit.min_spacing, self.clock, self.steps]
-                + (list(self.surface_stage.checkpoint_arrays().values()) if self.surface_stage is not None else [])
-                + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else [])
-                + (list(self.support_tracker.checkpoint_arrays().values()) if self.support_tracker is not None
-                   else [])
-                + (self.correction.state_arrays() if self.correction is not None else [])
-                + self.budget.arrays()
-                + ([self.wall_keep_out.absorbed] if self.wall_keep_out is not None else [])
-                + ([self.body_keep_out.absorbed] if self.body_keep_out is not None else []))
+        """The arrays of the last good state: the step's carried fields (but the lists, which
+        are rebuilt from the positions)."""
+        named = self.named_arrays()
+        return [named[name] for name in self.step_plan.kept()]
 
     # ------------------------------------------------------------------ running
     def _keep_good_state(self):
@@ -485,24 +339,13 @@ class Simulation:
 
     # ------------------------------------------------------------------ checkpoint / restart
     def checkpoint_arrays(self) -> dict:
-        """Every device array that carries information from one step to the next.
+        """Every device array that carries information from one step to the next:
+        ``{"motion": {name: array}, "stress": {name: array}, "stages": {group: {name: array}}}``,
+        the step's carried fields (:func:`wsph.step.checkpoint_groups`). Clock, step counter
+        and neighbour capacities are written beside these (:func:`wsph.io.hdf5.write_state`)."""
+        from .step import checkpoint_groups
 
-        ``{"motion": {name: array}, "stress": {name: array}, "stages": {stage: {name: array}}}``.
-        The particle sets' ``state_fields`` plus the arrays a step overwrites before reading
-        (kept so a state file is a complete picture); a stage that keeps arrays between steps
-        lists them in a ``checkpoint_arrays()`` method of its own. Clock, step counter and
-        neighbour capacities are written beside these (:func:`wsph.io.hdf5.write_state`).
-        """
-        m, s = self.motion, self.stress
-        motion = dict.fromkeys(tuple(m.state_fields) + ("acceleration", "density"))
-        stress = dict.fromkeys(tuple(s.state_fields) + ("density_old",))
-        stages = {"energy budget": self.budget.checkpoint_arrays()}
-        for stage in self.graph.stages:
-            kept = getattr(stage, "checkpoint_arrays", None)
-            if kept is not None:
-                stages[stage.name] = dict(kept())
-        return {"motion": {f: getattr(m, f) for f in motion}, "stress": {f: getattr(s, f) for f in stress},
-                "stages": stages}
+        return checkpoint_groups(self.graph.stages, self.step_plan, self.named_arrays())
 
     def neighbor_capacities(self) -> dict:
         return {lists.name: lists.capacity for lists in self._all_lists()}
@@ -541,7 +384,7 @@ class Simulation:
                 arr.assign(data["stages"][stage_name][name])
         self.clock.assign(data["clock"])
         self.steps.assign(data["steps"])
-        self.fault.assign(np.array([0, 2**31 - 1, 2**31 - 1, 2**31 - 1, 0, 0, 0, 0], dtype=np.int32))
+        self.fault.assign(np.array(FAULT_START, dtype=np.int32))
         self.fault_time.zero_()
         self.overflow.zero_()
         attrs = data["attrs"]
@@ -566,15 +409,13 @@ class Simulation:
 
     # ------------------------------------------------------------------ diagnostics
     def fields(self) -> dict:
-        """Host copies of the state, ``{"motion": {...}, "stress": {...}}`` (numpy arrays)."""
-        m, s = self.motion, self.stress
-        motion = {f: getattr(m, f).numpy() for f in ("positions", "velocity", "acceleration", "mass", "spacing",
-                                                     "density")}
-        stress = {f: getattr(s, f).numpy() for f in ("positions", "velocity", "velocity_gradient", "density",
-                                                     "energy", "pressure", "sound_speed", "stress",
-                                                     "viscous_stress", "mass", "spacing", "boundary")}
-        stress.update({f: getattr(s, f).numpy() for f in s.solid_fields})
-        return {"motion": motion, "stress": stress}
+        """Host copies of the state, ``{"motion": {...}, "stress": {...}}`` (numpy arrays): the
+        registry's output fields (wsph/fields.py) the run allocates."""
+        from .fields import set_fields
+
+        return {name: {f.attribute: getattr(particles, f.attribute).numpy()
+                       for f in set_fields(name, self.scene) if f.output}
+                for name, particles in (("motion", self.motion), ("stress", self.stress))}
 
     def energy_budget(self) -> dict:
         """Kinetic, internal and total energy [Mbar cc] (geometry-weighted, see wsph.lattice),

@@ -1,0 +1,45 @@
+"""Launcher of :mod:`wsph.kernels.strength`: the deviatoric stress of a body with strength."""
+
+from __future__ import annotations
+
+import warp as wp
+
+from .base import Stage, _body_views
+
+
+class StrengthStage(Stage):
+    """Deviatoric stress of one body: Jaumann-rate elasticity, radial return, flow stress.
+
+    Runs after continuity (it needs rho^{n+1}) and before the body's EOS stage, which adds
+    the deviatoric work it leaves in ``deviatoric_work`` and assembles ``-p I + S``.
+    """
+
+    def __init__(self, ctx, body: int):
+        from ..kernels import strength as k
+
+        self.k = k
+        self.kernels = (k.strength_update,)
+        self.ctx = ctx
+        self.body = body
+        self.name = f"strength[{ctx.scene.bodies[body].name}]"
+        self.views = _body_views(ctx, body, ("velocity_gradient", "density", "density_old", "deviatoric_stress",
+                                             "plastic_strain", "plastic_work", "deviatoric_work"))
+        a, b = ctx.stress.ranges[body]
+        self.n = b - a
+        model = ctx.scene.bodies[body].material.strength
+        # the kernel's A, B, n, C, m, T_room, T_melt, rate0, beta/c_v, H of the model (wsph.materials)
+        self.params = list(model.kernel_parameters())
+        self.params = [float(model.shear_modulus)] + [float(p) for p in self.params]
+        self.reads = ("run.clock", "stress.velocity_gradient", "stress.density", "stress.density_old",
+                      "stress.deviatoric_stress", "stress.plastic_strain", "stress.plastic_work")
+        self.writes = ("stress.deviatoric_stress", "stress.plastic_strain", "stress.plastic_work",
+                       "stress.deviatoric_work")
+
+    def initialise(self):
+        pass  # S, eps_p and W_p start at zero (allocated so)
+
+    def launch(self):
+        v, ctx = self.views, self.ctx
+        wp.launch(self.k.strength_update, dim=self.n, device=ctx.device,
+                  inputs=[ctx.clock, v["velocity_gradient"], v["density"], v["density_old"]] + self.params
+                  + [v["deviatoric_stress"], v["plastic_strain"], v["plastic_work"], v["deviatoric_work"]])
