@@ -85,7 +85,7 @@ def test_riemann_state_is_the_acoustic_jump():
     """u*, s* of the kernel's Warp functions against the closed form and the jump conditions."""
     import warp as wp
 
-    from wsph.kernels import contact as k
+    from wsph.kernels import contact_face as k
 
     @wp.kernel
     def evaluate(inp: wp.array(dtype=wp.float64), out: wp.array(dtype=wp.float64)):

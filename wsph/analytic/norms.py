@@ -220,10 +220,9 @@ def peak_position(r, values, refine: bool = True) -> tuple[float, float]:
 
     Parameters
     ----------
-    r : array_like, shape (N,)
-        Radii in cm, any order.
-    values : array_like, shape (N,)
-        Field values at ``r``.
+    r, values : array_like, shape (N,)
+        Radii in cm (any order) and the field values there, as for
+        :func:`shock_position`.
     refine : bool
         Whether to apply the parabolic refinement (default True).
 

@@ -305,16 +305,8 @@ def sedov_alpha(gamma: float = 1.4, geometry="spherical") -> float:
     planar (twice the half-slab value 0.5387 of the Kamm & Timmes 2007
     convention; see the module docstring).  gamma = 5/3: 0.493590 spherical.
 
-    Parameters
-    ----------
-    gamma : float
-        Ratio of specific heats, > 1 (and < 7 for spherical geometry).
-    geometry : {"planar", "cylindrical", "spherical"} or {1, 2, 3}
-
-    Returns
-    -------
-    float
-        alpha (dimensionless).  Computed once per (gamma, geometry) and cached.
+    ``gamma`` and ``geometry`` as for :func:`sedov_solution`.  Returns alpha
+    (dimensionless), computed once per (gamma, geometry) and cached.
     """
     n = _geometry_dimension(geometry)
     gamma = _check_sedov_gamma(gamma, n)
@@ -370,26 +362,27 @@ def sedov_solution(r, t, energy, rho0: float = 1.0, gamma: float = 1.4,
     energy = _check_positive("energy", energy)
     rho0 = _check_positive("rho0", rho0)
     r = _check_radii(r)
-    shape = r.shape
-    r = r.reshape(-1)
-
     prof = _similarity_profile(gamma, n)
-    alpha = prof.alpha
+    shock_radius, shock_speed = 0.0, math.inf
+    if t > 0.0:
+        shock_radius = (energy / (prof.alpha * rho0)) ** (1.0 / (n + 2)) * t ** (2.0 / (n + 2))
+        shock_speed = 2.0 * shock_radius / ((n + 2) * t)
+    fields = _blast_fields(prof, r.reshape(-1), shock_radius, shock_speed, rho0, gamma)
+    out = {name: values.reshape(r.shape) for name, values in fields.items()}
+    out.update(shock_radius=float(shock_radius), shock_speed=float(shock_speed), alpha=prof.alpha)
+    return out
 
+
+def _blast_fields(prof: _Profile, r: np.ndarray, shock_radius: float, shock_speed: float, rho0: float,
+                  gamma: float) -> dict:
+    """``rho``, ``u``, ``p``, ``e`` at the radii ``r`` (N,) [cm]: the similarity profile up to
+    ``shock_radius`` [cm] (none when it is 0: the blast at t = 0), the background outside."""
     rho = np.full(r.shape, rho0, dtype=float)
     u = np.zeros(r.shape, dtype=float)
     p = np.zeros(r.shape, dtype=float)
     e = np.zeros(r.shape, dtype=float)
-    if t == 0.0:
-        return {"rho": rho.reshape(shape), "u": u.reshape(shape), "p": p.reshape(shape),
-                "e": e.reshape(shape), "shock_radius": 0.0, "shock_speed": math.inf,
-                "alpha": alpha}
-
-    shock_radius = (energy / (alpha * rho0)) ** (1.0 / (n + 2)) * t ** (2.0 / (n + 2))
-    shock_speed = 2.0 * shock_radius / ((n + 2) * t)
-
     inside = r <= shock_radius
-    if np.any(inside):
+    if shock_radius > 0.0 and np.any(inside):
         xi = r[inside] / shock_radius
         ln_r, phi, pres = _reduced_state(prof, xi)
         rho[inside] = rho0 * np.exp(ln_r)
@@ -399,7 +392,4 @@ def sedov_solution(r, t, energy, rho0: float = 1.0, gamma: float = 1.4,
         # produce 0/0; it only overflows to +inf (at, or absurdly near, r = 0).
         with np.errstate(over="ignore"):
             e[inside] = shock_speed ** 2 * pres * np.exp(-ln_r) / (gamma - 1.0)
-
-    return {"rho": rho.reshape(shape), "u": u.reshape(shape), "p": p.reshape(shape),
-            "e": e.reshape(shape), "shock_radius": float(shock_radius),
-            "shock_speed": float(shock_speed), "alpha": alpha}
+    return {"rho": rho, "u": u, "p": p, "e": e}
