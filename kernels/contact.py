@@ -65,6 +65,7 @@ from .contact_face import (WALL_PARTNER, closest_on_segment, face_tangent_and_ve
                            wall_stress)
 from .guards import halted
 from .mls import complete_velocity_gradient
+from .views import ContactState, MlsFit, StressSet, UnprojectedStress
 
 
 
@@ -74,9 +75,8 @@ STRESS_RELAXATION = wp.constant(wp.float64(0.5))
 
 
 @wp.func
-def nearest_other_surface(grid: CellGrid, yi: wp.vec3d, radius: wp.float64, own_body: int,
-                          body: wp.array(dtype=wp.int32), contact_surface: wp.array(dtype=wp.int32),
-                          positions: wp.array(dtype=wp.vec3d)) -> int:
+def nearest_other_surface(grid: CellGrid, yi: wp.vec3d, radius: wp.float64, own_body: int, stress: StressSet,
+                          contact: ContactState) -> int:
     """The nearest contact-surface stress particle of a body other than ``own_body`` within
     ``radius`` [cm] of ``yi`` (-1: none). The grid is grouped by body, so only the other bodies'
     groups are visited; ties go to the smaller index (independent of the grid)."""
@@ -90,8 +90,8 @@ def nearest_other_surface(grid: CellGrid, yi: wp.vec3d, radius: wp.float64, own_
                 key = query_cell_key(grid, lo, hi, c, group)
                 for slot in range(grid.cell_start[key], grid.cell_end[key]):
                     j = grid.sorted_ids[slot]
-                    if contact_surface[j] != 0 and body[j] != own_body:
-                        d = positions[j] - yi
+                    if contact.contact_surface[j] != 0 and stress.body[j] != own_body:
+                        d = stress.positions[j] - yi
                         d2 = wp.dot(d, d)
                         if d2 < best_d2 or (d2 == best_d2 and best >= 0 and j < best):
                             best = j
@@ -100,68 +100,56 @@ def nearest_other_surface(grid: CellGrid, yi: wp.vec3d, radius: wp.float64, own_
 
 
 
+@wp.func
+def partner_candidate(i: int, grid: CellGrid, stress: StressSet, contact: ContactState, search_scale: wp.float64) -> int:
+    """Reset particle ``i``'s contact outputs; then its partner candidate: the nearest surface
+    particle of another contact body within ``search_scale h_i`` (-1: none, or ``i`` is not a
+    contact-surface particle)."""
+    reset_contact(i, contact)
+    if contact.contact_surface[i] == 0:
+        return -1
+    return nearest_other_surface(grid, stress.positions[i], search_scale * stress.spacing[i], stress.body[i], stress,
+                                 contact)
+
+
 @wp.kernel
 def contact_detect(
     grid: CellGrid,
     clock: wp.array(dtype=wp.float64),
-    positions: wp.array(dtype=wp.vec3d),
-    spacing: wp.array(dtype=wp.float64),
-    body: wp.array(dtype=wp.int32),
-    contact_surface: wp.array(dtype=wp.int32),
-    loop_prev: wp.array(dtype=wp.int32),
-    loop_next: wp.array(dtype=wp.int32),
-    free_prev: wp.array(dtype=wp.int32),
-    free_next: wp.array(dtype=wp.int32),
-    shear_free_mask: wp.array(dtype=wp.int32),
-    velocity: wp.array(dtype=wp.vec3d),
-    raw_stress: wp.array(dtype=wp.mat33d),
-    raw_viscous_stress: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    mass: wp.array(dtype=wp.float64),
+    stress: StressSet,
+    contact: ContactState,
+    raw: UnprojectedStress,
     search_scale: wp.float64,
     tolerance: wp.float64,
     dim: int,
     n_hoop: int,
-    contact_normal: wp.array(dtype=wp.vec3d),
-    contact_speed: wp.array(dtype=wp.float64),
-    contact_tangent: wp.array(dtype=wp.vec3d),
-    partner: wp.array(dtype=wp.vec2i),
-    partner_t: wp.array(dtype=wp.float64),
-    normal_velocities: wp.array(dtype=wp.vec2d),
-    gap: wp.array(dtype=wp.float64),
-    face_e: wp.array(dtype=wp.vec3d),
 ):
     """Partner segment, normal, Riemann state and activity of each contact-surface particle.
 
-    Outputs per stress particle: ``contact_normal`` (unit, A to B; zero when not in
-    contact), ``contact_speed`` [cm/us] the normal velocity to impose, ``partner`` (a, b) the
+    Outputs per stress particle (fields of ``contact``): ``normal`` (unit, A to B; zero when not
+    in contact), ``speed`` [cm/us] the normal velocity to impose, ``partner`` (a, b) the
     contact segment (-1, -1: none; -2, -2: a rigid wall, :func:`.rigid_wall.rigid_wall_detect`),
     ``partner_t``, ``normal_velocities`` (u_A, u_B) [cm/us] of this step before the constraint,
-    ``gap`` [cm] (large when no partner).
+    ``gap`` [cm] (large when no partner), ``tangent`` and ``face_e``.
     """
     i = wp.tid()
     if halted(grid.fault):
         return  # after a fault: nothing is searched in a blown-up state (the host restores)
-    reset_contact(i, contact_normal, contact_speed, contact_tangent, partner, partner_t, normal_velocities, gap,
-                  face_e)
-    if contact_surface[i] == 0:
-        return
-    yi = positions[i]
-    hi = spacing[i]
-    radius = search_scale * hi
-    best = nearest_other_surface(grid, yi, radius, body[i], body, contact_surface, positions)
+    best = partner_candidate(i, grid, stress, contact, search_scale)
     if best < 0:
         return
+    yi = stress.positions[i]
+    hi = stress.spacing[i]
     # the nearer of the two segments of B's polyline at the nearest particle
-    yj = positions[best]
-    pj = loop_prev[best]
-    nj = loop_next[best]
-    t_prev = closest_on_segment(yi, positions[pj], yj)
-    t_next = closest_on_segment(yi, yj, positions[nj])
-    q_prev = positions[pj] + t_prev * (yj - positions[pj])
-    q_next = yj + t_next * (positions[nj] - yj)
-    n_a = segment_normal(positions[loop_prev[i]], yi) + segment_normal(yi, positions[loop_next[i]])
+    yj = stress.positions[best]
+    pj = contact.loop_prev[best]
+    nj = contact.loop_next[best]
+    t_prev = closest_on_segment(yi, stress.positions[pj], yj)
+    t_next = closest_on_segment(yi, yj, stress.positions[nj])
+    q_prev = stress.positions[pj] + t_prev * (yj - stress.positions[pj])
+    q_next = yj + t_next * (stress.positions[nj] - yj)
+    n_a = segment_normal(stress.positions[contact.loop_prev[i]], yi) \
+        + segment_normal(yi, stress.positions[contact.loop_next[i]])
     la = wp.length(n_a)
     if la > wp.float64(0.0):
         n_a = n_a / la
@@ -171,8 +159,8 @@ def contact_detect(
     if wp.abs(d_next - d_prev) <= wp.float64(0.01) * hi:
         # (nearly) equidistant, e.g. both end at the nearest particle: take the segment that
         # faces i (the choice must not depend on which way B's polyline runs)
-        facing_prev = -wp.dot(segment_normal(positions[pj], yj), n_a)
-        facing_next = -wp.dot(segment_normal(yj, positions[nj]), n_a)
+        facing_prev = -wp.dot(segment_normal(stress.positions[pj], yj), n_a)
+        facing_next = -wp.dot(segment_normal(yj, stress.positions[nj]), n_a)
         use_next = facing_next > facing_prev
     a = pj
     b = best
@@ -183,23 +171,22 @@ def contact_detect(
         b = nj
         t = t_next
         p = q_next
-    n_b = segment_normal(positions[a], positions[b])
+    n_b = segment_normal(stress.positions[a], stress.positions[b])
     # A's side of the contact: of i's two segments the one that faces B's segment (at an edge
     # or a corner the other one belongs to the free surface, whose normal must not tilt n)
-    n_a, n_other, y_facing, y_other, other_free = facing_segment(i, yi, -n_b, positions, loop_prev, loop_next,
-                                                                 free_prev, free_next)
-    mask = shear_free_mask[i]
+    n_a, n_other, y_facing, y_other, other_free = facing_segment(i, yi, -n_b, stress, contact)
+    mask = stress.shear_free_mask[i]
     n = free_components(n_a - n_b, mask, dim)
     ln = wp.length(n)
     if ln <= wp.float64(1.0e-12):
         return
     n = n / ln
-    partner[i] = wp.vec2i(a, b)
-    partner_t[i] = t
+    contact.partner[i] = wp.vec2i(a, b)
+    contact.partner_t[i] = t
     w0 = wp.float64(1.0) - t
-    u_a = wp.dot(velocity[i], n)
-    u_b = wp.dot(w0 * velocity[a] + t * velocity[b], n)
-    normal_velocities[i] = wp.vec2d(u_a, u_b)
+    u_a = wp.dot(stress.velocity[i], n)
+    u_b = wp.dot(w0 * stress.velocity[a] + t * stress.velocity[b], n)
+    contact.normal_velocities[i] = wp.vec2d(u_a, u_b)
     g = wp.dot(p - yi, n)
     # the partner point must lie across the gap, not beside i: the offset along n alone would
     # call a point beside i "touching" or even "overlapping" (a folded edge of the mushroomed
@@ -208,12 +195,12 @@ def contact_detect(
     g_open = g
     if g > wp.float64(0.0):
         g_open = wp.length(p - yi)
-    gap[i] = g_open
+    contact.gap[i] = g_open
     dt = clock[1]
     if g_open - dt * (u_a - u_b) > tolerance * hi or lateral > tolerance * hi:
         return
-    z_a, s_a = own_state(i, n, density, sound_speed, raw_stress, raw_viscous_stress)
-    z_b, s_b = segment_state(a, b, t, n, density, sound_speed, raw_stress, raw_viscous_stress)
+    z_a, s_a = own_state(i, n, stress, raw)
+    z_b, s_b = segment_state(a, b, t, n, stress, raw)
     # compressive contact, or surfaces still approaching (they would cross within the step
     # though the acoustic estimate says they separate: kinematics decides, no traction then)
     if riemann_stress(z_a, z_b, s_a, s_b, u_a, u_b) >= wp.float64(0.0) and u_a <= u_b:
@@ -222,11 +209,11 @@ def contact_detect(
     if dt > wp.float64(0.0):
         # close a gap in this step (half from each side); undo at most tolerance h of overlap
         correction = wp.float64(0.5) * wp.max(g, wp.float64(0.0)) / dt
-    contact_normal[i] = n
+    contact.normal[i] = n
     tangent, e_face = face_tangent_and_vector(yi, n, n_a, n_other, y_facing, y_other, other_free, mask, dim,
-                                              mass[i] / density[i], hi, n_hoop)
-    contact_tangent[i] = tangent
-    face_e[i] = e_face
+                                              stress.mass[i] / stress.density[i], hi, n_hoop)
+    contact.tangent[i] = tangent
+    contact.face_e[i] = e_face
     # the acoustic velocity u* = mean + (s_B - s_A) / (z_A + z_B), its stress term relaxed: it is
     # what makes the two face particles' own normal stresses agree (without it nothing does: the
     # imposed traction is their mean, and each face stress drifts, one up, one down, 2.9 times
@@ -234,11 +221,11 @@ def contact_detect(
     # per step is c dt |e'| / 2 on each side, about 1 (the seed's Taylor rods lost their time
     # step). Scaled to a gain of STRESS_RELAXATION / 2 per side, the difference s_B - s_A falls by
     # that fraction each step.
-    gain = sound_speed[i] * dt * wp.length(e_face)
+    gain = stress.sound_speed[i] * dt * wp.length(e_face)
     relax = wp.float64(1.0)
     if gain > STRESS_RELAXATION:
         relax = STRESS_RELAXATION / gain
-    contact_speed[i] = (z_a * u_a + z_b * u_b + relax * (s_b - s_a)) / (z_a + z_b) + correction
+    contact.speed[i] = (z_a * u_a + z_b * u_b + relax * (s_b - s_a)) / (z_a + z_b) + correction
 
 
 
@@ -252,27 +239,12 @@ CONTACT_LATERAL_3D = wp.constant(wp.float64(0.75))
 def contact_detect_3d(
     grid: CellGrid,
     clock: wp.array(dtype=wp.float64),
-    positions: wp.array(dtype=wp.vec3d),
-    spacing: wp.array(dtype=wp.float64),
-    body: wp.array(dtype=wp.int32),
-    contact_surface: wp.array(dtype=wp.int32),
-    shear_free_mask: wp.array(dtype=wp.int32),
-    velocity: wp.array(dtype=wp.vec3d),
-    raw_stress: wp.array(dtype=wp.mat33d),
-    raw_viscous_stress: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    fit_dbar: wp.array(dtype=wp.vec3d),
+    stress: StressSet,
+    contact: ContactState,
+    raw: UnprojectedStress,
+    fit: MlsFit,
     search_scale: wp.float64,
     tolerance: wp.float64,
-    contact_normal: wp.array(dtype=wp.vec3d),
-    contact_speed: wp.array(dtype=wp.float64),
-    contact_tangent: wp.array(dtype=wp.vec3d),
-    partner: wp.array(dtype=wp.vec2i),
-    partner_t: wp.array(dtype=wp.float64),
-    normal_velocities: wp.array(dtype=wp.vec2d),
-    gap: wp.array(dtype=wp.float64),
-    face_e: wp.array(dtype=wp.vec3d),
 ):
     """3D body-body contact (no surface mesh): the outputs of :func:`contact_detect`.
 
@@ -290,120 +262,101 @@ def contact_detect_3d(
     i = wp.tid()
     if halted(grid.fault):
         return
-    reset_contact(i, contact_normal, contact_speed, contact_tangent, partner, partner_t, normal_velocities, gap,
-                  face_e)
-    if contact_surface[i] == 0:
-        return
-    yi = positions[i]
-    hi = spacing[i]
-    radius = search_scale * hi
-    best = nearest_other_surface(grid, yi, radius, body[i], body, contact_surface, positions)
+    best = partner_candidate(i, grid, stress, contact, search_scale)
     if best < 0:
         return
-    mask = shear_free_mask[i]
-    outward = free_components(-fit_dbar[i], mask, 3)
+    yi = stress.positions[i]
+    hi = stress.spacing[i]
+    mask = stress.shear_free_mask[i]
+    outward = free_components(-fit.dbar[i], mask, 3)
     n_a = unit_or_zero(outward)
-    n_b = unit_or_zero(free_components(-fit_dbar[best], shear_free_mask[best], 3))
+    n_b = unit_or_zero(free_components(-fit.dbar[best], stress.shear_free_mask[best], 3))
     n = free_components(n_a - n_b, mask, 3)
     ln = wp.length(n)
     if ln <= wp.float64(1.0e-12):
         return
     n = n / ln
-    partner[i] = wp.vec2i(best, best)
-    partner_t[i] = wp.float64(0.0)
-    u_a = wp.dot(velocity[i], n)
-    u_b = wp.dot(velocity[best], n)
-    normal_velocities[i] = wp.vec2d(u_a, u_b)
-    d = positions[best] - yi
+    contact.partner[i] = wp.vec2i(best, best)
+    contact.partner_t[i] = wp.float64(0.0)
+    u_a = wp.dot(stress.velocity[i], n)
+    u_b = wp.dot(stress.velocity[best], n)
+    contact.normal_velocities[i] = wp.vec2d(u_a, u_b)
+    d = stress.positions[best] - yi
     g = wp.dot(d, n)
     lateral = wp.length(d - g * n)
-    gap[i] = g
+    contact.gap[i] = g
     dt = clock[1]
     if g - dt * (u_a - u_b) > tolerance * hi or lateral > CONTACT_LATERAL_3D * hi:
         return
-    z_a, s_a = own_state(i, n, density, sound_speed, raw_stress, raw_viscous_stress)
-    z_b, s_b = own_state(best, n, density, sound_speed, raw_stress, raw_viscous_stress)
+    z_a, s_a = own_state(i, n, stress, raw)
+    z_b, s_b = own_state(best, n, stress, raw)
     if riemann_stress(z_a, z_b, s_a, s_b, u_a, u_b) >= wp.float64(0.0) and u_a <= u_b:
         return
     correction = wp.float64(0.0)
     if dt > wp.float64(0.0):
         correction = wp.float64(0.5) * wp.max(g, wp.float64(0.0)) / dt
-    contact_normal[i] = n
-    contact_speed[i] = (z_a * u_a + z_b * u_b) / (z_a + z_b) + correction
-    contact_tangent[i] = wall_edge_tangent_3d(n, outward, mask)
-    face_e[i] = -(wp.float64(2.0) / hi) * n
+    contact.normal[i] = n
+    contact.speed[i] = (z_a * u_a + z_b * u_b) / (z_a + z_b) + correction
+    contact.tangent[i] = wall_edge_tangent_3d(n, outward, mask)
+    contact.face_e[i] = -(wp.float64(2.0) / hi) * n
 
 
 
 @wp.kernel
 def contact_velocity(
-    positions: wp.array(dtype=wp.vec3d),
-    spacing: wp.array(dtype=wp.float64),
-    contact_normal: wp.array(dtype=wp.vec3d),
-    contact_speed: wp.array(dtype=wp.float64),
-    fit_e: wp.array(dtype=wp.vec3d),
-    face_e: wp.array(dtype=wp.vec3d),
+    stress: StressSet,
+    contact: ContactState,
+    fit: MlsFit,
     dim: int,
     n_hoop: int,
-    velocity: wp.array(dtype=wp.vec3d),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
 ):
     """Impose the contact normal velocity [cm/us] on the stress particle and correct L [1/us]:
     ``L <- L - dv_s e'^T`` with the face vector ``e'`` of :func:`.contact_face.face_gradient_vector` (the
     fit's own ``e`` passed too small a force to the body) where it is set (rigid walls), the
     fit's ``e`` where ``face_e`` is zero (contact between bodies)."""
     i = wp.tid()
-    n = contact_normal[i]
+    n = contact.normal[i]
     if wp.length_sq(n) < wp.float64(0.25):
         return
-    vs = velocity[i]
-    dv = (contact_speed[i] - wp.dot(vs, n)) * n
+    vs = stress.velocity[i]
+    dv = (contact.speed[i] - wp.dot(vs, n)) * n
     vs = vs + dv
-    e_used = face_e[i]
+    e_used = contact.face_e[i]
     if wp.length_sq(e_used) == wp.float64(0.0):
-        e_used = fit_e[i]
-    lg = velocity_gradient[i] - wp.outer(dv, e_used)
-    lg = complete_velocity_gradient(lg, vs, positions[i][0], spacing[i], dim, n_hoop)
-    velocity[i] = vs
-    velocity_gradient[i] = lg
+        e_used = fit.e[i]
+    lg = stress.velocity_gradient[i] - wp.outer(dv, e_used)
+    lg = complete_velocity_gradient(lg, vs, stress.positions[i][0], stress.spacing[i], dim, n_hoop)
+    stress.velocity[i] = vs
+    stress.velocity_gradient[i] = lg
 
 
 @wp.kernel
 def contact_stress(
-    contact_normal: wp.array(dtype=wp.vec3d),
-    contact_tangent: wp.array(dtype=wp.vec3d),
-    partner: wp.array(dtype=wp.vec2i),
-    partner_t: wp.array(dtype=wp.float64),
-    normal_velocities: wp.array(dtype=wp.vec2d),
-    raw_stress: wp.array(dtype=wp.mat33d),
-    raw_viscous_stress: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    stress: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
-    contact_traction: wp.array(dtype=wp.float64),
+    contact: ContactState,
+    raw: UnprojectedStress,
+    stress: StressSet,
 ):
     """Frictionless contact stress [Mbar]: normal traction s* from the step's unprojected
-    stresses, zero shear traction. ``contact_traction`` records s* (0 where not in contact)."""
+    stresses, zero shear traction. ``contact.traction`` records s* (0 where not in contact)."""
     i = wp.tid()
-    contact_traction[i] = wp.float64(0.0)
-    n = contact_normal[i]
+    contact.traction[i] = wp.float64(0.0)
+    n = contact.normal[i]
     if wp.length_sq(n) < wp.float64(0.25):
         return
-    ab = partner[i]
-    u = normal_velocities[i]
-    z_a, s_a = own_state(i, n, density, sound_speed, raw_stress, raw_viscous_stress)
+    ab = contact.partner[i]
+    u = contact.normal_velocities[i]
+    z_a, s_a = own_state(i, n, stress, raw)
     s_star = wp.float64(0.0)
     if ab[0] == WALL_PARTNER:
         s_star = wp.min(wall_stress(z_a, s_a, u[0]), wp.float64(0.0))
     else:
-        z_b, s_b = segment_state(ab[0], ab[1], partner_t[i], n, density, sound_speed, raw_stress, raw_viscous_stress)
+        z_b, s_b = segment_state(ab[0], ab[1], contact.partner_t[i], n, stress, raw)
         s_star = wp.min(riemann_stress(z_a, z_b, s_a, s_b, u[0], u[1]), wp.float64(0.0))
-    tangent = contact_tangent[i]
+    tangent = contact.tangent[i]
     proj = wp.identity(n=3, dtype=wp.float64) - wp.outer(n, n) - wp.outer(tangent, tangent)
-    stress[i] = proj * raw_stress[i] * proj + s_star * wp.outer(n, n)
-    viscous_stress[i] = proj * raw_viscous_stress[i] * proj
-    contact_traction[i] = s_star
+    stress.stress[i] = proj * raw.raw_stress[i] * proj + s_star * wp.outer(n, n)
+    stress.viscous_stress[i] = proj * raw.raw_viscous_stress[i] * proj
+    contact.traction[i] = s_star
 
 
 

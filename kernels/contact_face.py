@@ -16,6 +16,7 @@ Everything here is a ``wp.func``: the kernels that use it are in the modules nam
 import warp as wp
 
 from .boundary import free_components, segment_normal
+from .views import ContactState, StressSet, UnprojectedStress
 
 #: partner code (both ends of the partner "segment") of a particle in contact with a rigid wall
 WALL_PARTNER = wp.constant(-2)
@@ -57,66 +58,51 @@ def wall_stress(z_a: wp.float64, s_a: wp.float64, u_a: wp.float64) -> wp.float64
 
 
 @wp.func
-def own_state(i: int, n: wp.vec3d, density: wp.array(dtype=wp.float64), sound_speed: wp.array(dtype=wp.float64),
-              raw_stress: wp.array(dtype=wp.mat33d), raw_viscous_stress: wp.array(dtype=wp.mat33d)):
+def own_state(i: int, n: wp.vec3d, stress: StressSet, raw: UnprojectedStress):
     """Impedance ``z = rho c`` [Mbar us/cm] and normal stress ``s = n . (sigma + Q) . n`` [Mbar]
     of stress particle ``i`` (the step's unprojected stresses)."""
-    return density[i] * sound_speed[i], normal_component(raw_stress[i] + raw_viscous_stress[i], n)
+    return stress.density[i] * stress.sound_speed[i], normal_component(raw.raw_stress[i] + raw.raw_viscous_stress[i], n)
 
 
 @wp.func
-def segment_state(a: int, b: int, t: wp.float64, n: wp.vec3d, density: wp.array(dtype=wp.float64),
-                  sound_speed: wp.array(dtype=wp.float64), raw_stress: wp.array(dtype=wp.mat33d),
-                  raw_viscous_stress: wp.array(dtype=wp.mat33d)):
+def segment_state(a: int, b: int, t: wp.float64, n: wp.vec3d, stress: StressSet, raw: UnprojectedStress):
     """Impedance and normal stress of the partner segment ``a -> b`` at parameter ``t``: the
     linear interpolation ``(1 - t) f_a + t f_b`` of its two particles' (see :func:`own_state`)."""
     w0 = wp.float64(1.0) - t
-    z_b = w0 * density[a] * sound_speed[a] + t * density[b] * sound_speed[b]
-    s_b = w0 * normal_component(raw_stress[a] + raw_viscous_stress[a], n) \
-        + t * normal_component(raw_stress[b] + raw_viscous_stress[b], n)
+    z_b = w0 * stress.density[a] * stress.sound_speed[a] + t * stress.density[b] * stress.sound_speed[b]
+    s_b = w0 * normal_component(raw.raw_stress[a] + raw.raw_viscous_stress[a], n) \
+        + t * normal_component(raw.raw_stress[b] + raw.raw_viscous_stress[b], n)
     return z_b, s_b
 
 
 @wp.func
-def reset_contact(
-    i: int,
-    contact_normal: wp.array(dtype=wp.vec3d),
-    contact_speed: wp.array(dtype=wp.float64),
-    contact_tangent: wp.array(dtype=wp.vec3d),
-    partner: wp.array(dtype=wp.vec2i),
-    partner_t: wp.array(dtype=wp.float64),
-    normal_velocities: wp.array(dtype=wp.vec2d),
-    gap: wp.array(dtype=wp.float64),
-    face_e: wp.array(dtype=wp.vec3d),
-):
+def reset_contact(i: int, contact: ContactState):
     """Particle ``i`` not in contact: zero normal, speed, tangent and face vector, no partner,
     gap 1e30 cm."""
-    contact_normal[i] = wp.vec3d(0.0, 0.0, 0.0)
-    contact_speed[i] = wp.float64(0.0)
-    contact_tangent[i] = wp.vec3d(0.0, 0.0, 0.0)
-    partner[i] = wp.vec2i(-1, -1)
-    partner_t[i] = wp.float64(0.0)
-    normal_velocities[i] = wp.vec2d(0.0, 0.0)
-    gap[i] = wp.float64(1.0e30)
-
-
-    face_e[i] = wp.vec3d(0.0, 0.0, 0.0)
+    contact.normal[i] = wp.vec3d(0.0, 0.0, 0.0)
+    contact.speed[i] = wp.float64(0.0)
+    contact.tangent[i] = wp.vec3d(0.0, 0.0, 0.0)
+    contact.partner[i] = wp.vec2i(-1, -1)
+    contact.partner_t[i] = wp.float64(0.0)
+    contact.normal_velocities[i] = wp.vec2d(0.0, 0.0)
+    contact.gap[i] = wp.float64(1.0e30)
+    contact.face_e[i] = wp.vec3d(0.0, 0.0, 0.0)
 
 
 @wp.func
-def facing_segment(i: int, yi: wp.vec3d, towards: wp.vec3d, positions: wp.array(dtype=wp.vec3d),
-                   loop_prev: wp.array(dtype=wp.int32), loop_next: wp.array(dtype=wp.int32),
-                   free_prev: wp.array(dtype=wp.int32), free_next: wp.array(dtype=wp.int32)):
+def facing_segment(i: int, yi: wp.vec3d, towards: wp.vec3d, stress: StressSet, contact: ContactState):
     """2D: of surface particle ``i``'s two polyline segments, the one whose outward normal
     points more along ``towards`` (the partner's direction) is in contact; at an edge or a
     corner the other belongs to the free surface. Returns (outward normal of the facing
     segment, that of the other, the facing and the other neighbour's positions [cm], whether
     the other segment is a free surface)."""
-    na_prev = segment_normal(positions[loop_prev[i]], yi)
-    na_next = segment_normal(yi, positions[loop_next[i]])
+    y_prev = stress.positions[contact.loop_prev[i]]
+    y_next = stress.positions[contact.loop_next[i]]
+    na_prev = segment_normal(y_prev, yi)
+    na_next = segment_normal(yi, y_next)
     if wp.dot(na_next, towards) > wp.dot(na_prev, towards):
-        return na_next, na_prev, positions[loop_next[i]], positions[loop_prev[i]], free_prev[i] >= 0
-    return na_prev, na_next, positions[loop_prev[i]], positions[loop_next[i]], free_next[i] >= 0
+        return na_next, na_prev, y_next, y_prev, stress.surface_prev[i] >= 0
+    return na_prev, na_next, y_prev, y_next, stress.surface_next[i] >= 0
 
 
 @wp.func

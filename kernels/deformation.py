@@ -39,6 +39,7 @@ import warp as wp
 from .constraints import impose_prescribed
 from .mirror import MirrorPlanes, entry_code, entry_index, image_position, reflect_tensor, reflect_vector
 from .mls import complete_velocity_gradient, moment_inverse, mls_weight, smallest_spacing, spacing_tensor
+from .views import Correction, MlsFit, MotionSet, Rows, StressSet
 
 
 @wp.func
@@ -48,13 +49,12 @@ def intercept_weight(d: wp.vec3d, w: wp.float64, wsum: wp.float64, dbar: wp.vec3
 
 
 @wp.func
-def correction_value(entry: int, d: wp.vec3d, correction: wp.array(dtype=wp.vec3d),
-                     correction_moment: wp.array(dtype=wp.mat33d)) -> wp.vec3d:
+def correction_value(entry: int, d: wp.vec3d, correction: Correction) -> wp.vec3d:
     """``f = xi - Xi d`` of the neighbour list ``entry`` at offset ``d`` [cm], in the frame of
     the (possibly mirrored) image the list entry stands for."""
     code = entry_code(entry)
     j = entry_index(entry)
-    return reflect_vector(correction[j], code) - reflect_tensor(correction_moment[j], code) * d
+    return reflect_vector(correction.xi[j], code) - reflect_tensor(correction.xi_m[j], code) * d
 
 
 @wp.func
@@ -68,60 +68,45 @@ def correction_weight(d: wp.vec3d, w: wp.float64, f: wp.vec3d, mean: wp.vec3d, s
 
 @wp.kernel
 def correction_fit(
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress_spacing: wp.array(dtype=wp.float64),
-    neighbors: wp.array2d(dtype=wp.int32),
-    neighbor_count: wp.array(dtype=wp.int32),
-    motion_positions: wp.array(dtype=wp.vec3d),
-    correction: wp.array(dtype=wp.vec3d),
-    correction_moment: wp.array(dtype=wp.mat33d),
+    stress: StressSet,
+    rows: Rows,
+    motion: MotionSet,
+    field: Correction,
     planes: MirrorPlanes,
-    fit_minv: wp.array(dtype=wp.mat33d),
-    fit_dbar: wp.array(dtype=wp.vec3d),
-    fit_wsum: wp.array(dtype=wp.float64),
-    mean: wp.array(dtype=wp.vec3d),
-    slope: wp.array(dtype=wp.mat33d),
+    fit: MlsFit,
 ):
     """Weighted linear least-squares fit ``mean + slope (d - dbar)`` of the correction values
     ``f = xi - Xi d`` of each stress particle's neighbours (the weights and moment matrix of
     :func:`stress_fit_geometry`)."""
     s = wp.tid()
-    n = wp.min(neighbor_count[s], neighbors.shape[1])
-    ys = stress_positions[s]
-    hs = stress_spacing[s]
-    dbar = fit_dbar[s]
+    n = wp.min(rows.count[s], rows.neighbors.shape[1])
+    ys = stress.positions[s]
+    hs = stress.spacing[s]
+    dbar = fit.dbar[s]
     xsum = wp.vec3d(0.0, 0.0, 0.0)
     for k in range(n):
-        entry = neighbors[s, k]
-        d = image_position(entry, motion_positions, planes) - ys
-        xsum += mls_weight(d, hs) * correction_value(entry, d, correction, correction_moment)
-    xbar = xsum / fit_wsum[s]
+        entry = rows.neighbors[s, k]
+        d = image_position(entry, motion.positions, planes) - ys
+        xsum += mls_weight(d, hs) * correction_value(entry, d, field)
+    xbar = xsum / fit.wsum[s]
     moment = wp.mat33d(0.0)
     for k in range(n):
-        entry = neighbors[s, k]
-        d = image_position(entry, motion_positions, planes) - ys
-        xi = correction_value(entry, d, correction, correction_moment)
+        entry = rows.neighbors[s, k]
+        d = image_position(entry, motion.positions, planes) - ys
+        xi = correction_value(entry, d, field)
         moment += mls_weight(d, hs) * wp.outer(xi - xbar, d - dbar)
-    mean[s] = xbar
-    slope[s] = moment * fit_minv[s]
+    field.mean[s] = xbar
+    field.slope[s] = moment * fit.minv[s]
 
 
 @wp.kernel
 def stress_fit_geometry(
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress_spacing: wp.array(dtype=wp.float64),
-    weight_map: wp.array(dtype=wp.mat33d),
-    neighbors: wp.array2d(dtype=wp.int32),
-    neighbor_count: wp.array(dtype=wp.int32),
-    motion_positions: wp.array(dtype=wp.vec3d),
+    stress: StressSet,
+    fit: MlsFit,
+    rows: Rows,
+    motion: MotionSet,
     planes: MirrorPlanes,
     dim: int,
-    fit_b: wp.array(dtype=wp.mat33d),
-    fit_minv: wp.array(dtype=wp.mat33d),
-    fit_dbar: wp.array(dtype=wp.vec3d),
-    fit_wsum: wp.array(dtype=wp.float64),
-    fit_e: wp.array(dtype=wp.vec3d),
-    fit_min_spacing: wp.array(dtype=wp.float64),
 ):
     """Per stress particle: B [cm], M^-1 [cm], dbar [cm], W [cm^-3], e [cm^-2], and the
     smallest principal spacing [cm] of its neighbourhood (:func:`.mls.spacing_tensor`).
@@ -130,14 +115,14 @@ def stress_fit_geometry(
     identity (the isotropic 1/r^3 weight) except with the support that follows the stretch
     (:mod:`.support`, ``G = Bhat^-1/2``, the weight of the offset's reference length)."""
     s = wp.tid()
-    n = wp.min(neighbor_count[s], neighbors.shape[1])
-    ys = stress_positions[s]
-    hs = stress_spacing[s]
-    gmap = weight_map[s]
+    n = wp.min(rows.count[s], rows.neighbors.shape[1])
+    ys = stress.positions[s]
+    hs = stress.spacing[s]
+    gmap = fit.weight_map[s]
     wsum = wp.float64(0.0)
     dsum = wp.vec3d(0.0, 0.0, 0.0)
     for k in range(n):
-        d = image_position(neighbors[s, k], motion_positions, planes) - ys
+        d = image_position(rows.neighbors[s, k], motion.positions, planes) - ys
         w = mls_weight(gmap * d, hs)
         wsum += w
         dsum += w * d
@@ -145,7 +130,7 @@ def stress_fit_geometry(
     m = wp.mat33d(0.0)
     b = wp.mat33d(0.0)
     for k in range(n):
-        d = image_position(neighbors[s, k], motion_positions, planes) - ys
+        d = image_position(rows.neighbors[s, k], motion.positions, planes) - ys
         w = mls_weight(gmap * d, hs)
         dd = d - dbar
         m += w * wp.outer(dd, dd)
@@ -153,38 +138,24 @@ def stress_fit_geometry(
     binv = moment_inverse(b, dim)
     esum = wp.vec3d(0.0, 0.0, 0.0)
     for k in range(n):
-        d = image_position(neighbors[s, k], motion_positions, planes) - ys
+        d = image_position(rows.neighbors[s, k], motion.positions, planes) - ys
         esum += mls_weight(gmap * d, hs) * (binv * d)
-    fit_b[s] = binv
-    fit_minv[s] = moment_inverse(m, dim)
-    fit_dbar[s] = dbar
-    fit_wsum[s] = wsum
-    fit_e[s] = esum
-    fit_min_spacing[s] = smallest_spacing(spacing_tensor(b, hs, dim), dim)
+    fit.b[s] = binv
+    fit.minv[s] = moment_inverse(m, dim)
+    fit.dbar[s] = dbar
+    fit.wsum[s] = wsum
+    fit.e[s] = esum
+    fit.min_spacing[s] = smallest_spacing(spacing_tensor(b, hs, dim), dim)
 
 
 @wp.kernel
 def stress_velocity_gradient(
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress_spacing: wp.array(dtype=wp.float64),
-    weight_map: wp.array(dtype=wp.mat33d),
-    neighbors: wp.array2d(dtype=wp.int32),
-    neighbor_count: wp.array(dtype=wp.int32),
-    motion_positions: wp.array(dtype=wp.vec3d),
-    motion_velocity: wp.array(dtype=wp.vec3d),
+    stress: StressSet,
+    fit: MlsFit,
+    rows: Rows,
+    motion: MotionSet,
     planes: MirrorPlanes,
-    fit_b: wp.array(dtype=wp.mat33d),
-    fit_minv: wp.array(dtype=wp.mat33d),
-    fit_dbar: wp.array(dtype=wp.vec3d),
-    fit_wsum: wp.array(dtype=wp.float64),
-    fit_e: wp.array(dtype=wp.vec3d),
-    fixed_mask: wp.array(dtype=wp.int32),
-    fixed_velocity: wp.array(dtype=wp.vec3d),
-    correction: wp.array(dtype=wp.vec3d),
-    correction_moment: wp.array(dtype=wp.mat33d),
-    correction_mean: wp.array(dtype=wp.vec3d),
-    correction_slope: wp.array(dtype=wp.mat33d),
-    use_correction: int,
+    correction: Correction,
     dim: int,
     n_hoop: int,
     velocity: wp.array(dtype=wp.vec3d),
@@ -197,27 +168,27 @@ def stress_velocity_gradient(
     (module docstring); the arrays are then per motion / per stress particle, else unread.
     """
     s = wp.tid()
-    n = wp.min(neighbor_count[s], neighbors.shape[1])
-    ys = stress_positions[s]
-    hs = stress_spacing[s]
-    binv = fit_b[s]
-    minv = fit_minv[s]
-    dbar = fit_dbar[s]
-    wsum = fit_wsum[s]
+    n = wp.min(rows.count[s], rows.neighbors.shape[1])
+    ys = stress.positions[s]
+    hs = stress.spacing[s]
+    binv = fit.b[s]
+    minv = fit.minv[s]
+    dbar = fit.dbar[s]
+    wsum = fit.wsum[s]
     vs = wp.vec3d(0.0, 0.0, 0.0)
     g = wp.mat33d(0.0)
     for k in range(n):
-        entry = neighbors[s, k]
-        d = image_position(entry, motion_positions, planes) - ys
-        w = mls_weight(weight_map[s] * d, hs)  # the fit's weight (stress_fit_geometry)
-        va = reflect_vector(motion_velocity[entry_index(entry)], entry_code(entry))
+        entry = rows.neighbors[s, k]
+        d = image_position(entry, motion.positions, planes) - ys
+        w = mls_weight(fit.weight_map[s] * d, hs)  # the fit's weight (stress_fit_geometry)
+        va = reflect_vector(motion.velocity[entry_index(entry)], entry_code(entry))
         vs += intercept_weight(d, w, wsum, dbar, minv) * va
         g += w * wp.outer(va, binv * d)
-        if use_correction != 0:
-            f = correction_value(entry, d, correction, correction_moment)
-            g += wp.outer(va, correction_weight(d, w, f, correction_mean[s], correction_slope[s], dbar))
-    vs = impose_prescribed(vs, fixed_mask[s], fixed_velocity[s], dim)
-    lg = g - wp.outer(vs, fit_e[s])
+        if correction.on != 0:
+            f = correction_value(entry, d, correction)
+            g += wp.outer(va, correction_weight(d, w, f, correction.mean[s], correction.slope[s], dbar))
+    vs = impose_prescribed(vs, stress.fixed_mask[s], stress.fixed_velocity[s], dim)
+    lg = g - wp.outer(vs, fit.e[s])
     lg = complete_velocity_gradient(lg, vs, ys[0], hs, dim, n_hoop)
     velocity[s] = vs
     velocity_gradient[s] = lg
@@ -227,11 +198,7 @@ def stress_velocity_gradient(
 def stress_power_heating(
     clock: wp.array(dtype=wp.float64),
     velocity_gradient: wp.array(dtype=wp.mat33d),
-    stress: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    mass: wp.array(dtype=wp.float64),
-    energy: wp.array(dtype=wp.float64),
+    stress: StressSet,
     heat: wp.array(dtype=wp.float64),
 ):
     """Half of the step's stress work into the specific energy [Mbar cc/g] (and ``heat`` [Mbar cc],
@@ -244,7 +211,8 @@ def stress_power_heating(
     round-off, the prescribed velocities' work apart (docs/exactness.md)."""
     s = wp.tid()
     dt_kick = wp.float64(0.5) * (clock[1] + clock[2])
-    volume = mass[s] / density[s]
-    work = wp.float64(0.5) * dt_kick * volume * wp.ddot(stress[s] + viscous_stress[s], velocity_gradient[s])
-    energy[s] = energy[s] + work / mass[s]
+    volume = stress.mass[s] / stress.density[s]
+    sigma = stress.stress[s] + stress.viscous_stress[s]
+    work = wp.float64(0.5) * dt_kick * volume * wp.ddot(sigma, velocity_gradient[s])
+    stress.energy[s] = stress.energy[s] + work / stress.mass[s]
     heat[s] = heat[s] + work

@@ -35,6 +35,7 @@ from .boundary import free_components, segment_normal
 from .cell_grid import CellGrid, query_cell_count, query_cell_key, query_high, query_low
 from .contact_face import closest_on_segment
 from .guards import halted
+from .views import ContactState, KeepOutState, MotionSet, StressSet
 
 
 @wp.func
@@ -74,31 +75,30 @@ def segment_candidate(y: wp.vec3d, a: int, b: int, positions: wp.array(dtype=wp.
 
 @wp.func
 def depth_in_other_body(grid: CellGrid, y: wp.vec3d, own_body: int, radius: wp.float64,
-                        positions: wp.array(dtype=wp.vec3d), body: wp.array(dtype=wp.int32),
-                        contact_surface: wp.array(dtype=wp.int32), surface_prev: wp.array(dtype=wp.int32),
-                        surface_next: wp.array(dtype=wp.int32)) -> wp.vec4d:
+                        positions: wp.array(dtype=wp.vec3d), stress: StressSet, contact: ContactState) -> wp.vec4d:
     """Nearest surface point of another contact body than ``own_body`` seen from ``y`` [cm]
-    (segments at surface stress particles within ``radius``): (x, y of the point, squared
-    distance, signed side); side < 0: ``y`` is inside that body. Squared distance 1e300: none."""
+    (segments at surface stress particles within ``radius``, with the stress particles at
+    ``positions``): (x, y of the point, squared distance, signed side); side < 0: ``y`` is
+    inside that body. Squared distance 1e300: none."""
     best = wp.vec4d(0.0, 0.0, 1.0e300, 0.0)
     lo = query_low(grid, y, radius)
     hi = query_high(grid, y, radius, lo)
     r2 = radius * radius
+    prev = stress.surface_prev
+    nxt = stress.surface_next
     for group in range(grid.groups):
         if group != own_body:
             for c in range(query_cell_count(lo, hi)):
                 key = query_cell_key(grid, lo, hi, c, group)
                 for slot in range(grid.cell_start[key], grid.cell_end[key]):
                     j = grid.sorted_ids[slot]
-                    if contact_surface[j] != 0 and body[j] != own_body:
+                    if contact.contact_surface[j] != 0 and stress.body[j] != own_body:
                         d = positions[j] - y
                         if wp.dot(d, d) <= r2:
-                            if surface_next[j] >= 0:
-                                best = segment_candidate(y, j, surface_next[j], positions, surface_prev, surface_next,
-                                                         best)
-                            if surface_prev[j] >= 0:
-                                best = segment_candidate(y, surface_prev[j], j, positions, surface_prev, surface_next,
-                                                         best)
+                            if nxt[j] >= 0:
+                                best = segment_candidate(y, j, nxt[j], positions, prev, nxt, best)
+                            if prev[j] >= 0:
+                                best = segment_candidate(y, prev[j], j, positions, prev, nxt, best)
     return best
 
 
@@ -120,46 +120,35 @@ def push_out(y: wp.vec3d, found: wp.vec4d, fraction: wp.float64, max_depth: wp.f
 @wp.kernel
 def keep_out_surface_closure(
     grid: CellGrid,
-    positions: wp.array(dtype=wp.vec3d),
-    body: wp.array(dtype=wp.int32),
-    contact_surface: wp.array(dtype=wp.int32),
-    surface_prev: wp.array(dtype=wp.int32),
-    surface_next: wp.array(dtype=wp.int32),
-    shear_free_mask: wp.array(dtype=wp.int32),
-    spacing: wp.array(dtype=wp.float64),
+    stress: StressSet,
+    contact: ContactState,
     radius: wp.float64,
     max_depth: wp.float64,
     dim: int,
-    closed: wp.array(dtype=wp.vec3d),
+    state: KeepOutState,
 ):
     """Step 1 (stress particles): ``closed[i]`` [cm] is ``positions[i]`` moved out of another
     body by half its depth for a contact-surface particle, ``positions[i]`` elsewhere."""
     i = wp.tid()
-    y = positions[i]
-    closed[i] = y
-    if halted(grid.fault) or contact_surface[i] == 0:
+    y = stress.positions[i]
+    state.closed[i] = y
+    if halted(grid.fault) or contact.contact_surface[i] == 0:
         return
-    found = depth_in_other_body(grid, y, body[i], radius, positions, body, contact_surface, surface_prev,
-                                surface_next)
-    closed[i] = y + push_out(y, found, wp.float64(0.5), max_depth * spacing[i], shear_free_mask[i], dim)
+    found = depth_in_other_body(grid, y, stress.body[i], radius, stress.positions, stress, contact)
+    state.closed[i] = y + push_out(y, found, wp.float64(0.5), max_depth * stress.spacing[i], stress.shear_free_mask[i],
+                                   dim)
 
 
 @wp.kernel
 def keep_out_stress(
     grid: CellGrid,
-    closed: wp.array(dtype=wp.vec3d),
-    body: wp.array(dtype=wp.int32),
-    keep_out: wp.array(dtype=wp.int32),
-    contact_surface: wp.array(dtype=wp.int32),
-    surface_prev: wp.array(dtype=wp.int32),
-    surface_next: wp.array(dtype=wp.int32),
-    shear_free_mask: wp.array(dtype=wp.int32),
-    spacing: wp.array(dtype=wp.float64),
+    state: KeepOutState,
+    stress: StressSet,
+    contact: ContactState,
     radius: wp.float64,
     max_depth: wp.float64,
     dim: int,
     movers: int,
-    positions: wp.array(dtype=wp.vec3d),
 ):
     """Step 2 (stress particles of the bodies with ``keep_out[i]`` 1): ``positions[i]`` [cm]
     becomes ``closed[i]``, put onto the other body's surface (of ``closed``) if still inside.
@@ -168,36 +157,24 @@ def keep_out_stress(
     i = wp.tid()
     if halted(grid.fault):
         return
-    y = closed[i]
-    if keep_out[i] != 0 and (movers < 0 or body[i] % 2 == movers):
-        found = depth_in_other_body(grid, y, body[i], radius, closed, body, contact_surface, surface_prev,
-                                    surface_next)
-        y = y + push_out(y, found, wp.float64(1.0), max_depth * spacing[i], shear_free_mask[i], dim)
-    positions[i] = y
+    y = state.closed[i]
+    if state.stress_flag[i] != 0 and (movers < 0 or stress.body[i] % 2 == movers):
+        found = depth_in_other_body(grid, y, stress.body[i], radius, state.closed, stress, contact)
+        y = y + push_out(y, found, wp.float64(1.0), max_depth * stress.spacing[i], stress.shear_free_mask[i], dim)
+    stress.positions[i] = y
 
 
 @wp.kernel
 def keep_out_motion_push(
     stress_grid: CellGrid,
     motion_grid: CellGrid,
-    closed: wp.array(dtype=wp.vec3d),
-    stress_body: wp.array(dtype=wp.int32),
-    contact_surface: wp.array(dtype=wp.int32),
-    surface_prev: wp.array(dtype=wp.int32),
-    surface_next: wp.array(dtype=wp.int32),
-    positions: wp.array(dtype=wp.vec3d),
-    velocity: wp.array(dtype=wp.vec3d),
-    mass: wp.array(dtype=wp.float64),
-    motion_body: wp.array(dtype=wp.int32),
-    keep_out: wp.array(dtype=wp.int32),
-    fixed_mask: wp.array(dtype=wp.int32),
-    spacing: wp.array(dtype=wp.float64),
+    state: KeepOutState,
+    stress: StressSet,
+    contact: ContactState,
+    motion: MotionSet,
     radius: wp.float64,
     max_depth: wp.float64,
     dim: int,
-    push: wp.array(dtype=wp.vec3d),
-    impulse: wp.array(dtype=wp.vec3d),
-    partner: wp.array(dtype=wp.int32),
 ):
     """Step 2 (motion particles): ``push[i]`` [cm] onto the other body's surface where ``i`` is
     inside it; ``partner[i]`` the nearest free motion particle of that body within ``radius``
@@ -205,19 +182,18 @@ def keep_out_motion_push(
     ``i`` (its partner takes minus it). Particles with prescribed velocity components are
     left alone (they neither give nor take an impulse)."""
     i = wp.tid()
-    push[i] = wp.vec3d(0.0, 0.0, 0.0)
-    impulse[i] = wp.vec3d(0.0, 0.0, 0.0)
-    partner[i] = -1
-    if halted(stress_grid.fault) or keep_out[i] == 0 or fixed_mask[i] != 0:
+    state.push[i] = wp.vec3d(0.0, 0.0, 0.0)
+    state.impulse[i] = wp.vec3d(0.0, 0.0, 0.0)
+    state.partner[i] = -1
+    if halted(stress_grid.fault) or state.motion_flag[i] == 0 or motion.fixed_mask[i] != 0:
         return
-    y = positions[i]
-    found = depth_in_other_body(stress_grid, y, motion_body[i], radius, closed, stress_body, contact_surface,
-                                surface_prev, surface_next)
-    dy = push_out(y, found, wp.float64(1.0), max_depth * spacing[i], 0, dim)
+    y = motion.positions[i]
+    found = depth_in_other_body(stress_grid, y, motion.body[i], radius, stress.positions, stress, contact)
+    dy = push_out(y, found, wp.float64(1.0), max_depth * motion.spacing[i], 0, dim)
     ld = wp.length(dy)
     if ld <= wp.float64(0.0):
         return
-    push[i] = dy
+    state.push[i] = dy
     n = dy / ld  # out of the other body
     # the other body: the one whose surface point was found (the nearest motion particle of a
     # body other than i's, which at a contact of two bodies is that one)
@@ -226,39 +202,33 @@ def keep_out_motion_push(
     lo = query_low(motion_grid, y, radius)
     hi = query_high(motion_grid, y, radius, lo)
     for group in range(motion_grid.groups):
-        if group != motion_body[i]:
+        if group != motion.body[i]:
             for c in range(query_cell_count(lo, hi)):
                 key = query_cell_key(motion_grid, lo, hi, c, group)
                 for slot in range(motion_grid.cell_start[key], motion_grid.cell_end[key]):
                     k = motion_grid.sorted_ids[slot]
-                    if keep_out[k] != 0 and fixed_mask[k] == 0 and motion_body[k] != motion_body[i]:
-                        d = positions[k] - y
+                    if state.motion_flag[k] != 0 and motion.fixed_mask[k] == 0 and motion.body[k] != motion.body[i]:
+                        d = motion.positions[k] - y
                         d2 = wp.dot(d, d)
                         if d2 < best_d2 or (d2 == best_d2 and best >= 0 and k < best):
                             best = k
                             best_d2 = d2
     if best < 0:
         return
-    w = wp.dot(velocity[i] - velocity[best], n)
+    w = wp.dot(motion.velocity[i] - motion.velocity[best], n)
     if w >= wp.float64(0.0):
         return  # already separating from the other body
-    mu = mass[i] * mass[best] / (mass[i] + mass[best])
-    partner[i] = best
-    impulse[i] = -mu * w * n
+    mu = motion.mass[i] * motion.mass[best] / (motion.mass[i] + motion.mass[best])
+    state.partner[i] = best
+    state.impulse[i] = -mu * w * n
 
 
 @wp.kernel
 def keep_out_motion_apply(
     motion_grid: CellGrid,
-    push: wp.array(dtype=wp.vec3d),
-    impulse: wp.array(dtype=wp.vec3d),
-    partner: wp.array(dtype=wp.int32),
-    mass: wp.array(dtype=wp.float64),
-    motion_body: wp.array(dtype=wp.int32),
+    state: KeepOutState,
+    motion: MotionSet,
     radius: wp.float64,
-    positions: wp.array(dtype=wp.vec3d),
-    velocity: wp.array(dtype=wp.vec3d),
-    absorbed: wp.array(dtype=wp.float64),
 ):
     """Step 3 (motion particles): position += push; velocity += (own impulse - the impulses of
     the particles that chose this one as partner) / mass, gathered in the grid's (index)
@@ -266,21 +236,21 @@ def keep_out_motion_apply(
     i = wp.tid()
     if halted(motion_grid.fault):
         return
-    y = positions[i]
-    j_total = impulse[i]
+    y = motion.positions[i]
+    j_total = state.impulse[i]
     lo = query_low(motion_grid, y, radius)
     hi = query_high(motion_grid, y, radius, lo)
     for group in range(motion_grid.groups):
-        if group != motion_body[i]:
+        if group != motion.body[i]:
             for c in range(query_cell_count(lo, hi)):
                 key = query_cell_key(motion_grid, lo, hi, c, group)
                 for slot in range(motion_grid.cell_start[key], motion_grid.cell_end[key]):
                     k = motion_grid.sorted_ids[slot]
-                    if partner[k] == i:
-                        j_total -= impulse[k]
-    positions[i] = y + push[i]
+                    if state.partner[k] == i:
+                        j_total -= state.impulse[k]
+    motion.positions[i] = y + state.push[i]
     if wp.length_sq(j_total) > wp.float64(0.0):
-        v = velocity[i]
-        v_new = v + j_total / mass[i]
-        absorbed[i] = absorbed[i] + wp.float64(0.5) * mass[i] * (wp.dot(v, v) - wp.dot(v_new, v_new))
-        velocity[i] = v_new
+        v = motion.velocity[i]
+        v_new = v + j_total / motion.mass[i]
+        state.absorbed[i] = state.absorbed[i] + wp.float64(0.5) * motion.mass[i] * (wp.dot(v, v) - wp.dot(v_new, v_new))
+        motion.velocity[i] = v_new

@@ -17,25 +17,17 @@ import warp as wp
 
 from .mirror import MirrorPlanes, entry_code, entry_index, image_position, reflect_point, reflect_tensor, reflect_vector
 from .mls import moment_inverse, mls_weight
+from .views import Correction, Csr, MlsFit, MotionSet, StressSet
 
 
 @wp.kernel
 def direct_acceleration(
-    motion_positions: wp.array(dtype=wp.vec3d),
-    motion_spacing: wp.array(dtype=wp.float64),
-    owner_offsets: wp.array(dtype=wp.int32),
-    owners: wp.array(dtype=wp.int32),
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
-    stress_density: wp.array(dtype=wp.float64),
-    stress_spacing: wp.array(dtype=wp.float64),
+    motion: MotionSet,
+    owners: Csr,
+    stress: StressSet,
     planes: MirrorPlanes,
     dim: int,
     n_hoop: int,
-    acceleration: wp.array(dtype=wp.vec3d),
-    motion_density: wp.array(dtype=wp.float64),
-    motion_spacing_out: wp.array(dtype=wp.float64),
 ):
     """The seed's eq. (1): an MLS stress divergence at each motion particle, over a symmetric neighbour relation.
 
@@ -54,30 +46,30 @@ def direct_acceleration(
     density [g/cc] (from the specific volume ``1/rho``, seed section 2.3) and spacing [cm].
     """
     a = wp.tid()
-    xa = motion_positions[a]
-    ha = motion_spacing[a]
-    start = owner_offsets[a]
-    end = owner_offsets[a + 1]
+    xa = motion.positions[a]
+    ha = motion.spacing[a]
+    start = owners.offsets[a]
+    end = owners.offsets[a + 1]
 
     wsum = wp.float64(0.0)
     dsum = wp.vec3d(0.0, 0.0, 0.0)
     for idx in range(start, end):
-        d = image_position(owners[idx], stress_positions, planes) - xa
-        w = mls_weight(d, stress_spacing[entry_index(owners[idx])])
+        d = image_position(owners.values[idx], stress.positions, planes) - xa
+        w = mls_weight(d, stress.spacing[entry_index(owners.values[idx])])
         wsum += w
         dsum += w * d
     if wsum <= wp.float64(0.0):
         # nobody sees this particle: no stress acts on it (a fault is flagged elsewhere if
         # that matters; a motion particle far outside every stencil carries no force)
-        acceleration[a] = wp.vec3d(0.0, 0.0, 0.0)
-        motion_spacing_out[a] = ha
+        motion.acceleration[a] = wp.vec3d(0.0, 0.0, 0.0)
+        motion.spacing[a] = ha
         return
     dbar = dsum / wsum
 
     m = wp.mat33d(0.0)
     for idx in range(start, end):
-        d = image_position(owners[idx], stress_positions, planes) - xa
-        w = mls_weight(d, stress_spacing[entry_index(owners[idx])])
+        d = image_position(owners.values[idx], stress.positions, planes) - xa
+        w = mls_weight(d, stress.spacing[entry_index(owners.values[idx])])
         dd = d - dbar
         m += w * wp.outer(dd, dd)
     minv = moment_inverse(m, dim)
@@ -88,18 +80,18 @@ def direct_acceleration(
     volume_mean = wp.float64(0.0)
     h_mean = wp.float64(0.0)
     for idx in range(start, end):
-        entry = owners[idx]
+        entry = owners.values[idx]
         j = entry_index(entry)
-        d = image_position(entry, stress_positions, planes) - xa
-        w = mls_weight(d, stress_spacing[j])
+        d = image_position(entry, stress.positions, planes) - xa
+        w = mls_weight(d, stress.spacing[j])
         g = minv * (d - dbar)
-        s_total = reflect_tensor(stress[j] + viscous_stress[j], entry_code(entry))
+        s_total = reflect_tensor(stress.stress[j] + stress.viscous_stress[j], entry_code(entry))
         div += w * (s_total * g)
         phi = w * (wp.float64(1.0) / wsum - wp.dot(dbar, g))
         s_here += phi * s_total
-        volume_here += phi / stress_density[j]
-        volume_mean += w / stress_density[j]
-        h_mean += w * stress_spacing[j]
+        volume_here += phi / stress.density[j]
+        volume_mean += w / stress.density[j]
+        h_mean += w * stress.spacing[j]
     # the intercept can undershoot at a steep one-sided boundary: fall back to the mean
     if volume_here <= wp.float64(0.0):
         volume_here = volume_mean / wsum
@@ -117,42 +109,24 @@ def direct_acceleration(
             if k < dim:
                 force[k] = force[k] + wp.float64(n_hoop) * s_here[0, k] / r
 
-    acceleration[a] = force / rho
-    motion_density[a] = rho
-    motion_spacing_out[a] = h_mean / wsum
+    motion.acceleration[a] = force / rho
+    motion.density[a] = rho
+    motion.spacing[a] = h_mean / wsum
 
 
 @wp.kernel
 def compatible_acceleration(
-    motion_positions: wp.array(dtype=wp.vec3d),
-    motion_mass: wp.array(dtype=wp.float64),
-    owner_offsets: wp.array(dtype=wp.int32),
-    owners: wp.array(dtype=wp.int32),
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress_spacing: wp.array(dtype=wp.float64),
-    stress_weight_map: wp.array(dtype=wp.mat33d),
-    stress: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
-    stress_density: wp.array(dtype=wp.float64),
-    stress_mass: wp.array(dtype=wp.float64),
-    fit_b: wp.array(dtype=wp.mat33d),
-    fit_minv: wp.array(dtype=wp.mat33d),
-    fit_dbar: wp.array(dtype=wp.vec3d),
-    fit_wsum: wp.array(dtype=wp.float64),
-    fit_e: wp.array(dtype=wp.vec3d),
-    stress_fixed_mask: wp.array(dtype=wp.int32),
+    motion: MotionSet,
+    owners: Csr,
+    stress: StressSet,
+    fit: MlsFit,
     stress_constraint_normal: wp.array(dtype=wp.vec3d),
     stress_constraint_e: wp.array(dtype=wp.vec3d),
-    correction: wp.array(dtype=wp.vec3d),
-    correction_moment: wp.array(dtype=wp.mat33d),
-    correction_mean: wp.array(dtype=wp.vec3d),
-    correction_slope: wp.array(dtype=wp.mat33d),
-    use_correction: int,
+    correction: Correction,
     base: wp.float64,
     planes: MirrorPlanes,
     dim: int,
     n_hoop: int,
-    acceleration: wp.array(dtype=wp.vec3d),
 ):
     """Force on each motion particle as the exact adjoint of the stress-particle MLS gradient.
 
@@ -179,32 +153,32 @@ def compatible_acceleration(
     force).
     """
     a = wp.tid()
-    xa = motion_positions[a]
+    xa = motion.positions[a]
     force = wp.vec3d(0.0, 0.0, 0.0)
-    for idx in range(owner_offsets[a], owner_offsets[a + 1]):
-        s = entry_index(owners[idx])
-        code = entry_code(owners[idx])
-        ys = stress_positions[s]
+    for idx in range(owners.offsets[a], owners.offsets[a + 1]):
+        s = entry_index(owners.values[idx])
+        code = entry_code(owners.values[idx])
+        ys = stress.positions[s]
         # owner s sees the image of a under the reflections of code; the force on that
         # image, reflected back, is the force on a (v_image = M v_a)
         d = reflect_point(xa, code, planes) - ys
-        w = mls_weight(stress_weight_map[s] * d, stress_spacing[s])  # the fit's weight
-        phi = base * w * (wp.float64(1.0) / fit_wsum[s] - wp.dot(fit_dbar[s], fit_minv[s] * (d - fit_dbar[s])))
-        bd = base * w * (fit_b[s] * d)
-        if use_correction != 0:
-            f = reflect_vector(correction[a], code) - reflect_tensor(correction_moment[a], code) * d
-            bd += w * (f - correction_mean[s] - correction_slope[s] * (d - fit_dbar[s]))
-        e = fit_e[s]
-        sig = stress[s] + viscous_stress[s]
-        volume = stress_mass[s] / stress_density[s]
-        mask = stress_fixed_mask[s]
+        w = mls_weight(fit.weight_map[s] * d, stress.spacing[s])  # the fit's weight
+        phi = base * w * (wp.float64(1.0) / fit.wsum[s] - wp.dot(fit.dbar[s], fit.minv[s] * (d - fit.dbar[s])))
+        bd = base * w * (fit.b[s] * d)
+        if correction.on != 0:
+            f = reflect_vector(correction.xi[a], code) - reflect_tensor(correction.xi_m[a], code) * d
+            bd += w * (f - correction.mean[s] - correction.slope[s] * (d - fit.dbar[s]))
+        e = fit.e[s]
+        sig = stress.stress[s] + stress.viscous_stress[s]
+        volume = stress.mass[s] / stress.density[s]
+        mask = stress.fixed_mask[s]
         # hoop stress sum and whether the particle sits on the axis / at the centre
         hoop = wp.float64(0.0)
         for k in range(3):
             if k >= dim and k < dim + n_hoop:
                 hoop += sig[k, k]
         r = ys[0]
-        on_axis = r <= wp.float64(1.0e-9) * stress_spacing[s]
+        on_axis = r <= wp.float64(1.0e-9) * stress.spacing[s]
         image_force = wp.vec3d(0.0, 0.0, 0.0)
         nc = stress_constraint_normal[s]
         if wp.length_sq(nc) > wp.float64(0.25):
@@ -249,4 +223,4 @@ def compatible_acceleration(
                         dp += hoop * phi / r
                 image_force[alpha] = -volume * dp
         force += reflect_vector(image_force, code)
-    acceleration[a] = force / motion_mass[a]
+    motion.acceleration[a] = force / motion.mass[a]

@@ -33,6 +33,7 @@ import warp as wp
 from .deformation import correction_weight
 from .mirror import MirrorPlanes, entry_code, entry_index, reflect_point, reflect_tensor, reflect_vector
 from .mls import mls_weight
+from .views import CgState, Correction, Csr, MlsFit, MotionSet, StressSet
 
 RZ = 0
 PKP = 1
@@ -42,12 +43,11 @@ CG_SIZE = 3
 
 @wp.kernel
 def interior_set(
-    owner_offsets: wp.array(dtype=wp.int32),
-    owners: wp.array(dtype=wp.int32),
+    owners: Csr,
     stress_open: wp.array(dtype=wp.int32),
     stress_closed: wp.array(dtype=wp.vec3d),
     stress_closed_tangent: wp.array(dtype=wp.vec3d),
-    motion_fixed_mask: wp.array(dtype=wp.int32),
+    motion: MotionSet,
     interior: wp.array(dtype=wp.int32),
 ):
     """interior[a] = 1 when motion particle ``a`` has no prescribed velocity and no stress
@@ -57,10 +57,10 @@ def interior_set(
     side, and its face vector carries the face's area into the constraint."""
     a = wp.tid()
     inside = 1
-    if motion_fixed_mask[a] != 0:
+    if motion.fixed_mask[a] != 0:
         inside = 0
-    for idx in range(owner_offsets[a], owner_offsets[a + 1]):
-        s = entry_index(owners[idx])
+    for idx in range(owners.offsets[a], owners.offsets[a + 1]):
+        s = entry_index(owners.values[idx])
         if stress_open[s] != 0:
             closed = wp.length_sq(stress_closed[s]) > wp.float64(0.25) \
                 and wp.length_sq(stress_closed_tangent[s]) < wp.float64(0.25)
@@ -90,34 +90,19 @@ def mask_vector(v: wp.vec3d, dim: int) -> wp.vec3d:
 
 @wp.kernel
 def correction_moments(
-    motion_positions: wp.array(dtype=wp.vec3d),
-    owner_offsets: wp.array(dtype=wp.int32),
-    owners: wp.array(dtype=wp.int32),
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress_spacing: wp.array(dtype=wp.float64),
-    stress_density: wp.array(dtype=wp.float64),
-    stress_mass: wp.array(dtype=wp.float64),
-    fit_b: wp.array(dtype=wp.mat33d),
-    fit_minv: wp.array(dtype=wp.mat33d),
-    fit_dbar: wp.array(dtype=wp.vec3d),
-    fit_wsum: wp.array(dtype=wp.float64),
-    fit_e: wp.array(dtype=wp.vec3d),
-    stress_fixed_mask: wp.array(dtype=wp.int32),
+    motion: MotionSet,
+    owners: Csr,
+    stress: StressSet,
+    fit: MlsFit,
     stress_constraint_normal: wp.array(dtype=wp.vec3d),
     stress_constraint_e: wp.array(dtype=wp.vec3d),
-    field: wp.array(dtype=wp.vec3d),
-    field_moment: wp.array(dtype=wp.mat33d),
-    field_mean: wp.array(dtype=wp.vec3d),
-    field_slope: wp.array(dtype=wp.mat33d),
+    field: Correction,
     base: wp.float64,
-    interior: wp.array(dtype=wp.int32),
-    inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
+    solve: CgState,
     moment_penalty: wp.float64,
     planes: MirrorPlanes,
     dim: int,
     n_hoop: int,
-    zeroth: wp.array(dtype=wp.vec3d),
-    first: wp.array(dtype=wp.mat33d),
 ):
     """For the correction ``(field, field_moment)`` (its per-stress fit in ``field_mean``,
     ``field_slope``): ``zeroth[a]`` = the compatible force of the stress ``-I`` with unit mass
@@ -127,24 +112,24 @@ def correction_moments(
     :func:`wsph.kernels.momentum.compatible_acceleration` term by term (``kappa``: the hoop
     rate of a particle on the axis, ``L_hoop = L_00``)."""
     a = wp.tid()
-    xa = motion_positions[a]
+    xa = motion.positions[a]
     force = wp.vec3d(0.0, 0.0, 0.0)
     moment = wp.mat33d(0.0)
-    for idx in range(owner_offsets[a], owner_offsets[a + 1]):
-        s = entry_index(owners[idx])
-        code = entry_code(owners[idx])
-        ys = stress_positions[s]
+    for idx in range(owners.offsets[a], owners.offsets[a + 1]):
+        s = entry_index(owners.values[idx])
+        code = entry_code(owners.values[idx])
+        ys = stress.positions[s]
         d = reflect_point(xa, code, planes) - ys
-        w = mls_weight(d, stress_spacing[s])
-        dbar = fit_dbar[s]
-        phi = base * w * (wp.float64(1.0) / fit_wsum[s] - wp.dot(dbar, fit_minv[s] * (d - dbar)))
-        f = reflect_vector(field[a], code) - reflect_tensor(field_moment[a], code) * d
-        delta = correction_weight(d, w, f, field_mean[s], field_slope[s], dbar)
-        bd = base * w * (fit_b[s] * d) + delta
-        e = fit_e[s]
-        volume = stress_mass[s] / stress_density[s]
-        mask = stress_fixed_mask[s]
-        on_axis = ys[0] <= wp.float64(1.0e-9) * stress_spacing[s]
+        w = mls_weight(d, stress.spacing[s])
+        dbar = fit.dbar[s]
+        phi = base * w * (wp.float64(1.0) / fit.wsum[s] - wp.dot(dbar, fit.minv[s] * (d - dbar)))
+        f = reflect_vector(field.xi[a], code) - reflect_tensor(field.xi_m[a], code) * d
+        delta = correction_weight(d, w, f, field.mean[s], field.slope[s], dbar)
+        bd = base * w * (fit.b[s] * d) + delta
+        e = fit.e[s]
+        volume = stress.mass[s] / stress.density[s]
+        mask = stress.fixed_mask[s]
+        on_axis = ys[0] <= wp.float64(1.0e-9) * stress.spacing[s]
         image_force = wp.vec3d(0.0, 0.0, 0.0)
         kappa_delta = delta
         nc = stress_constraint_normal[s]
@@ -197,37 +182,29 @@ def correction_moments(
         force += reflect_vector(image_force, code)
         moment += reflect_tensor(wp.outer(volume * kappa_delta, -d), code)
     # the first moments may change, at a cost: + eta D Xi (D the Jacobi diagonal of the Xi rows)
-    xm = field_moment[a]
-    dinv = inverse_diagonal_moment[a]
+    xm = field.xi_m[a]
+    dinv = solve.inverse_diagonal_m[a]
     for k in range(3):
         for l in range(3):
             if dinv[l] > wp.float64(0.0):
                 moment[k, l] = moment[k, l] + moment_penalty * xm[k, l] / dinv[l]
-    if interior[a] == 0:
+    if solve.interior[a] == 0:
         force = wp.vec3d(0.0, 0.0, 0.0)
         moment = wp.mat33d(0.0)
-    zeroth[a] = mask_vector(force, dim)
-    first[a] = mask_matrix(moment, dim)
+    solve.applied[a] = mask_vector(force, dim)
+    solve.applied_m[a] = mask_matrix(moment, dim)
 
 
 @wp.kernel
 def jacobi_diagonal(
-    motion_positions: wp.array(dtype=wp.vec3d),
-    owner_offsets: wp.array(dtype=wp.int32),
-    owners: wp.array(dtype=wp.int32),
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress_spacing: wp.array(dtype=wp.float64),
-    stress_density: wp.array(dtype=wp.float64),
-    stress_mass: wp.array(dtype=wp.float64),
-    fit_minv: wp.array(dtype=wp.mat33d),
-    fit_dbar: wp.array(dtype=wp.vec3d),
-    fit_wsum: wp.array(dtype=wp.float64),
-    interior: wp.array(dtype=wp.int32),
+    motion: MotionSet,
+    owners: Csr,
+    stress: StressSet,
+    fit: MlsFit,
+    solve: CgState,
     use_moments: int,
     planes: MirrorPlanes,
     n_hoop: int,
-    inverse_diagonal: wp.array(dtype=wp.vec3d),
-    inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
 ):
     """Inverse diagonal of K on the interior set (0 elsewhere), per component of ``xi``:
     ``sum_s V_s [W_s (1 - P_s)]_aa`` summed over every pair of list entries of ``s`` that are
@@ -240,44 +217,44 @@ def jacobi_diagonal(
     a = wp.tid()
     diag = wp.vec3d(0.0, 0.0, 0.0)
     diag_moment = wp.vec3d(0.0, 0.0, 0.0)
-    xa = motion_positions[a]
+    xa = motion.positions[a]
     ones = wp.vec3d(1.0, 1.0, 1.0)
     axis_factor = wp.vec3d(wp.float64(1 + n_hoop), 1.0, 1.0)
-    start = owner_offsets[a]
-    stop = owner_offsets[a + 1]
+    start = owners.offsets[a]
+    stop = owners.offsets[a + 1]
     for idx in range(start, stop):
-        s = entry_index(owners[idx])
-        code = entry_code(owners[idx])
-        d = reflect_point(xa, code, planes) - stress_positions[s]
-        w = mls_weight(d, stress_spacing[s])
-        dd = d - fit_dbar[s]
-        volume = stress_mass[s] / stress_density[s]
+        s = entry_index(owners.values[idx])
+        code = entry_code(owners.values[idx])
+        d = reflect_point(xa, code, planes) - stress.positions[s]
+        w = mls_weight(d, stress.spacing[s])
+        dd = d - fit.dbar[s]
+        volume = stress.mass[s] / stress.density[s]
         kappa = ones
-        if stress_positions[s][0] <= wp.float64(1.0e-9) * stress_spacing[s]:
+        if stress.positions[s][0] <= wp.float64(1.0e-9) * stress.spacing[s]:
             kappa = axis_factor
-        leverage = w * (wp.float64(1.0) / fit_wsum[s] + wp.dot(dd, fit_minv[s] * dd))
+        leverage = w * (wp.float64(1.0) / fit.wsum[s] + wp.dot(dd, fit.minv[s] * dd))
         term = volume * w * (wp.float64(1.0) - leverage)
         diag += term * kappa
         diag_moment += wp.max(term, wp.float64(0.0)) * wp.cw_mul(d, d)
         sign = reflect_vector(ones, code)
         # the other images of a in the same neighbourhood: -w w' (1/W + dd . M^-1 dd') M M'
         for other in range(start, stop):
-            if other != idx and entry_index(owners[other]) == s:
-                code2 = entry_code(owners[other])
-                d2 = reflect_point(xa, code2, planes) - stress_positions[s]
-                w2 = mls_weight(d2, stress_spacing[s])
-                cross = w * w2 * (wp.float64(1.0) / fit_wsum[s] + wp.dot(dd, fit_minv[s] * (d2 - fit_dbar[s])))
+            if other != idx and entry_index(owners.values[other]) == s:
+                code2 = entry_code(owners.values[other])
+                d2 = reflect_point(xa, code2, planes) - stress.positions[s]
+                w2 = mls_weight(d2, stress.spacing[s])
+                cross = w * w2 * (wp.float64(1.0) / fit.wsum[s] + wp.dot(dd, fit.minv[s] * (d2 - fit.dbar[s])))
                 diag -= volume * cross * wp.cw_mul(kappa, wp.cw_mul(sign, reflect_vector(ones, code2)))
     out = wp.vec3d(0.0, 0.0, 0.0)
     out_moment = wp.vec3d(0.0, 0.0, 0.0)
-    if interior[a] != 0:
+    if solve.interior[a] != 0:
         for k in range(3):
             if diag[k] > wp.float64(0.0):
                 out[k] = wp.float64(1.0) / diag[k]
             if use_moments != 0 and diag_moment[k] > wp.float64(1.0e-300):
                 out_moment[k] = wp.float64(1.0) / diag_moment[k]
-    inverse_diagonal[a] = out
-    inverse_diagonal_moment[a] = out_moment
+    solve.inverse_diagonal[a] = out
+    solve.inverse_diagonal_m[a] = out_moment
 
 
 @wp.func
@@ -291,28 +268,19 @@ def precondition(r: wp.vec3d, rm: wp.mat33d, dinv: wp.vec3d, dinv_moment: wp.vec
 
 @wp.kernel
 def start_residual(
-    residual_force: wp.array(dtype=wp.vec3d),
-    residual_moment: wp.array(dtype=wp.mat33d),
-    inverse_diagonal: wp.array(dtype=wp.vec3d),
-    inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
-    residual: wp.array(dtype=wp.vec3d),
-    residual_m: wp.array(dtype=wp.mat33d),
-    preconditioned: wp.array(dtype=wp.vec3d),
-    preconditioned_m: wp.array(dtype=wp.mat33d),
-    direction: wp.array(dtype=wp.vec3d),
-    direction_m: wp.array(dtype=wp.mat33d),
+    solve: CgState,
 ):
     """r = -(conditions), z = D^-1 r, p = z."""
     a = wp.tid()
-    r = -residual_force[a]
-    rm = -residual_moment[a]
-    z, zm = precondition(r, rm, inverse_diagonal[a], inverse_diagonal_moment[a])
-    residual[a] = r
-    residual_m[a] = rm
-    preconditioned[a] = z
-    preconditioned_m[a] = zm
-    direction[a] = z
-    direction_m[a] = zm
+    r = -solve.applied[a]
+    rm = -solve.applied_m[a]
+    z, zm = precondition(r, rm, solve.inverse_diagonal[a], solve.inverse_diagonal_m[a])
+    solve.residual[a] = r
+    solve.residual_m[a] = rm
+    solve.preconditioned[a] = z
+    solve.preconditioned_m[a] = zm
+    solve.direction[a] = z
+    solve.direction_m[a] = zm
 
 
 @wp.kernel
@@ -358,43 +326,31 @@ def safe_ratio(num: wp.float64, den: wp.float64) -> wp.float64:
 
 @wp.kernel
 def step_solution(
-    cg: wp.array(dtype=wp.float64),
-    direction: wp.array(dtype=wp.vec3d),
-    direction_m: wp.array(dtype=wp.mat33d),
-    applied: wp.array(dtype=wp.vec3d),
-    applied_m: wp.array(dtype=wp.mat33d),
-    inverse_diagonal: wp.array(dtype=wp.vec3d),
-    inverse_diagonal_moment: wp.array(dtype=wp.vec3d),
-    solution: wp.array(dtype=wp.vec3d),
-    solution_m: wp.array(dtype=wp.mat33d),
-    residual: wp.array(dtype=wp.vec3d),
-    residual_m: wp.array(dtype=wp.mat33d),
-    preconditioned: wp.array(dtype=wp.vec3d),
-    preconditioned_m: wp.array(dtype=wp.mat33d),
+    solve: CgState,
 ):
     """alpha = r.z / p.Kp; u += alpha p; r -= alpha Kp; z = D^-1 r."""
     a = wp.tid()
-    alpha = safe_ratio(cg[RZ], cg[PKP])
-    solution[a] = solution[a] + alpha * direction[a]
-    solution_m[a] = solution_m[a] + alpha * direction_m[a]
-    r = residual[a] - alpha * applied[a]
-    rm = residual_m[a] - alpha * applied_m[a]
-    residual[a] = r
-    residual_m[a] = rm
-    z, zm = precondition(r, rm, inverse_diagonal[a], inverse_diagonal_moment[a])
-    preconditioned[a] = z
-    preconditioned_m[a] = zm
+    alpha = safe_ratio(solve.cg[RZ], solve.cg[PKP])
+    solve.xi[a] = solve.xi[a] + alpha * solve.direction[a]
+    solve.xi_m[a] = solve.xi_m[a] + alpha * solve.direction_m[a]
+    r = solve.residual[a] - alpha * solve.applied[a]
+    rm = solve.residual_m[a] - alpha * solve.applied_m[a]
+    solve.residual[a] = r
+    solve.residual_m[a] = rm
+    z, zm = precondition(r, rm, solve.inverse_diagonal[a], solve.inverse_diagonal_m[a])
+    solve.preconditioned[a] = z
+    solve.preconditioned_m[a] = zm
 
 
 @wp.kernel
-def step_direction(cg: wp.array(dtype=wp.float64), preconditioned: wp.array(dtype=wp.vec3d),
-                   preconditioned_m: wp.array(dtype=wp.mat33d), direction: wp.array(dtype=wp.vec3d),
-                   direction_m: wp.array(dtype=wp.mat33d)):
+def step_direction(
+    solve: CgState,
+):
     """beta = r.z_new / r.z_old; p = z + beta p."""
     a = wp.tid()
-    beta = safe_ratio(cg[RZ_NEW], cg[RZ])
-    direction[a] = preconditioned[a] + beta * direction[a]
-    direction_m[a] = preconditioned_m[a] + beta * direction_m[a]
+    beta = safe_ratio(solve.cg[RZ_NEW], solve.cg[RZ])
+    solve.direction[a] = solve.preconditioned[a] + beta * solve.direction[a]
+    solve.direction_m[a] = solve.preconditioned_m[a] + beta * solve.direction_m[a]
 
 
 @wp.kernel

@@ -14,40 +14,23 @@ import warp as wp
 from .boundary import free_components
 from .contact_face import (WALL_PARTNER, face_tangent_and_vector, facing_segment, own_state, reset_contact,
                            wall_edge_tangent_3d, wall_stress)
+from .views import ContactState, MlsFit, StressSet, UnprojectedStress
 
 
 @wp.kernel
 def rigid_wall_detect(
     clock: wp.array(dtype=wp.float64),
-    positions: wp.array(dtype=wp.vec3d),
-    spacing: wp.array(dtype=wp.float64),
+    stress: StressSet,
     wall_side: wp.array(dtype=wp.int32),
     axis: int,
     position: wp.float64,
-    loop_prev: wp.array(dtype=wp.int32),
-    loop_next: wp.array(dtype=wp.int32),
-    free_prev: wp.array(dtype=wp.int32),
-    free_next: wp.array(dtype=wp.int32),
-    shear_free_mask: wp.array(dtype=wp.int32),
-    velocity: wp.array(dtype=wp.vec3d),
-    raw_stress: wp.array(dtype=wp.mat33d),
-    raw_viscous_stress: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    mass: wp.array(dtype=wp.float64),
-    fit_dbar: wp.array(dtype=wp.vec3d),
+    contact: ContactState,
+    raw: UnprojectedStress,
+    fit: MlsFit,
     tolerance: wp.float64,
     dim: int,
     n_hoop: int,
     after_pairs: int,
-    contact_normal: wp.array(dtype=wp.vec3d),
-    contact_speed: wp.array(dtype=wp.float64),
-    contact_tangent: wp.array(dtype=wp.vec3d),
-    partner: wp.array(dtype=wp.vec2i),
-    partner_t: wp.array(dtype=wp.float64),
-    normal_velocities: wp.array(dtype=wp.vec2d),
-    gap: wp.array(dtype=wp.float64),
-    face_e: wp.array(dtype=wp.vec3d),
 ):
     """Activity, normal and Riemann state of surface particles against one rigid wall
     ``x[axis] = position`` [cm]; ``wall_side[i]`` is +1 or -1 for the side particle ``i``'s body
@@ -68,55 +51,53 @@ def rigid_wall_detect(
     """
     i = wp.tid()
     if after_pairs == 0:
-        reset_contact(i, contact_normal, contact_speed, contact_tangent, partner, partner_t, normal_velocities, gap,
-                      face_e)
+        reset_contact(i, contact)
     side = wall_side[i]
     if side == 0:
         return
     if after_pairs == 1:
-        if wp.length_sq(contact_normal[i]) > wp.float64(0.25):
+        if wp.length_sq(contact.normal[i]) > wp.float64(0.25):
             return
-    yi = positions[i]
-    hi = spacing[i]
+    yi = stress.positions[i]
+    hi = stress.spacing[i]
     # the wall's normal, from the body towards the wall
     n = wp.vec3d(0.0, 0.0, 0.0)
     n[axis] = -wp.float64(side)
-    mask = shear_free_mask[i]
+    mask = stress.shear_free_mask[i]
     n = free_components(n, mask, dim)
     if wp.length(n) <= wp.float64(0.5):
         return  # the wall's normal is a direction the particle may not move in
     g = wp.float64(side) * (yi[axis] - position)
-    u_a = wp.dot(velocity[i], n)
+    u_a = wp.dot(stress.velocity[i], n)
     dt = clock[1]
     # the gap output is the smallest over the other bodies and walls
-    gap[i] = wp.min(gap[i], g)
+    contact.gap[i] = wp.min(contact.gap[i], g)
     # touching is judged on the gap to the body's mirror image in the wall, 2 g, as two bodies
     # meeting head-on judge the gap between them: the wall then acts as the mirrored body would
     if wp.float64(2.0) * (g - dt * u_a) > tolerance * hi:
         return
-    z_a, s_a = own_state(i, n, density, sound_speed, raw_stress, raw_viscous_stress)
+    z_a, s_a = own_state(i, n, stress, raw)
     if wall_stress(z_a, s_a, u_a) >= wp.float64(0.0) and u_a <= wp.float64(0.0):
         return
     correction = wp.float64(0.0)
     if dt > wp.float64(0.0):
         correction = wp.max(g, wp.float64(0.0)) / dt
-    contact_normal[i] = n
-    contact_speed[i] = correction
-    partner[i] = wp.vec2i(WALL_PARTNER, WALL_PARTNER)
-    partner_t[i] = wp.float64(0.0)
-    normal_velocities[i] = wp.vec2d(u_a, 0.0)
+    contact.normal[i] = n
+    contact.speed[i] = correction
+    contact.partner[i] = wp.vec2i(WALL_PARTNER, WALL_PARTNER)
+    contact.partner_t[i] = wp.float64(0.0)
+    contact.normal_velocities[i] = wp.vec2d(u_a, 0.0)
     if dim == 3:
-        contact_tangent[i] = wall_edge_tangent_3d(n, free_components(-fit_dbar[i], mask, dim), mask)
-        face_e[i] = -(wp.float64(2.0) / hi) * n
+        contact.tangent[i] = wall_edge_tangent_3d(n, free_components(-fit.dbar[i], mask, dim), mask)
+        contact.face_e[i] = -(wp.float64(2.0) / hi) * n
         return
     # a corner: of i's two segments the one that faces the wall is in contact; the other, if
     # free and turned away from the wall, keeps its traction-free direction
-    n_facing, n_other, y_facing, y_other, other_free = facing_segment(i, yi, n, positions, loop_prev, loop_next,
-                                                                      free_prev, free_next)
+    n_facing, n_other, y_facing, y_other, other_free = facing_segment(i, yi, n, stress, contact)
     tangent, e_face = face_tangent_and_vector(yi, n, n_facing, n_other, y_facing, y_other, other_free, mask, dim,
-                                              mass[i] / density[i], hi, n_hoop)
-    contact_tangent[i] = tangent
-    face_e[i] = e_face
+                                              stress.mass[i] / stress.density[i], hi, n_hoop)
+    contact.tangent[i] = tangent
+    contact.face_e[i] = e_face
 
 
 @wp.kernel

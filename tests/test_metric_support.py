@@ -14,8 +14,9 @@ import pytest
 import warp as wp
 
 from helpers import scene_args
-from test_mls import arrangement, fit, no_correction, no_planes, transpose
-from wsph.kernels import deformation, momentum
+from test_mls import arrangement, compatible_force, fit, fit_arrays, no_correction, no_planes, transpose
+from wsph.kernels import deformation
+from wsph.kernels.views import MlsFit, MotionSet, Rows, StressSet, view_of_arrays
 from wsph.kernels import support as ks
 from wsph.scenes import taylor_copper_rz as cu
 from wsph.simulation import Simulation
@@ -64,17 +65,17 @@ def metric_fit(device, dim, stress, motion, velocity, maps):
     ys, hs, nb, ct, xm = out["arrays"]
     ns = len(stress)
     gmap = wp.array(maps, dtype=wp.mat33d, device=device)
-    geo = [wp.zeros(ns, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
-           wp.zeros(ns, dtype=wp.vec3d, device=device), wp.zeros(ns, dtype=wp.float64, device=device),
-           wp.zeros(ns, dtype=wp.vec3d, device=device)]
+    geo = fit_arrays(ns, device)
+    stress_set = view_of_arrays(StressSet, positions=ys, spacing=hs, fixed_mask=wp.zeros(ns, dtype=wp.int32),
+                                fixed_velocity=wp.zeros(ns, dtype=wp.vec3d))
+    motion_set = view_of_arrays(MotionSet, positions=xm, velocity=wp.array(velocity, dtype=wp.vec3d, device=device))
+    fit_view, rows = view_of_arrays(MlsFit, weight_map=gmap, **geo), view_of_arrays(Rows, neighbors=nb, count=ct)
     wp.launch(deformation.stress_fit_geometry, dim=ns, device=device,
-              inputs=[ys, hs, gmap, nb, ct, xm, no_planes(), dim] + geo + [wp.zeros(ns, dtype=wp.float64)])
+              inputs=[stress_set, fit_view, rows, motion_set, no_planes(), dim])
     vs = wp.zeros(ns, dtype=wp.vec3d, device=device)
     lg = wp.zeros(ns, dtype=wp.mat33d, device=device)
     wp.launch(deformation.stress_velocity_gradient, dim=ns, device=device,
-              inputs=[ys, hs, gmap, nb, ct, xm, wp.array(velocity, dtype=wp.vec3d, device=device), no_planes()]
-              + geo + [wp.zeros(ns, dtype=wp.int32), wp.zeros(ns, dtype=wp.vec3d)] + no_correction(device)
-              + [dim, 0, vs, lg])
+              inputs=[stress_set, fit_view, rows, motion_set, no_planes(), no_correction(device), dim, 0, vs, lg])
     return dict(out, geo=geo, gmap=gmap, vs=vs.numpy(), L=lg.numpy(), isotropic_L=out["L"])
 
 
@@ -103,15 +104,8 @@ def test_metric_weights_keep_the_fit_exact_and_the_force_conservative(dim):
     sig[:, :, dim:] = 0
     vol = rng.uniform(0.5, 1.5, ns)
     offsets, values = transpose(device, out["nbr"], out["count"], nm)
-    ys, hs, nb, ct, xm = out["arrays"]
-    acc = wp.zeros(nm, dtype=wp.vec3d, device=device)
-    wp.launch(momentum.compatible_acceleration, dim=nm, device=device, inputs=[
-        xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs, out["gmap"],
-        wp.array(sig, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
-        wp.full(ns, 1.0, dtype=wp.float64, device=device), wp.array(vol, dtype=wp.float64, device=device)]
-        + out["geo"] + [wp.zeros(ns, dtype=wp.int32), wp.zeros(ns, dtype=wp.vec3d), wp.zeros(ns, dtype=wp.vec3d)]
-        + no_correction(device) + [1.0, no_planes(), dim, 0, acc])
-    force = acc.numpy()
+    force = compatible_force(device, dim, 0, out, offsets, values, sig, vol, np.zeros(ns, dtype=np.int32),
+                             weight_map=out["gmap"])
     power = np.sum(vol * np.einsum("sij,sij->s", sig, out["L"]))
     assert np.sum(force * velocity) == pytest.approx(-power, rel=1e-11, abs=1e-11)  # energy
     np.testing.assert_allclose(force.sum(axis=0), 0.0, atol=1e-10 * np.abs(force).max())  # momentum

@@ -11,13 +11,45 @@ import warp as wp
 from conftest import brute_force_lists, random_cloud
 from wsph.kernels import deformation, momentum, neighbors
 from wsph.kernels.mirror import CODE_BITS, MirrorPlanes
+from wsph.kernels.views import Correction, Csr, MlsFit, MotionSet, Rows, StressSet, view_of_arrays
 
 
+def no_correction(device):
+    """The integration-constraint correction, off (placeholder arrays)."""
+    return view_of_arrays(Correction, xi=wp.zeros(1, dtype=wp.vec3d, device=device),
+                          xi_m=wp.zeros(1, dtype=wp.mat33d, device=device),
+                          mean=wp.zeros(1, dtype=wp.vec3d, device=device),
+                          slope=wp.zeros(1, dtype=wp.mat33d, device=device), on=0)
 
-def no_correction(device) -> list:
-    """Placeholder arguments of the integration-constraint correction (off)."""
-    return [wp.zeros(1, dtype=wp.vec3d, device=device), wp.zeros(1, dtype=wp.mat33d, device=device),
-            wp.zeros(1, dtype=wp.vec3d, device=device), wp.zeros(1, dtype=wp.mat33d, device=device), 0]
+
+def fit_arrays(ns, device) -> dict:
+    """Output arrays of the fit geometry (:class:`MlsFit` fields but the weight map)."""
+    return dict(b=wp.zeros(ns, dtype=wp.mat33d, device=device), minv=wp.zeros(ns, dtype=wp.mat33d, device=device),
+                dbar=wp.zeros(ns, dtype=wp.vec3d, device=device), wsum=wp.zeros(ns, dtype=wp.float64, device=device),
+                e=wp.zeros(ns, dtype=wp.vec3d, device=device),
+                min_spacing=wp.zeros(ns, dtype=wp.float64, device=device))
+
+
+def compatible_force(device, dim, n_hoop, out, offsets, values, sig, vol, mask, weight_map=None):
+    """Acceleration of unit-mass motion particles under stress ``sig`` of particles of volume
+    ``vol`` (the fit ``out`` of :func:`fit`), by the compatible momentum kernel."""
+    ys, hs, nb, ct, xm = out["arrays"]
+    ns, nm = len(vol), xm.shape[0]
+    acc = wp.zeros(nm, dtype=wp.vec3d, device=device)
+    motion = view_of_arrays(MotionSet, positions=xm, mass=wp.full(nm, 1.0, dtype=wp.float64, device=device),
+                            acceleration=acc)
+    stress = view_of_arrays(StressSet, positions=ys, spacing=hs, stress=wp.array(sig, dtype=wp.mat33d, device=device),
+                            viscous_stress=wp.zeros(ns, dtype=wp.mat33d, device=device),
+                            density=wp.full(ns, 1.0, dtype=wp.float64, device=device),
+                            mass=wp.array(vol, dtype=wp.float64, device=device),
+                            fixed_mask=wp.array(mask, dtype=wp.int32, device=device))
+    fit_view = view_of_arrays(MlsFit, weight_map=out["eye"] if weight_map is None else weight_map, **out["geo"])
+    wp.launch(momentum.compatible_acceleration, dim=nm, device=device, inputs=[
+        motion, view_of_arrays(Csr, offsets=offsets, values=values), stress, fit_view,
+        wp.zeros(ns, dtype=wp.vec3d, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device),
+        no_correction(device), 1.0, no_planes(), dim, n_hoop])
+    return acc.numpy()
+
 
 def no_planes():
     return MirrorPlanes()  # flags = 0: no reflecting planes
@@ -47,22 +79,21 @@ def fit(device, dim, stress, motion, velocity, n_hoop=0, fixed_mask=None, radius
     nbr, count = ell(lists)
     ns = len(stress)
     arr = lambda a, t: wp.array(a, dtype=t, device=device)
-    geo = [wp.zeros(ns, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
-           wp.zeros(ns, dtype=wp.vec3d, device=device), wp.zeros(ns, dtype=wp.float64, device=device),
-           wp.zeros(ns, dtype=wp.vec3d, device=device)]
-    spacing_out = [wp.zeros(ns, dtype=wp.float64, device=device)]
+    geo = fit_arrays(ns, device)
     ys, hs = arr(stress, wp.vec3d), wp.full(ns, 1.0, dtype=wp.float64, device=device)
     nb, ct, xm = arr(nbr, wp.int32), arr(count, wp.int32), arr(motion, wp.vec3d)
     eye = wp.array(np.tile(np.eye(3), (ns, 1, 1)), dtype=wp.mat33d, device=device)  # isotropic weights
+    mask = np.zeros(ns, dtype=np.int32) if fixed_mask is None else fixed_mask
+    stress_set = view_of_arrays(StressSet, positions=ys, spacing=hs, fixed_mask=arr(mask, wp.int32),
+                                fixed_velocity=wp.zeros(ns, dtype=wp.vec3d, device=device))
+    motion_set = view_of_arrays(MotionSet, positions=xm, velocity=arr(velocity, wp.vec3d))
+    fit_view, rows = view_of_arrays(MlsFit, weight_map=eye, **geo), view_of_arrays(Rows, neighbors=nb, count=ct)
     wp.launch(deformation.stress_fit_geometry, dim=ns, device=device,
-              inputs=[ys, hs, eye, nb, ct, xm, no_planes(), dim] + geo + spacing_out)
+              inputs=[stress_set, fit_view, rows, motion_set, no_planes(), dim])
     vs = wp.zeros(ns, dtype=wp.vec3d, device=device)
     lg = wp.zeros(ns, dtype=wp.mat33d, device=device)
-    mask = np.zeros(ns, dtype=np.int32) if fixed_mask is None else fixed_mask
     wp.launch(deformation.stress_velocity_gradient, dim=ns, device=device,
-              inputs=[ys, hs, eye, nb, ct, xm, arr(velocity, wp.vec3d), no_planes()] + geo
-              + [arr(mask, wp.int32), wp.zeros(ns, dtype=wp.vec3d, device=device)] + no_correction(device)
-              + [dim, n_hoop, vs, lg])
+              inputs=[stress_set, fit_view, rows, motion_set, no_planes(), no_correction(device), dim, n_hoop, vs, lg])
     return dict(nbr=nbr, count=count, geo=geo, vs=vs.numpy(), L=lg.numpy(), arrays=(ys, hs, nb, ct, xm), eye=eye)
 
 
@@ -100,12 +131,15 @@ def test_direct_divergence_exact_for_linear_stress(device, dim):
     acc = wp.zeros(nm, dtype=wp.vec3d, device=device)
     rho = wp.zeros(nm, dtype=wp.float64, device=device)
     h = wp.full(nm, 1.0, dtype=wp.float64, device=device)
+    motion_set = view_of_arrays(MotionSet, positions=wp.array(motion, dtype=wp.vec3d, device=device), spacing=h,
+                                acceleration=acc, density=rho)
+    stress_set = view_of_arrays(StressSet, positions=wp.array(stress, dtype=wp.vec3d, device=device),
+                                stress=wp.array(sigma, dtype=wp.mat33d, device=device),
+                                viscous_stress=wp.zeros(ns, dtype=wp.mat33d, device=device),
+                                density=wp.full(ns, 2.0, dtype=wp.float64, device=device),
+                                spacing=wp.full(ns, 1.0, dtype=wp.float64, device=device))
     wp.launch(momentum.direct_acceleration, dim=nm, device=device, inputs=[
-        wp.array(motion, dtype=wp.vec3d, device=device), h, offsets, values,
-        wp.array(stress, dtype=wp.vec3d, device=device),
-        wp.array(sigma, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
-        wp.full(ns, 2.0, dtype=wp.float64, device=device), wp.full(ns, 1.0, dtype=wp.float64, device=device),
-        no_planes(), dim, 0, acc, rho, h])
+        motion_set, view_of_arrays(Csr, offsets=offsets, values=values), stress_set, no_planes(), dim, 0])
     np.testing.assert_allclose(acc.numpy() * 2.0, exact_div, rtol=0, atol=1e-11)
     np.testing.assert_allclose(rho.numpy(), 2.0, rtol=1e-12)
 
@@ -156,27 +190,11 @@ def test_compatible_force_is_adjoint_of_gradient(device, dim, n_hoop):
         sig[:, k, :k] = sig[:, :k, k] = 0
     vol = rng.uniform(0.5, 1.5, ns)
     offsets, values = transpose(device, out["nbr"], out["count"], nm)
-    ys, hs, nb, ct, xm = out["arrays"]
-    acc = wp.zeros(nm, dtype=wp.vec3d, device=device)
-    wp.launch(momentum.compatible_acceleration, dim=nm, device=device, inputs=[
-        xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs, out["eye"],
-        wp.array(sig, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
-        wp.full(ns, 1.0, dtype=wp.float64, device=device), wp.array(vol, dtype=wp.float64, device=device)]
-        + out["geo"] + [wp.array(mask, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device),
-           wp.zeros(ns, dtype=wp.vec3d, device=device)]
-        + no_correction(device) + [1.0, no_planes(), dim, n_hoop, acc])
-    force = acc.numpy()
+    force = compatible_force(device, dim, n_hoop, out, offsets, values, sig, vol, mask)
     power = np.sum(vol * np.einsum("sij,sij->s", sig, out["L"]))
     assert np.sum(force * velocity) == pytest.approx(-power, rel=1e-11, abs=1e-11)
     if n_hoop == 0:
         # momentum balance: the only net force is the reaction at prescribed velocities
         free = fit(device, dim, stress, motion, velocity)
-        acc.zero_()
-        wp.launch(momentum.compatible_acceleration, dim=nm, device=device, inputs=[
-            xm, wp.full(nm, 1.0, dtype=wp.float64, device=device), offsets, values, ys, hs, free["eye"],
-            wp.array(sig, dtype=wp.mat33d, device=device), wp.zeros(ns, dtype=wp.mat33d, device=device),
-            wp.full(ns, 1.0, dtype=wp.float64, device=device), wp.array(vol, dtype=wp.float64, device=device)]
-            + free["geo"] + [wp.zeros(ns, dtype=wp.int32, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device),
-           wp.zeros(ns, dtype=wp.vec3d, device=device)]
-            + no_correction(device) + [1.0, no_planes(), dim, 0, acc])
-        np.testing.assert_allclose(acc.numpy().sum(axis=0), 0.0, atol=1e-10 * np.abs(acc.numpy()).max())
+        force = compatible_force(device, dim, 0, free, offsets, values, sig, vol, np.zeros(ns, dtype=np.int32))
+        np.testing.assert_allclose(force.sum(axis=0), 0.0, atol=1e-10 * np.abs(force).max())

@@ -80,7 +80,7 @@ class SurfaceStress(Stage):
         wp.launch(self.k.project_surface_stress, dim=s.count, device=ctx.device,
                   inputs=[s.normal, s.free_surface, s.shear_free_mask, s.stress, s.viscous_stress])
         if self.contact is not None:
-            self.contact.launch_stress(self.raw_stress, self.raw_viscous_stress)
+            self.contact.launch_stress()
         if ctx.staggered_energy:
             return  # the stress work is taken with the projected stress the force used
         wp.launch(self.k.surface_work_correction, dim=s.count, device=ctx.device,

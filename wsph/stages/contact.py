@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import warp as wp
 
+from ..kernels.views import ContactState, KeepOutState, MlsFit, MotionSet, StressSet, UnprojectedStress, view
 from .base import Stage
 from .cell_grid import CellGridBuilder
 
@@ -99,39 +100,29 @@ class ContactStage(Stage):
         return {"normal": self.normal, "face_e": self.face_e}
 
     def launch(self, detect_only: bool = False):
-        ctx, s = self.ctx, self.ctx.stress
-        surf = self.surface_stage
-        outputs = [self.normal, self.speed, self.tangent, self.partner, self.partner_t, self.normal_velocities,
-                   self.gap]
+        ctx, s, k = self.ctx, self.ctx.stress, self.k
+        stress, state = view(s, StressSet), view(self, ContactState)
+        raw, fit = view(self.surface_stage, UnprojectedStress), view(self.fit, MlsFit)
         if self.grid is not None and ctx.scene.dim == 3:
             self.grid.build(s.positions, s.body)
-            wp.launch(self.k.contact_detect_3d, dim=s.count, device=ctx.device,
-                      inputs=[self.grid.grid, ctx.clock, s.positions, s.spacing, s.body, self.contact_surface,
-                              s.shear_free_mask, s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density,
-                              s.sound_speed, self.fit.dbar, float(self.search_scale), float(self.tolerance)]
-                      + outputs + [self.face_e])
+            wp.launch(k.contact_detect_3d, dim=s.count, device=ctx.device,
+                      inputs=[self.grid.grid, ctx.clock, stress, state, raw, fit, float(self.search_scale),
+                              float(self.tolerance)])
         elif self.grid is not None:
             self.grid.build(s.positions, s.body)
-            wp.launch(self.k.contact_detect, dim=s.count, device=ctx.device,
-                      inputs=[self.grid.grid, ctx.clock, s.positions, s.spacing, s.body, self.contact_surface,
-                              self.loop_prev, self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask,
-                              s.velocity, surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed,
-                              s.mass, float(self.search_scale), float(self.tolerance), ctx.scene.dim,
-                              ctx.scene.n_hoop] + outputs + [self.face_e])
+            wp.launch(k.contact_detect, dim=s.count, device=ctx.device,
+                      inputs=[self.grid.grid, ctx.clock, stress, state, raw, float(self.search_scale),
+                              float(self.tolerance), ctx.scene.dim, ctx.scene.n_hoop])
         for w, (side, axis, position, tolerance) in enumerate(self.walls):
             # the first launch of the step resets the outputs; later ones leave contacts found
             after = 1 if (self.grid is not None or w > 0) else 0
-            wp.launch(self.k.rigid_wall_detect, dim=s.count, device=ctx.device,
-                      inputs=[ctx.clock, s.positions, s.spacing, side, axis, position, self.loop_prev,
-                              self.loop_next, s.surface_prev, s.surface_next, s.shear_free_mask, s.velocity,
-                              surf.raw_stress, surf.raw_viscous_stress, s.density, s.sound_speed, s.mass,
-                              self.fit.dbar, tolerance, ctx.scene.dim, ctx.scene.n_hoop, after] + outputs
-                      + [self.face_e])
+            wp.launch(k.rigid_wall_detect, dim=s.count, device=ctx.device,
+                      inputs=[ctx.clock, stress, side, axis, position, state, raw, fit, tolerance, ctx.scene.dim,
+                              ctx.scene.n_hoop, after])
         if detect_only:
             return
-        wp.launch(self.k.contact_velocity, dim=s.count, device=ctx.device,
-                  inputs=[s.positions, s.spacing, self.normal, self.speed, self.fit.e, self.face_e, ctx.scene.dim,
-                          ctx.scene.n_hoop, s.velocity, s.velocity_gradient])
+        wp.launch(k.contact_velocity, dim=s.count, device=ctx.device,
+                  inputs=[stress, state, fit, ctx.scene.dim, ctx.scene.n_hoop])
 
     def initialise(self):
         """The contact state of t = 0 (after the initial free-surface projection): normals, face
@@ -148,14 +139,13 @@ class ContactStage(Stage):
         # the velocity jump acts from the first step on, as before (the seed Taylor rods, which
         # touch at t = 0 unstressed, start as they did)
         self.normal_velocities.zero_()
-        self.launch_stress(surf.raw_stress, surf.raw_viscous_stress)
+        self.launch_stress()
 
-    def launch_stress(self, raw_stress, raw_viscous_stress):
+    def launch_stress(self):
+        """The contact traction on the stress, from the surface stage's unprojected stresses."""
         ctx, s = self.ctx, self.ctx.stress
         wp.launch(self.k.contact_stress, dim=s.count, device=ctx.device,
-                  inputs=[self.normal, self.tangent, self.partner, self.partner_t, self.normal_velocities, raw_stress,
-                          raw_viscous_stress, s.density, s.sound_speed, s.stress, s.viscous_stress,
-                          self.traction])
+                  inputs=[view(self, ContactState), view(self.surface_stage, UnprojectedStress), view(s, StressSet)])
 
 
 class WallKeepOut(Stage):
@@ -251,13 +241,14 @@ class BodyKeepOut(Stage):
 
     def launch(self):
         ctx, m, s, k = self.ctx, self.ctx.motion, self.ctx.stress, self.k
-        dim, c = ctx.scene.dim, self.contact
+        dim, depth = ctx.scene.dim, self.MAX_DEPTH
+        motion, stress = view(m, MotionSet), view(s, StressSet)
+        contact, state = view(self.contact, ContactState), view(self, KeepOutState)
         self.stress_grid.build(s.positions, s.body)
         self.motion_grid.build(m.positions, m.body)
         sg, mg = self.stress_grid.grid, self.motion_grid.grid
         wp.launch(k.keep_out_surface_closure, dim=s.count, device=ctx.device,
-                  inputs=[sg, s.positions, s.body, c.contact_surface, s.surface_prev, s.surface_next,
-                          s.shear_free_mask, s.spacing, self.radius, self.MAX_DEPTH, dim, self.closed])
+                  inputs=[sg, stress, contact, self.radius, depth, dim, state])
         for sweep in range(self.SWEEPS):
             # a particle put onto the other surface can find itself inside again where that
             # surface moved in the same sweep (two corners caught in each other): the later
@@ -266,17 +257,10 @@ class BodyKeepOut(Stage):
                 wp.copy(self.closed, s.positions)
             movers = -1 if sweep == 0 else (sweep - 1) % 2
             wp.launch(k.keep_out_stress, dim=s.count, device=ctx.device,
-                      inputs=[sg, self.closed, s.body, self.stress_flag, c.contact_surface, s.surface_prev,
-                              s.surface_next, s.shear_free_mask, s.spacing, self.radius, self.MAX_DEPTH, dim,
-                              movers, s.positions])
+                      inputs=[sg, state, stress, contact, self.radius, depth, dim, movers])
         wp.launch(k.keep_out_motion_push, dim=m.count, device=ctx.device,
-                  inputs=[sg, mg, s.positions, s.body, c.contact_surface, s.surface_prev, s.surface_next,
-                          m.positions, m.velocity, m.mass, m.body, self.motion_flag, m.fixed_mask, m.spacing, self.radius,
-                          self.MAX_DEPTH, dim,
-                          self.push, self.impulse, self.partner])
-        wp.launch(k.keep_out_motion_apply, dim=m.count, device=ctx.device,
-                  inputs=[mg, self.push, self.impulse, self.partner, m.mass, m.body, self.radius, m.positions,
-                          m.velocity, self.absorbed])
+                  inputs=[sg, mg, state, stress, contact, motion, self.radius, depth, dim])
+        wp.launch(k.keep_out_motion_apply, dim=m.count, device=ctx.device, inputs=[mg, state, motion, self.radius])
 
     def overlap(self) -> float:
         """Host diagnostic [cm]: the deepest any motion or stress particle of a contact body lies

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import warp as wp
 
+from ..kernels.views import MlsFit, MotionSet, StressSet, rows_view, view
 from .base import Stage
 from .quadrature import correction_arrays
 
@@ -51,8 +52,8 @@ class FitGeometry(Stage):
     def launch(self):
         ctx, s, m = self.ctx, self.ctx.stress, self.ctx.motion
         wp.launch(self.k.stress_fit_geometry, dim=s.count, device=ctx.device,
-                  inputs=[s.positions, s.spacing, self.weight_map, self.lists.neighbors, self.lists.count,
-                          m.positions, ctx.planes, ctx.scene.dim] + self.arrays() + [self.min_spacing])
+                  inputs=[view(s, StressSet), view(self, MlsFit), rows_view(self.lists), view(m, MotionSet),
+                          ctx.planes, ctx.scene.dim])
 
 
 class Deformation(Stage):
@@ -73,10 +74,9 @@ class Deformation(Stage):
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
         wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=ctx.device,
-                  inputs=[s.positions, s.spacing, self.fit.weight_map, self.lists.neighbors, self.lists.count,
-                          m.positions, m.velocity, ctx.planes] + self.fit.arrays()
-                  + [s.fixed_mask, s.fixed_velocity] + self.correction + [ctx.scene.dim, ctx.scene.n_hoop,
-                                                                          s.velocity, s.velocity_gradient])
+                  inputs=[view(s, StressSet), view(self.fit, MlsFit), rows_view(self.lists), view(m, MotionSet),
+                          ctx.planes, self.correction, ctx.scene.dim, ctx.scene.n_hoop, s.velocity,
+                          s.velocity_gradient])
 
 
 class StressPowerHeating(Stage):
@@ -111,13 +111,10 @@ class StressPowerHeating(Stage):
         if self.old:
             lg = self.velocity_gradient
             wp.launch(self.k.stress_velocity_gradient, dim=s.count, device=ctx.device,
-                      inputs=[s.positions, s.spacing, self.fit.weight_map, self.lists.neighbors,
-                              self.lists.count, m.positions, m.velocity, ctx.planes] + self.fit.arrays()
-                      + [s.fixed_mask, s.fixed_velocity] + self.correction + [ctx.scene.dim, ctx.scene.n_hoop,
-                                                                              self.velocity, lg])
+                      inputs=[view(s, StressSet), view(self.fit, MlsFit), rows_view(self.lists), view(m, MotionSet),
+                              ctx.planes, self.correction, ctx.scene.dim, ctx.scene.n_hoop, self.velocity, lg])
         wp.launch(self.k.stress_power_heating, dim=s.count, device=ctx.device,
-                  inputs=[ctx.clock, lg, s.stress, s.viscous_stress, s.density, s.mass, s.energy,
-                          ctx.budget.stress_heat])
+                  inputs=[ctx.clock, lg, view(s, StressSet), ctx.budget.stress_heat])
         if self.continuity is not None:
             wp.launch(self.continuity.carried_volume_increment, dim=s.count, device=ctx.device,
                       inputs=[ctx.clock, lg, s.density, s.carried_volume])

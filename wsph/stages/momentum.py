@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import warp as wp
 
+from ..kernels.views import MlsFit, MotionSet, StressSet, csr_view, view
 from .base import Stage
 from .quadrature import correction_arrays
 
@@ -39,11 +40,9 @@ class CompatibleMomentum(Stage):
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
         wp.launch(self.k.compatible_acceleration, dim=m.count, device=ctx.device,
-                  inputs=[m.positions, m.mass, self.transpose.offsets, self.transpose.values, s.positions,
-                          s.spacing, self.fit.weight_map, s.stress, s.viscous_stress, s.density, s.mass]
-                  + self.fit.arrays()
-                  + [s.fixed_mask, self.constraint_normal, self.constraint_e] + self.correction + [1.0, ctx.planes, ctx.scene.dim,
-                                                                                ctx.scene.n_hoop, m.acceleration])
+                  inputs=[view(m, MotionSet), csr_view(self.transpose), view(s, StressSet), view(self.fit, MlsFit),
+                          self.constraint_normal, self.constraint_e, self.correction, 1.0, ctx.planes, ctx.scene.dim,
+                          ctx.scene.n_hoop])
 
 
 class DirectMomentum(Stage):
@@ -67,6 +66,5 @@ class DirectMomentum(Stage):
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
         wp.launch(self.k.direct_acceleration, dim=m.count, device=ctx.device,
-                  inputs=[m.positions, m.spacing, self.transpose.offsets, self.transpose.values, s.positions,
-                          s.stress, s.viscous_stress, s.density, s.spacing, ctx.planes, ctx.scene.dim,
-                          ctx.scene.n_hoop, m.acceleration, m.density, m.spacing])
+                  inputs=[view(m, MotionSet), csr_view(self.transpose), view(s, StressSet), ctx.planes, ctx.scene.dim,
+                          ctx.scene.n_hoop])

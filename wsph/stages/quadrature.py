@@ -7,6 +7,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import warp as wp
 
+from ..kernels.views import CgState, Correction, MlsFit, MotionSet, StressSet, csr_view, group, rows_view, view, \
+    view_of_arrays
 from .base import Stage
 
 if TYPE_CHECKING:  # annotations only (a runtime import would be circular)
@@ -75,7 +77,7 @@ class IntegrationCorrection(Stage):
 
     def arrays(self):
         """What the momentum and deformation sweeps take: xi, Xi, their fit (mean, slope), on."""
-        return [self.xi, self.xi_m, self.mean, self.slope, 1]
+        return group(Correction, xi=self.xi, xi_m=self.xi_m, mean=self.mean, slope=self.slope, on=1)
 
     def checkpoint_arrays(self) -> dict:
         return {"xi": self.xi, "xi_moment": self.xi_m}
@@ -91,36 +93,32 @@ class IntegrationCorrection(Stage):
     def _fit(self, field, field_m, mean, slope):
         ctx, s, m = self.ctx, self.ctx.stress, self.ctx.motion
         wp.launch(self.kd.correction_fit, dim=s.count, device=ctx.device,
-                  inputs=[s.positions, s.spacing, self.lists.neighbors, self.lists.count, m.positions, field, field_m,
-                          ctx.planes, self.fit.minv, self.fit.dbar, self.fit.wsum, mean, slope])
+                  inputs=[view(s, StressSet), rows_view(self.lists), view(m, MotionSet),
+                          group(Correction, xi=field, xi_m=field_m, mean=mean, slope=slope, on=1), ctx.planes,
+                          view(self.fit, MlsFit)])
 
     def _moments(self, field, field_m, mean, slope, base):
         """The conditions (base 1) or their linear part (base 0) into applied/applied_m."""
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        normal, _, face_e = self._contact_arrays()
         wp.launch(self.k.correction_moments, dim=m.count, device=ctx.device,
-                  inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
-                          s.density, s.mass] + self.fit.arrays()
-                  + [s.fixed_mask, self._contact_arrays()[0], self._contact_arrays()[2], field, field_m, mean, slope,
-                     float(base), self.interior, self.inverse_diagonal_m,
-                     float(self.moment_penalty), ctx.planes, ctx.scene.dim, ctx.scene.n_hoop, self.applied,
-                     self.applied_m])
+                  inputs=[view(m, MotionSet), csr_view(self.transpose), view(s, StressSet), view(self.fit, MlsFit),
+                          normal, face_e, group(Correction, xi=field, xi_m=field_m, mean=mean, slope=slope, on=1),
+                          float(base), view(self, CgState), float(self.moment_penalty), ctx.planes, ctx.scene.dim,
+                          ctx.scene.n_hoop])
 
     def _start(self):
         ctx, m, s, k = self.ctx, self.ctx.motion, self.ctx.stress, self.k
+        normal, tangent, _ = self._contact_arrays()
+        motion, owners, solve = view(m, MotionSet), csr_view(self.transpose), view(self, CgState)
         wp.launch(k.interior_set, dim=m.count, device=ctx.device,
-                  inputs=[self.transpose.offsets, self.transpose.values, self.stress_open,
-                          self._contact_arrays()[0], self._contact_arrays()[1], m.fixed_mask, self.interior])
+                  inputs=[owners, self.stress_open, normal, tangent, motion, self.interior])
         wp.launch(k.jacobi_diagonal, dim=m.count, device=ctx.device,
-                  inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
-                          s.density, s.mass, self.fit.minv, self.fit.dbar, self.fit.wsum, self.interior,
-                          int(self.moment_penalty > 0.0), ctx.planes, ctx.scene.n_hoop, self.inverse_diagonal,
-                          self.inverse_diagonal_m])
+                  inputs=[motion, owners, view(s, StressSet), view(self.fit, MlsFit), solve,
+                          int(self.moment_penalty > 0.0), ctx.planes, ctx.scene.n_hoop])
         self._fit(self.xi, self.xi_m, self.mean, self.slope)
         self._moments(self.xi, self.xi_m, self.mean, self.slope, 1.0)
-        wp.launch(k.start_residual, dim=m.count, device=ctx.device,
-                  inputs=[self.applied, self.applied_m, self.inverse_diagonal, self.inverse_diagonal_m, self.residual,
-                          self.residual_m, self.preconditioned, self.preconditioned_m, self.direction,
-                          self.direction_m])
+        wp.launch(k.start_residual, dim=m.count, device=ctx.device, inputs=[solve])
         self._dot(self.residual, self.residual_m, self.preconditioned, self.preconditioned_m, k.RZ)
 
     def _iterate(self):
@@ -128,13 +126,9 @@ class IntegrationCorrection(Stage):
         self._fit(self.direction, self.direction_m, self.direction_mean, self.direction_slope)
         self._moments(self.direction, self.direction_m, self.direction_mean, self.direction_slope, 0.0)
         self._dot(self.direction, self.direction_m, self.applied, self.applied_m, k.PKP)
-        wp.launch(k.step_solution, dim=m.count, device=ctx.device,
-                  inputs=[self.cg, self.direction, self.direction_m, self.applied, self.applied_m,
-                          self.inverse_diagonal, self.inverse_diagonal_m, self.xi, self.xi_m, self.residual,
-                          self.residual_m, self.preconditioned, self.preconditioned_m])
+        wp.launch(k.step_solution, dim=m.count, device=ctx.device, inputs=[view(self, CgState)])
         self._dot(self.residual, self.residual_m, self.preconditioned, self.preconditioned_m, k.RZ_NEW)
-        wp.launch(k.step_direction, dim=m.count, device=ctx.device,
-                  inputs=[self.cg, self.preconditioned, self.preconditioned_m, self.direction, self.direction_m])
+        wp.launch(k.step_direction, dim=m.count, device=ctx.device, inputs=[view(self, CgState)])
         wp.launch(k.shift_scalars, dim=1, device=ctx.device, inputs=[self.cg])
 
     def launch(self):
@@ -193,10 +187,11 @@ def open_stress_particles(scene, fixed_mask: np.ndarray) -> np.ndarray:
     return out
 
 
-def correction_arrays(ctx, correction) -> list:
-    """The (xi, Xi, mean, slope, on) arguments of the corrected sweeps; placeholders when off."""
+def correction_arrays(ctx, correction):
+    """The :class:`~wsph.kernels.views.Correction` (xi, Xi, mean, slope, on) the corrected sweeps
+    take; placeholders and ``on`` 0 when off."""
     if correction is not None:
         return correction.arrays()
     d = ctx.device
-    return [wp.zeros(1, dtype=wp.vec3d, device=d), wp.zeros(1, dtype=wp.mat33d, device=d),
-            wp.zeros(1, dtype=wp.vec3d, device=d), wp.zeros(1, dtype=wp.mat33d, device=d), 0]
+    vector, matrix = wp.zeros(1, dtype=wp.vec3d, device=d), wp.zeros(1, dtype=wp.mat33d, device=d)
+    return view_of_arrays(Correction, xi=vector, xi_m=matrix, mean=vector, slope=matrix, on=0)
