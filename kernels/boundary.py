@@ -19,6 +19,8 @@ the component along the plane's axis is removed, so the normal of a corner lies 
 
 import warp as wp
 
+from .views import MlsFit, StressSet, UnprojectedStress
+
 
 @wp.func
 def free_components(v: wp.vec3d, mask: int, dim: int) -> wp.vec3d:
@@ -44,32 +46,27 @@ def segment_normal(a: wp.vec3d, b: wp.vec3d) -> wp.vec3d:
 
 @wp.kernel
 def surface_normals(
-    positions: wp.array(dtype=wp.vec3d),
-    fit_dbar: wp.array(dtype=wp.vec3d),
-    free_surface: wp.array(dtype=wp.int32),
-    surface_prev: wp.array(dtype=wp.int32),
-    surface_next: wp.array(dtype=wp.int32),
-    shear_free_mask: wp.array(dtype=wp.int32),
+    stress: StressSet,
+    fit: MlsFit,
     dim: int,
-    normal: wp.array(dtype=wp.vec3d),
 ):
     """Outward unit normal of every free-surface stress particle (zero elsewhere)."""
     s = wp.tid()
     n = wp.vec3d(0.0, 0.0, 0.0)
-    if free_surface[s] != 0:
+    if stress.free_surface[s] != 0:
         if dim == 2:
-            p = surface_prev[s]
-            q = surface_next[s]
+            p = stress.surface_prev[s]
+            q = stress.surface_next[s]
             if p >= 0:
-                n += segment_normal(positions[p], positions[s])
+                n += segment_normal(stress.positions[p], stress.positions[s])
             if q >= 0:
-                n += segment_normal(positions[s], positions[q])
+                n += segment_normal(stress.positions[s], stress.positions[q])
         else:
-            n = free_components(-fit_dbar[s], shear_free_mask[s], dim)
+            n = free_components(-fit.dbar[s], stress.shear_free_mask[s], dim)
         length = wp.length(n)
         if length > wp.float64(0.0):
             n = n / length
-    normal[s] = n
+    stress.normal[s] = n
 
 
 @wp.func
@@ -94,45 +91,33 @@ def zero_normal_shear(sig: wp.mat33d, mask: int) -> wp.mat33d:
 
 @wp.kernel
 def project_surface_stress(
-    normal: wp.array(dtype=wp.vec3d),
-    free_surface: wp.array(dtype=wp.int32),
-    shear_free_mask: wp.array(dtype=wp.int32),
-    stress: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
+    stress: StressSet,
 ):
     """Apply the free-surface and reflecting-plane constraints to stress and viscous stress [Mbar]."""
     s = wp.tid()
-    mask = shear_free_mask[s]
-    free = free_surface[s]
+    mask = stress.shear_free_mask[s]
+    free = stress.free_surface[s]
     if mask == 0 and free == 0:
         return
-    sig = stress[s]
-    q = viscous_stress[s]
+    sig = stress.stress[s]
+    q = stress.viscous_stress[s]
     if free != 0:
-        n = normal[s]
+        n = stress.normal[s]
         if wp.length(n) > wp.float64(0.5):
             sig = project_traction_free(sig, n)
             q = project_traction_free(q, n)
     sig = zero_normal_shear(sig, mask)
     q = zero_normal_shear(q, mask)
-    stress[s] = sig
-    viscous_stress[s] = q
+    stress.stress[s] = sig
+    stress.viscous_stress[s] = q
 
 
 @wp.kernel
 def surface_work_correction(
     clock: wp.array(dtype=wp.float64),
-    free_surface: wp.array(dtype=wp.int32),
-    shear_free_mask: wp.array(dtype=wp.int32),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
-    raw_stress: wp.array(dtype=wp.mat33d),
-    raw_viscous_stress: wp.array(dtype=wp.mat33d),
-    stress: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
+    stress: StressSet,
+    raw: UnprojectedStress,
     stress_change: wp.array(dtype=wp.mat33d),
-    energy: wp.array(dtype=wp.float64),
 ):
     """Energy [Mbar cc/g] of constrained surface particles made consistent with the projected stress.
 
@@ -145,13 +130,13 @@ def surface_work_correction(
     Runs after the projection; ``raw_*`` are the stresses before it.
     """
     s = wp.tid()
-    if shear_free_mask[s] == 0 and free_surface[s] == 0:
+    if stress.shear_free_mask[s] == 0 and stress.free_surface[s] == 0:
         return
     dt = clock[1]
-    change = stress[s] - raw_stress[s]
-    lg = velocity_gradient[s]
+    change = stress.stress[s] - raw.raw_stress[s]
+    lg = stress.velocity_gradient[s]
     dsym = wp.float64(0.5) * (lg + wp.transpose(lg))
-    rho_mid = wp.float64(0.5) * (density_old[s] + density[s])
-    work = wp.float64(0.5) * (stress_change[s] + change) + (viscous_stress[s] - raw_viscous_stress[s])
-    energy[s] = energy[s] + dt * wp.ddot(work, dsym) / rho_mid
+    rho_mid = wp.float64(0.5) * (stress.density_old[s] + stress.density[s])
+    work = wp.float64(0.5) * (stress_change[s] + change) + (stress.viscous_stress[s] - raw.raw_viscous_stress[s])
+    stress.energy[s] = stress.energy[s] + dt * wp.ddot(work, dsym) / rho_mid
     stress_change[s] = change

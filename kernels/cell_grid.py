@@ -157,39 +157,35 @@ def cell_grid_keys(
 @wp.kernel
 def cell_grid_clear_keys(
     keys: wp.array(dtype=wp.int32),
-    cell_start: wp.array(dtype=wp.int32),
-    cell_end: wp.array(dtype=wp.int32),
-    fault: wp.array(dtype=wp.int32),
+    grid: CellGrid,
 ):
     """Empty the table entries of the previous build's (sorted) keys: O(points), not O(cells).
     Threads sharing a key all write the same zero."""
     i = wp.tid()
-    if halted(fault):
+    if halted(grid.fault):
         return
     k = keys[i]
-    cell_start[k] = 0
-    cell_end[k] = 0
+    grid.cell_start[k] = 0
+    grid.cell_end[k] = 0
 
 
 @wp.kernel
 def cell_grid_ranges(
     keys: wp.array(dtype=wp.int32),
     count: int,
-    cell_start: wp.array(dtype=wp.int32),
-    cell_end: wp.array(dtype=wp.int32),
-    fault: wp.array(dtype=wp.int32),
+    grid: CellGrid,
 ):
     """After the sort: the first and one-past-last sorted position of each key present
     (each entry is written by exactly one thread: the one at the range's edge)."""
     i = wp.tid()
-    if halted(fault):
+    if halted(grid.fault):
         return
     k = keys[i]
     if i == 0:
-        cell_start[k] = 0
+        grid.cell_start[k] = 0
     elif keys[i - 1] != k:
-        cell_start[k] = i
+        grid.cell_start[k] = i
     if i == count - 1:
-        cell_end[k] = count
+        grid.cell_end[k] = count
     elif keys[i + 1] != k:
-        cell_end[k] = i + 1
+        grid.cell_end[k] = i + 1

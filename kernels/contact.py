@@ -101,7 +101,8 @@ def nearest_other_surface(grid: CellGrid, yi: wp.vec3d, radius: wp.float64, own_
 
 
 @wp.func
-def partner_candidate(i: int, grid: CellGrid, stress: StressSet, contact: ContactState, search_scale: wp.float64) -> int:
+def partner_candidate(i: int, grid: CellGrid, stress: StressSet, contact: ContactState,
+                      search_scale: wp.float64) -> int:
     """Reset particle ``i``'s contact outputs; then its partner candidate: the nearest surface
     particle of another contact body within ``search_scale h_i`` (-1: none, or ``i`` is not a
     contact-surface particle)."""

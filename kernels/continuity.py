@@ -31,15 +31,13 @@ import warp as wp
 
 from .mirror import MirrorPlanes, entry_code, entry_index, image_position, reflect_vector
 from .mls import complete_velocity_gradient, mls_weight, moment_inverse
+from .views import Rows, StressSet
 
 
 @wp.kernel
 def stress_lattice_gradient(
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress_spacing: wp.array(dtype=wp.float64),
-    neighbors: wp.array2d(dtype=wp.int32),
-    neighbor_count: wp.array(dtype=wp.int32),
-    stress_velocity: wp.array(dtype=wp.vec3d),
+    stress: StressSet,
+    rows: Rows,
     planes: MirrorPlanes,
     dim: int,
     n_hoop: int,
@@ -49,38 +47,30 @@ def stress_lattice_gradient(
     neighbours: ``L = sum_j w_j (v_j - v_s) (B d_j)^T``, ``B = (sum_j w_j d_j d_j^T)^-1``,
     hoop rates ``v_r / r`` as in :mod:`.deformation`."""
     s = wp.tid()
-    n = wp.min(neighbor_count[s], neighbors.shape[1])
-    ys = stress_positions[s]
-    hs = stress_spacing[s]
-    vs = stress_velocity[s]
+    n = wp.min(rows.count[s], rows.neighbors.shape[1])
+    ys = stress.positions[s]
+    hs = stress.spacing[s]
+    vs = stress.velocity[s]
     b = wp.mat33d(0.0)
     for k in range(n):
-        entry = neighbors[s, k]
+        entry = rows.neighbors[s, k]
         if entry_index(entry) != s or entry_code(entry) != 0:
-            d = image_position(entry, stress_positions, planes) - ys
+            d = image_position(entry, stress.positions, planes) - ys
             b += mls_weight(d, hs) * wp.outer(d, d)
     binv = moment_inverse(b, dim)
     lg = wp.mat33d(0.0)
     for k in range(n):
-        entry = neighbors[s, k]
+        entry = rows.neighbors[s, k]
         if entry_index(entry) != s or entry_code(entry) != 0:
-            d = image_position(entry, stress_positions, planes) - ys
-            vj = reflect_vector(stress_velocity[entry_index(entry)], entry_code(entry))
+            d = image_position(entry, stress.positions, planes) - ys
+            vj = reflect_vector(stress.velocity[entry_index(entry)], entry_code(entry))
             lg += mls_weight(d, hs) * wp.outer(vj - vs, binv * d)
     lg = complete_velocity_gradient(lg, vs, ys[0], hs, dim, n_hoop)
     gradient[s] = lg
 
 
 @wp.func
-def spacing_and_drift(
-    s: int,
-    dt: wp.float64,
-    f: wp.mat33d,
-    dim: int,
-    velocity: wp.array(dtype=wp.vec3d),
-    spacing: wp.array(dtype=wp.float64),
-    positions: wp.array(dtype=wp.vec3d),
-):
+def spacing_and_drift(s: int, dt: wp.float64, f: wp.mat33d, dim: int, stress: StressSet):
     """Spacing from the in-plane block of ``f`` = I + dt L, drift by dt v."""
     # the in-plane block: unused directions become identity rows and columns
     f_in_plane = wp.identity(n=3, dtype=wp.float64)
@@ -91,44 +81,28 @@ def spacing_and_drift(
                     f_in_plane[k, l] = f[k, l]
     jac_in_plane = wp.determinant(f_in_plane)
     if jac_in_plane > wp.float64(0.0):
-        spacing[s] = spacing[s] * wp.pow(jac_in_plane, wp.float64(1.0) / wp.float64(dim))
-    positions[s] = positions[s] + dt * velocity[s]
+        stress.spacing[s] = stress.spacing[s] * wp.pow(jac_in_plane, wp.float64(1.0) / wp.float64(dim))
+    stress.positions[s] = stress.positions[s] + dt * stress.velocity[s]
 
 
 @wp.func
-def advance_stress_particle(
-    s: int,
-    dt: wp.float64,
-    f: wp.mat33d,
-    jac: wp.float64,
-    dim: int,
-    velocity: wp.array(dtype=wp.vec3d),
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
-    spacing: wp.array(dtype=wp.float64),
-    positions: wp.array(dtype=wp.vec3d),
-):
+def advance_stress_particle(s: int, dt: wp.float64, f: wp.mat33d, jac: wp.float64, dim: int, stress: StressSet):
     """rho^{n+1} = rho^n / ``jac`` (a non-positive ``jac`` leaves -rho^n, a fault for the
     guards), spacing from the in-plane block of ``f`` = I + dt L, drift by dt v."""
-    rho = density[s]
-    density_old[s] = rho
+    rho = stress.density[s]
+    stress.density_old[s] = rho
     if jac > wp.float64(0.0):
-        density[s] = rho / jac
+        stress.density[s] = rho / jac
     else:
-        density[s] = -rho
-    spacing_and_drift(s, dt, f, dim, velocity, spacing, positions)
+        stress.density[s] = -rho
+    spacing_and_drift(s, dt, f, dim, stress)
 
 
 @wp.kernel
 def continuity_and_drift(
     clock: wp.array(dtype=wp.float64),
-    velocity: wp.array(dtype=wp.vec3d),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
+    stress: StressSet,
     dim: int,
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
-    spacing: wp.array(dtype=wp.float64),
-    positions: wp.array(dtype=wp.vec3d),
 ):
     """Updates density [g/cc], spacing [cm] and position [cm]; keeps rho^n in density_old.
 
@@ -137,38 +111,32 @@ def continuity_and_drift(
     """
     s = wp.tid()
     dt = clock[1]
-    f = wp.identity(n=3, dtype=wp.float64) + dt * velocity_gradient[s]
-    advance_stress_particle(s, dt, f, wp.determinant(f), dim, velocity, density, density_old, spacing, positions)
+    f = wp.identity(n=3, dtype=wp.float64) + dt * stress.velocity_gradient[s]
+    advance_stress_particle(s, dt, f, wp.determinant(f), dim, stress)
 
 
 @wp.kernel
 def continuity_lattice_and_drift(
     clock: wp.array(dtype=wp.float64),
-    velocity: wp.array(dtype=wp.vec3d),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
+    stress: StressSet,
     lattice_gradient: wp.array(dtype=wp.mat33d),
     dim: int,
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
-    spacing: wp.array(dtype=wp.float64),
-    positions: wp.array(dtype=wp.vec3d),
 ):
     """As :func:`continuity_and_drift`, with the density following the stress particles' own
     motion, ``rho^{n+1} = rho^n / det(I + dt L_lattice)`` (``Scene.density_update =
     "stress_lattice"``); spacing and position as there."""
     s = wp.tid()
     dt = clock[1]
-    f = wp.identity(n=3, dtype=wp.float64) + dt * velocity_gradient[s]
+    f = wp.identity(n=3, dtype=wp.float64) + dt * stress.velocity_gradient[s]
     jac = wp.determinant(wp.identity(n=3, dtype=wp.float64) + dt * lattice_gradient[s])
-    advance_stress_particle(s, dt, f, jac, dim, velocity, density, density_old, spacing, positions)
+    advance_stress_particle(s, dt, f, jac, dim, stress)
 
 
 @wp.kernel
 def carried_volume_increment(
     clock: wp.array(dtype=wp.float64),
     velocity_gradient: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    carried_volume: wp.array(dtype=wp.float64),
+    stress: StressSet,
 ):
     """Half of the step's change of the carried specific volume [cc/g] (compatible energy
     scheme), the companion of :func:`wsph.kernels.deformation.stress_power_heating` with the same
@@ -178,20 +146,15 @@ def carried_volume_increment(
     along the carried path (``nu`` and ``e`` both at half steps)."""
     s = wp.tid()
     dt_kick = wp.float64(0.5) * (clock[1] + clock[2])
-    carried_volume[s] = carried_volume[s] + wp.float64(0.5) * dt_kick * wp.trace(velocity_gradient[s]) / density[s]
+    rate = wp.trace(velocity_gradient[s])
+    stress.carried_volume[s] = stress.carried_volume[s] + wp.float64(0.5) * dt_kick * rate / stress.density[s]
 
 
 @wp.kernel
 def continuity_carried_and_drift(
     clock: wp.array(dtype=wp.float64),
-    velocity: wp.array(dtype=wp.vec3d),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    carried_volume: wp.array(dtype=wp.float64),
+    stress: StressSet,
     dim: int,
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
-    spacing: wp.array(dtype=wp.float64),
-    positions: wp.array(dtype=wp.vec3d),
 ):
     """Compatible energy scheme: the whole-step density the next force and EOS use, predicted
     from the carried half-step volume ``nu^{n+1/2}`` with half of this step's map,
@@ -201,13 +164,13 @@ def continuity_carried_and_drift(
     predicted volume leaves ``-rho^n`` behind, a fault for the guards."""
     s = wp.tid()
     dt = clock[1]
-    lg = velocity_gradient[s]
+    lg = stress.velocity_gradient[s]
     half_map = wp.determinant(wp.identity(n=3, dtype=wp.float64) + wp.float64(0.5) * dt * lg)
-    nu = carried_volume[s] * half_map
-    rho = density[s]
-    density_old[s] = rho
+    nu = stress.carried_volume[s] * half_map
+    rho = stress.density[s]
+    stress.density_old[s] = rho
     if nu > wp.float64(0.0) and half_map > wp.float64(0.0):
-        density[s] = wp.float64(1.0) / nu
+        stress.density[s] = wp.float64(1.0) / nu
     else:
-        density[s] = -rho
-    spacing_and_drift(s, dt, wp.identity(n=3, dtype=wp.float64) + dt * lg, dim, velocity, spacing, positions)
+        stress.density[s] = -rho
+    spacing_and_drift(s, dt, wp.identity(n=3, dtype=wp.float64) + dt * lg, dim, stress)

@@ -15,6 +15,8 @@ order-independent, so the record is deterministic.
 
 import warp as wp
 
+from .views import MotionSet, RunState, StressSet
+
 NO_INDEX = 2147483647
 
 
@@ -47,50 +49,40 @@ def record(fault: wp.array(dtype=wp.int32), fault_time: wp.array(dtype=wp.float6
 
 @wp.kernel
 def check_stress_particles(
-    clock: wp.array(dtype=wp.float64),
-    steps: wp.array(dtype=wp.int32),
-    positions: wp.array(dtype=wp.vec3d),
-    density: wp.array(dtype=wp.float64),
-    energy: wp.array(dtype=wp.float64),
-    pressure: wp.array(dtype=wp.float64),
+    run: RunState,
+    stress: StressSet,
     domain_lo: wp.vec3d,
     domain_hi: wp.vec3d,
-    fault: wp.array(dtype=wp.int32),
-    fault_time: wp.array(dtype=wp.float64),
 ):
     s = wp.tid()
-    step = steps[0]
-    if fault[3] < step:
+    step = run.steps[0]
+    if run.fault[3] < step:
         return  # the record names the first faulty step's particles (later steps only spread it)
-    p = positions[s]
-    rho = density[s]
-    t = clock[0]
-    if not (finite3(p) and wp.isfinite(rho) and wp.isfinite(energy[s]) and wp.isfinite(pressure[s])):
-        record(fault, fault_time, 1, s, 4, step, t)
+    p = stress.positions[s]
+    rho = stress.density[s]
+    t = run.clock[0]
+    if not (finite3(p) and wp.isfinite(rho) and wp.isfinite(stress.energy[s]) and wp.isfinite(stress.pressure[s])):
+        record(run.fault, run.fault_time, 1, s, 4, step, t)
     elif rho <= wp.float64(0.0):
-        record(fault, fault_time, 1, s, 5, step, t)
+        record(run.fault, run.fault_time, 1, s, 5, step, t)
     elif not inside(p, domain_lo, domain_hi):
-        record(fault, fault_time, 1, s, 7, step, t)
+        record(run.fault, run.fault_time, 1, s, 7, step, t)
 
 
 @wp.kernel
 def check_motion_particles(
-    clock: wp.array(dtype=wp.float64),
-    steps: wp.array(dtype=wp.int32),
-    positions: wp.array(dtype=wp.vec3d),
-    velocity: wp.array(dtype=wp.vec3d),
+    run: RunState,
+    motion: MotionSet,
     domain_lo: wp.vec3d,
     domain_hi: wp.vec3d,
-    fault: wp.array(dtype=wp.int32),
-    fault_time: wp.array(dtype=wp.float64),
 ):
     a = wp.tid()
-    step = steps[0]
-    if fault[3] < step:
+    step = run.steps[0]
+    if run.fault[3] < step:
         return
-    p = positions[a]
-    t = clock[0]
-    if not (finite3(p) and finite3(velocity[a])):
-        record(fault, fault_time, 2, a, 4, step, t)
+    p = motion.positions[a]
+    t = run.clock[0]
+    if not (finite3(p) and finite3(motion.velocity[a])):
+        record(run.fault, run.fault_time, 2, a, 4, step, t)
     elif not inside(p, domain_lo, domain_hi):
-        record(fault, fault_time, 2, a, 7, step, t)
+        record(run.fault, run.fault_time, 2, a, 7, step, t)

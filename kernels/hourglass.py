@@ -35,44 +35,38 @@ import warp as wp
 
 from .mirror import MirrorPlanes, entry_code, entry_index, reflect_point, reflect_tensor, reflect_vector
 from .mls import mls_weight
+from .views import Csr, HourglassState, MotionSet, Rows, StressSet
 
 
 @wp.kernel
 def motion_velocity_gradient(
-    motion_positions: wp.array(dtype=wp.vec3d),
-    owner_offsets: wp.array(dtype=wp.int32),
-    owners: wp.array(dtype=wp.int32),
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress_spacing: wp.array(dtype=wp.float64),
-    stress_velocity_gradient: wp.array(dtype=wp.mat33d),
-    stress_sound_speed: wp.array(dtype=wp.float64),
+    motion: MotionSet,
+    owners: Csr,
+    stress: StressSet,
     planes: MirrorPlanes,
-    motion_velocity_gradient_out: wp.array(dtype=wp.mat33d),
-    motion_sound_speed: wp.array(dtype=wp.float64),
-    motion_spacing: wp.array(dtype=wp.float64),
-    owner_weight: wp.array(dtype=wp.float64),
+    hourglass: HourglassState,
 ):
     """L [1/us], sound speed [cm/us] and spacing [cm] at motion particles, averaged (1/r^3
     weights) over the stress particles whose lists contain the motion particle."""
     a = wp.tid()
-    xa = motion_positions[a]
+    xa = motion.positions[a]
     wsum = wp.float64(0.0)
     lg = wp.mat33d(0.0)
     c = wp.float64(0.0)
     h = wp.float64(0.0)
-    for idx in range(owner_offsets[a], owner_offsets[a + 1]):
-        s = entry_index(owners[idx])
-        code = entry_code(owners[idx])
-        w = mls_weight(reflect_point(xa, code, planes) - stress_positions[s], stress_spacing[s])
+    for idx in range(owners.offsets[a], owners.offsets[a + 1]):
+        s = entry_index(owners.values[idx])
+        code = entry_code(owners.values[idx])
+        w = mls_weight(reflect_point(xa, code, planes) - stress.positions[s], stress.spacing[s])
         wsum += w
-        lg += w * reflect_tensor(stress_velocity_gradient[s], code)
-        c += w * stress_sound_speed[s]
-        h += w * stress_spacing[s]
-    owner_weight[a] = wsum
+        lg += w * reflect_tensor(stress.velocity_gradient[s], code)
+        c += w * stress.sound_speed[s]
+        h += w * stress.spacing[s]
+    hourglass.owner_weight[a] = wsum
     if wsum > wp.float64(0.0):
-        motion_velocity_gradient_out[a] = lg / wsum
-        motion_sound_speed[a] = c / wsum
-        motion_spacing[a] = h / wsum
+        hourglass.velocity_gradient[a] = lg / wsum
+        hourglass.sound_speed[a] = c / wsum
+        motion.spacing[a] = h / wsum
 
 
 @wp.func
@@ -92,81 +86,69 @@ def velocity_scale(c: wp.float64, delta: wp.vec3d, d: wp.vec3d, quadratic: wp.fl
 
 @wp.kernel
 def hourglass_acceleration(
-    motion_positions: wp.array(dtype=wp.vec3d),
-    motion_velocity: wp.array(dtype=wp.vec3d),
-    motion_mass: wp.array(dtype=wp.float64),
-    motion_spacing: wp.array(dtype=wp.float64),
-    motion_velocity_gradient: wp.array(dtype=wp.mat33d),
-    motion_sound_speed: wp.array(dtype=wp.float64),
-    pairs: wp.array2d(dtype=wp.int32),
-    pair_count: wp.array(dtype=wp.int32),
+    motion: MotionSet,
+    hourglass: HourglassState,
+    pairs: Rows,
     planes: MirrorPlanes,
     coefficient: wp.float64,
     quadratic: wp.float64,
     dim: int,
-    acceleration: wp.array(dtype=wp.vec3d),
-    dissipation: wp.array(dtype=wp.float64),
 ):
     """Adds the hourglass acceleration [cm/us^2] of each motion particle (gather over its pairs)
     and stores its dissipated power ``-F_a . v_a`` [Mbar cc/us]."""
     a = wp.tid()
-    n = wp.min(pair_count[a], pairs.shape[1])
-    xa = motion_positions[a]
-    va = motion_velocity[a]
-    la = motion_velocity_gradient[a]
-    ma = motion_mass[a]
+    n = wp.min(pairs.count[a], pairs.neighbors.shape[1])
+    xa = motion.positions[a]
+    va = motion.velocity[a]
+    la = hourglass.velocity_gradient[a]
+    ma = motion.mass[a]
     na = wp.float64(wp.max(n - 1, 1))
     force = wp.vec3d(0.0, 0.0, 0.0)
     for k in range(n):
-        b = entry_index(pairs[a, k])
-        code = entry_code(pairs[a, k])
+        b = entry_index(pairs.neighbors[a, k])
+        code = entry_code(pairs.neighbors[a, k])
         if b != a or code != 0:
             # the partner may be a mirror image (of another particle or of a itself)
-            d = reflect_point(motion_positions[b], code, planes) - xa
-            vb = reflect_vector(motion_velocity[b], code)
-            lb = reflect_tensor(motion_velocity_gradient[b], code)
+            d = reflect_point(motion.positions[b], code, planes) - xa
+            vb = reflect_vector(motion.velocity[b], code)
+            lb = reflect_tensor(hourglass.velocity_gradient[b], code)
             delta = vb - va - wp.float64(0.5) * ((la + lb) * d)
             for i in range(3):
                 if i >= dim:
                     delta[i] = wp.float64(0.0)
-            mb = motion_mass[b]
+            mb = motion.mass[b]
             mu = wp.float64(2.0) * ma * mb / (ma + mb)
-            c = wp.float64(0.5) * (motion_sound_speed[a] + motion_sound_speed[b])
-            h = wp.float64(0.5) * (motion_spacing[a] + motion_spacing[b])
-            nb = wp.float64(wp.max(wp.min(pair_count[b], pairs.shape[1]) - 1, 1))
+            c = wp.float64(0.5) * (hourglass.sound_speed[a] + hourglass.sound_speed[b])
+            h = wp.float64(0.5) * (motion.spacing[a] + motion.spacing[b])
+            nb = wp.float64(wp.max(wp.min(pairs.count[b], pairs.neighbors.shape[1]) - 1, 1))
             n_ab = wp.float64(0.5) * (na + nb)
             force += coefficient * mu * velocity_scale(c, delta, d, quadratic) / (h * n_ab) * delta
-    acceleration[a] = acceleration[a] + force / ma
-    dissipation[a] = -wp.dot(force, va)
+    motion.acceleration[a] = motion.acceleration[a] + force / ma
+    hourglass.dissipation[a] = -wp.dot(force, va)
 
 
 @wp.kernel
 def hourglass_heating(
     clock: wp.array(dtype=wp.float64),
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress_spacing: wp.array(dtype=wp.float64),
-    stress_mass: wp.array(dtype=wp.float64),
-    neighbors: wp.array2d(dtype=wp.int32),
-    neighbor_count: wp.array(dtype=wp.int32),
-    motion_positions: wp.array(dtype=wp.vec3d),
+    stress: StressSet,
+    rows: Rows,
+    motion: MotionSet,
     planes: MirrorPlanes,
-    dissipation: wp.array(dtype=wp.float64),
-    owner_weight: wp.array(dtype=wp.float64),
-    energy: wp.array(dtype=wp.float64),
+    hourglass: HourglassState,
 ):
     """Specific internal energy [Mbar cc/g] += the stress particle's share of the hourglass
     dissipation of its motion neighbours over the kick interval ``(dt + dt_prev)/2``."""
     s = wp.tid()
-    n = wp.min(neighbor_count[s], neighbors.shape[1])
-    ys = stress_positions[s]
-    hs = stress_spacing[s]
+    n = wp.min(rows.count[s], rows.neighbors.shape[1])
+    ys = stress.positions[s]
+    hs = stress.spacing[s]
     power = wp.float64(0.0)
     for k in range(n):
-        entry = neighbors[s, k]
+        entry = rows.neighbors[s, k]
         a = entry_index(entry)
-        w = mls_weight(reflect_point(motion_positions[a], entry_code(entry), planes) - ys, hs)
-        wa = owner_weight[a]
+        w = mls_weight(reflect_point(motion.positions[a], entry_code(entry), planes) - ys, hs)
+        wa = hourglass.owner_weight[a]
         if wa > wp.float64(0.0):
-            power += dissipation[a] * w / wa
+            power += hourglass.dissipation[a] * w / wa
     dt_kick = wp.float64(0.5) * (clock[1] + clock[2])
-    energy[s] = energy[s] + dt_kick * power / stress_mass[s]
+    stress.energy[s] = stress.energy[s] + dt_kick * power / stress.mass[s]

@@ -30,6 +30,7 @@ import warp as wp
 from .cell_grid import CellGrid, query_cell_count, query_cell_key, query_high, query_low
 from .guards import halted
 from .mirror import MirrorPlanes, entry_code, entry_index, is_own_image, make_entry, mirror_option, reflect_point
+from .views import Csr, Points, Rows
 
 #: a count never grows past this (well above any capacity; far below the int32 limit)
 COUNT_LIMIT = wp.constant(1 << 30)
@@ -43,18 +44,28 @@ def count_one_more(n: int) -> int:
     return n
 
 
+@wp.func
+def insert_sorted(neighbors: wp.array2d(dtype=wp.int32), i: int, n: int, entry: int):
+    """Insert ``entry`` into row ``i`` of ``neighbors``, sorted, holding ``n`` entries; nothing
+    once the row is full (the caller counts on, so the host sees the overflow)."""
+    if n < neighbors.shape[1]:
+        # slot k - 1 is read only while k > 0
+        k = n
+        while k > 0:
+            if neighbors[i, k - 1] <= entry:
+                break
+            neighbors[i, k] = neighbors[i, k - 1]
+            k -= 1
+        neighbors[i, k] = entry
+
+
 @wp.kernel
 def build_neighbor_lists(
     grid: CellGrid,
-    query_positions: wp.array(dtype=wp.vec3d),
-    query_spacing: wp.array(dtype=wp.float64),
-    query_radius_scale: wp.array(dtype=wp.float64),
-    query_body: wp.array(dtype=wp.int32),
-    source_positions: wp.array(dtype=wp.vec3d),
-    source_spacing: wp.array(dtype=wp.float64),
+    query: Points,
+    source: Points,
     planes: MirrorPlanes,
-    neighbors: wp.array2d(dtype=wp.int32),
-    count: wp.array(dtype=wp.int32),
+    out: Rows,
     overflow: wp.array(dtype=wp.int32),
     overflow_slot: int,
 ):
@@ -68,9 +79,9 @@ def build_neighbor_lists(
     i = wp.tid()
     if halted(grid.fault):
         return
-    capacity = neighbors.shape[1]
-    p = query_positions[i]
-    radius = query_radius_scale[i] * query_spacing[i]
+    capacity = out.neighbors.shape[1]
+    p = query.positions[i]
+    radius = query.radius_scale[i] * query.spacing[i]
     r2 = radius * radius
     n = int(0)
     for option in range(27):
@@ -81,35 +92,25 @@ def build_neighbor_lists(
             code = c0 | c1 | c2
             image = reflect_point(p, code, planes)
             # the grid is grouped by body: particles only ever see their own body's particles
-            group = query_body[i]
+            group = query.body[i]
             lo = query_low(grid, image, radius)
             hi = query_high(grid, image, radius, lo)
             for c in range(query_cell_count(lo, hi)):
                 key = query_cell_key(grid, lo, hi, c, group)
                 for slot in range(grid.cell_start[key], grid.cell_end[key]):
                     j = grid.sorted_ids[slot]
-                    xj = source_positions[j]
+                    xj = source.positions[j]
                     d = xj - image
                     if wp.dot(d, d) <= r2:
-                        if code == 0 or not is_own_image(xj, code, planes, wp.float64(1.0e-9) * source_spacing[j]):
-                            entry = make_entry(j, code)
-                            if n < capacity:
-                                # insertion into the sorted row (slot k - 1 is read only while k > 0)
-                                k = n
-                                while k > 0:
-                                    if neighbors[i, k - 1] <= entry:
-                                        break
-                                    neighbors[i, k] = neighbors[i, k - 1]
-                                    k -= 1
-                                neighbors[i, k] = entry
+                        if code == 0 or not is_own_image(xj, code, planes, wp.float64(1.0e-9) * source.spacing[j]):
+                            insert_sorted(out.neighbors, i, n, make_entry(j, code))
                             n = count_one_more(n)
-    close_row(count, overflow, overflow_slot, i, n, capacity)
+    close_row(out.count, overflow, overflow_slot, i, n, capacity)
 
 
 @wp.kernel
 def transpose_keys(
-    neighbors: wp.array2d(dtype=wp.int32),
-    count: wp.array(dtype=wp.int32),
+    rows: Rows,
     n_targets: int,
     keys: wp.array(dtype=wp.int32),
     values: wp.array(dtype=wp.int32),
@@ -122,11 +123,11 @@ def transpose_keys(
     order, so the transposed list is exact and deterministic.
     """
     i, k = wp.tid()
-    capacity = neighbors.shape[1]
+    capacity = rows.neighbors.shape[1]
     slot = i * capacity + k
     values[slot] = make_entry(i, 0)
-    if k < wp.min(count[i], capacity):
-        entry = neighbors[i, k]
+    if k < wp.min(rows.count[i], capacity):
+        entry = rows.neighbors[i, k]
         keys[slot] = entry_index(entry)
         values[slot] = make_entry(i, entry_code(entry))
     else:
@@ -195,22 +196,12 @@ def open_mirror_options(p: wp.vec3d, radius: wp.float64, planes: MirrorPlanes) -
 
 
 @wp.func
-def add_candidate(
-    j: int,
-    p: wp.vec3d,
-    radius: wp.float64,
-    options: int,
-    source_positions: wp.array(dtype=wp.vec3d),
-    source_spacing: wp.array(dtype=wp.float64),
-    planes: MirrorPlanes,
-    neighbors: wp.array2d(dtype=wp.int32),
-    i: int,
-    n: int,
-) -> int:
+def add_candidate(j: int, p: wp.vec3d, radius: wp.float64, options: int, source: Points, planes: MirrorPlanes,
+                  neighbors: wp.array2d(dtype=wp.int32), i: int, n: int) -> int:
     """The exact test of :func:`build_neighbor_lists` for one candidate source ``j`` and every
     open mirror image of the query (same arithmetic, so the same entries); returns the count."""
     r2 = radius * radius
-    xj = source_positions[j]
+    xj = source.positions[j]
     m = options
     option = int(0)
     while m != 0:
@@ -222,7 +213,7 @@ def add_candidate(
             image = reflect_point(p, code, planes)
             d = xj - image
             if wp.dot(d, d) <= r2:
-                if code == 0 or not is_own_image(xj, code, planes, wp.float64(1.0e-9) * source_spacing[j]):
+                if code == 0 or not is_own_image(xj, code, planes, wp.float64(1.0e-9) * source.spacing[j]):
                     n = insert_unique(neighbors, i, n, make_entry(j, code))
         m = m >> 1
         option += 1
@@ -247,26 +238,13 @@ def hop_kept(hop_reach: wp.float64, x: wp.vec3d, y: wp.vec3d, code: int, planes:
 
 
 @wp.func
-def add_row_candidates(
-    rows: wp.array2d(dtype=wp.int32),
-    rows_count: wp.array(dtype=wp.int32),
-    b: int,
-    p: wp.vec3d,
-    radius: wp.float64,
-    options: int,
-    source_positions: wp.array(dtype=wp.vec3d),
-    source_spacing: wp.array(dtype=wp.float64),
-    planes: MirrorPlanes,
-    neighbors: wp.array2d(dtype=wp.int32),
-    i: int,
-    n: int,
-) -> int:
+def add_row_candidates(rows: Rows, b: int, p: wp.vec3d, radius: wp.float64, options: int, source: Points,
+                       planes: MirrorPlanes, neighbors: wp.array2d(dtype=wp.int32), i: int, n: int) -> int:
     """:func:`add_candidate` for every source listed in row ``b`` of ``rows`` (its stored
     entries); returns the count of row ``i``."""
-    stored = wp.min(rows_count[b], rows.shape[1])
+    stored = wp.min(rows.count[b], rows.neighbors.shape[1])
     for k in range(stored):
-        n = add_candidate(entry_index(rows[b, k]), p, radius, options, source_positions, source_spacing, planes,
-                          neighbors, i, n)
+        n = add_candidate(entry_index(rows.neighbors[b, k]), p, radius, options, source, planes, neighbors, i, n)
     return n
 
 
@@ -281,85 +259,22 @@ def close_row(count: wp.array(dtype=wp.int32), overflow: wp.array(dtype=wp.int32
         wp.atomic_max(overflow, overflow_slot, n)
 
 
-@wp.func
-def refresh_row(
-    i: int,
-    previous: wp.array2d(dtype=wp.int32),
-    previous_count: wp.array(dtype=wp.int32),
-    partner: wp.array2d(dtype=wp.int32),
-    partner_count: wp.array(dtype=wp.int32),
-    partner_offsets: wp.array(dtype=wp.int32),
-    partner_values: wp.array(dtype=wp.int32),
-    transposed: int,
-    query_positions: wp.array(dtype=wp.vec3d),
-    query_spacing: wp.array(dtype=wp.float64),
-    query_radius_scale: wp.array(dtype=wp.float64),
-    source_positions: wp.array(dtype=wp.vec3d),
-    source_spacing: wp.array(dtype=wp.float64),
-    planes: MirrorPlanes,
-    hop_reach: wp.float64,
-    neighbors: wp.array2d(dtype=wp.int32),
-    count: wp.array(dtype=wp.int32),
-    overflow: wp.array(dtype=wp.int32),
-    overflow_slot: int,
-    fault: wp.array(dtype=wp.int32),
-):
-    """Row ``i`` of the three-hop refresh (:func:`refresh_lists_rows`). The middle hop is
-    ``partner``/``partner_count`` (rows) when ``transposed`` is 0, the CSR transpose
-    ``partner_offsets``/``partner_values`` when it is 1; the other pair is not read."""
-    if halted(fault):
-        return
-    capacity = neighbors.shape[1]
-    p = query_positions[i]
-    radius = query_radius_scale[i] * query_spacing[i]
-    options = open_mirror_options(p, radius, planes)
-    n = int(0)
-    reach2 = hop_reach * hop_reach * query_spacing[i] * query_spacing[i]
-    n1 = wp.min(previous_count[i], previous.shape[1])
-    for k1 in range(n1):
-        a = entry_index(previous[i, k1])
-        if not hop_kept(hop_reach, p, source_positions[a], entry_code(previous[i, k1]), planes, reach2):
-            continue
-        lo = int(0)
-        hi = int(0)
-        if transposed != 0:
-            lo = partner_offsets[a]
-            hi = partner_offsets[a + 1]
-        else:
-            hi = wp.min(partner_count[a], partner.shape[1])
-        for k2 in range(lo, hi):
-            middle = int(0)
-            if transposed != 0:
-                middle = partner_values[k2]
-            else:
-                middle = partner[a, k2]
-            b = entry_index(middle)
-            if hop_kept(hop_reach, source_positions[a], query_positions[b], entry_code(middle), planes, reach2):
-                n = add_row_candidates(previous, previous_count, b, p, radius, options, source_positions,
-                                       source_spacing, planes, neighbors, i, n)
-    close_row(count, overflow, overflow_slot, i, n, capacity)
-
-
 @wp.kernel
-def refresh_lists_rows(
-    previous: wp.array2d(dtype=wp.int32),
-    previous_count: wp.array(dtype=wp.int32),
-    partner: wp.array2d(dtype=wp.int32),
-    partner_count: wp.array(dtype=wp.int32),
-    query_positions: wp.array(dtype=wp.vec3d),
-    query_spacing: wp.array(dtype=wp.float64),
-    query_radius_scale: wp.array(dtype=wp.float64),
-    source_positions: wp.array(dtype=wp.vec3d),
-    source_spacing: wp.array(dtype=wp.float64),
+def refresh_lists(
+    previous: Rows,
+    partner: Rows,
+    partner_csr: Csr,
+    transposed: int,
+    query: Points,
+    source: Points,
     planes: MirrorPlanes,
     hop_reach: wp.float64,
-    neighbors: wp.array2d(dtype=wp.int32),
-    count: wp.array(dtype=wp.int32),
+    out: Rows,
     overflow: wp.array(dtype=wp.int32),
     overflow_slot: int,
     fault: wp.array(dtype=wp.int32),
 ):
-    """The seed's candidate refresh, with the middle hop given as fixed-capacity rows.
+    """The seed's candidate refresh.
 
     Candidates of query ``i`` are the neighbours of the neighbours of the neighbours in the
     previous lists: ``j in previous[b]`` for ``b in partner[a]`` for ``a in previous[i]``,
@@ -368,61 +283,58 @@ def refresh_lists_rows(
     gets the exact test of :func:`build_neighbor_lists`, so the lists are the same as long as
     every new neighbour was within three hops (particles move far less than a spacing per
     step). Mirror codes are dropped along the hops and all open images re-tested at the end.
-    Writes ``neighbors``/``count`` (not ``previous``: other threads read it).
+    Writes ``out`` (not ``previous``: other threads read it).
 
     ``hop_reach > 0`` keeps only the first two hops' pairs closer than ``hop_reach * h_i``
     [cm] (at the current positions, images included): the third hop then unions the previous
     lists of the query particles near ``i`` only, instead of all within two support radii,
     which in 3D cuts the candidates from about 1e4-1e6 to about 1e3. ``hop_reach <= 0``: all
     three hops in full (the seed's definition).
+
+    The middle hop is ``partner`` (rows) when ``transposed`` is 0, ``partner_csr`` (the exact
+    transpose of ``previous``, :func:`transpose_offsets`) when it is 1; the other is not read.
     """
-    # (the CSR arguments are not read with transposed = 0)
-    refresh_row(wp.tid(), previous, previous_count, partner, partner_count, partner_count, partner_count, 0,
-                query_positions, query_spacing, query_radius_scale, source_positions, source_spacing, planes,
-                hop_reach, neighbors, count, overflow, overflow_slot, fault)
-
-
-@wp.kernel
-def refresh_lists_transposed(
-    previous: wp.array2d(dtype=wp.int32),
-    previous_count: wp.array(dtype=wp.int32),
-    partner_offsets: wp.array(dtype=wp.int32),
-    partner_values: wp.array(dtype=wp.int32),
-    query_positions: wp.array(dtype=wp.vec3d),
-    query_spacing: wp.array(dtype=wp.float64),
-    query_radius_scale: wp.array(dtype=wp.float64),
-    source_positions: wp.array(dtype=wp.vec3d),
-    source_spacing: wp.array(dtype=wp.float64),
-    planes: MirrorPlanes,
-    hop_reach: wp.float64,
-    neighbors: wp.array2d(dtype=wp.int32),
-    count: wp.array(dtype=wp.int32),
-    overflow: wp.array(dtype=wp.int32),
-    overflow_slot: int,
-    fault: wp.array(dtype=wp.int32),
-):
-    """As :func:`refresh_lists_rows`, with the middle hop the exact transpose of ``previous``
-    (CSR ``partner_offsets``/``partner_values`` from :func:`transpose_offsets`)."""
-    # (the rows arguments are not read with transposed = 1)
-    refresh_row(wp.tid(), previous, previous_count, previous, previous_count, partner_offsets, partner_values, 1,
-                query_positions, query_spacing, query_radius_scale, source_positions, source_spacing, planes,
-                hop_reach, neighbors, count, overflow, overflow_slot, fault)
+    i = wp.tid()
+    if halted(fault):
+        return
+    capacity = out.neighbors.shape[1]
+    p = query.positions[i]
+    radius = query.radius_scale[i] * query.spacing[i]
+    options = open_mirror_options(p, radius, planes)
+    n = int(0)
+    reach2 = hop_reach * hop_reach * query.spacing[i] * query.spacing[i]
+    n1 = wp.min(previous.count[i], previous.neighbors.shape[1])
+    for k1 in range(n1):
+        a = entry_index(previous.neighbors[i, k1])
+        if not hop_kept(hop_reach, p, source.positions[a], entry_code(previous.neighbors[i, k1]), planes, reach2):
+            continue
+        lo = int(0)
+        hi = int(0)
+        if transposed != 0:
+            lo = partner_csr.offsets[a]
+            hi = partner_csr.offsets[a + 1]
+        else:
+            hi = wp.min(partner.count[a], partner.neighbors.shape[1])
+        for k2 in range(lo, hi):
+            middle = int(0)
+            if transposed != 0:
+                middle = partner_csr.values[k2]
+            else:
+                middle = partner.neighbors[a, k2]
+            b = entry_index(middle)
+            if hop_kept(hop_reach, source.positions[a], query.positions[b], entry_code(middle), planes, reach2):
+                n = add_row_candidates(previous, b, p, radius, options, source, planes, out.neighbors, i, n)
+    close_row(out.count, overflow, overflow_slot, i, n, capacity)
 
 
 @wp.kernel
 def refresh_add_bridged(
-    owner_offsets: wp.array(dtype=wp.int32),
-    owners: wp.array(dtype=wp.int32),
-    bridge: wp.array2d(dtype=wp.int32),
-    bridge_count: wp.array(dtype=wp.int32),
-    query_positions: wp.array(dtype=wp.vec3d),
-    query_spacing: wp.array(dtype=wp.float64),
-    query_radius_scale: wp.array(dtype=wp.float64),
-    source_positions: wp.array(dtype=wp.vec3d),
-    source_spacing: wp.array(dtype=wp.float64),
+    owners: Csr,
+    bridge: Rows,
+    query: Points,
+    source: Points,
     planes: MirrorPlanes,
-    neighbors: wp.array2d(dtype=wp.int32),
-    count: wp.array(dtype=wp.int32),
+    out: Rows,
     overflow: wp.array(dtype=wp.int32),
     overflow_slot: int,
     fault: wp.array(dtype=wp.int32),
@@ -431,23 +343,22 @@ def refresh_add_bridged(
     the query: ``j in bridge[s]`` (the current stress->motion lists) for every ``s`` listing
     ``i`` (their exact transpose ``owners``), with the exact test of :func:`build_neighbor_lists`.
 
-    The three hops of :func:`refresh_lists_rows` over the pair lists alone cannot bring back
+    The three hops of :func:`refresh_lists` over the pair lists alone cannot bring back
     neighbours to a particle whose list held only itself (and its images) in the previous
     step, as the corner particle of a converging flow can for a few steps; the stress lists
     still connect it to the particles around it."""
     i = wp.tid()
     if halted(fault):
         return
-    capacity = neighbors.shape[1]
-    p = query_positions[i]
-    radius = query_radius_scale[i] * query_spacing[i]
+    capacity = out.neighbors.shape[1]
+    p = query.positions[i]
+    radius = query.radius_scale[i] * query.spacing[i]
     options = open_mirror_options(p, radius, planes)
-    n = count[i]
-    for k1 in range(owner_offsets[i], owner_offsets[i + 1]):
-        s = entry_index(owners[k1])
-        n = add_row_candidates(bridge, bridge_count, s, p, radius, options, source_positions, source_spacing,
-                               planes, neighbors, i, n)
-    close_row(count, overflow, overflow_slot, i, n, capacity)
+    n = out.count[i]
+    for k1 in range(owners.offsets[i], owners.offsets[i + 1]):
+        s = entry_index(owners.values[k1])
+        n = add_row_candidates(bridge, s, p, radius, options, source, planes, out.neighbors, i, n)
+    close_row(out.count, overflow, overflow_slot, i, n, capacity)
 
 
 @wp.kernel

@@ -33,9 +33,11 @@ stretches, and so the selection, unchanged (``B = R U^2 R^T``).
 
 import warp as wp
 
-from .cell_grid import CellGrid, query_high, query_low, row_base, row_key
+from .cell_grid import CellGrid, query_cell_count, query_cell_key, query_high, query_low
 from .mirror import MirrorPlanes, is_own_image, make_entry, mirror_option, reflect_point, reflect_vector
 from .mls import symmetric_eigen
+from .neighbors import close_row, insert_sorted
+from .views import Points, Rows
 
 
 @wp.func
@@ -159,17 +161,12 @@ def follow_stretch(
 @wp.kernel
 def build_neighbor_lists_stretched(
     grid: CellGrid,
-    query_positions: wp.array(dtype=wp.vec3d),
-    query_spacing: wp.array(dtype=wp.float64),
-    query_radius_scale: wp.array(dtype=wp.float64),
+    query: Points,
     query_metric: wp.array(dtype=wp.mat33d),
     query_reach: wp.array(dtype=wp.float64),
-    query_body: wp.array(dtype=wp.int32),
-    source_positions: wp.array(dtype=wp.vec3d),
-    source_spacing: wp.array(dtype=wp.float64),
+    source: Points,
     planes: MirrorPlanes,
-    neighbors: wp.array2d(dtype=wp.int32),
-    count: wp.array(dtype=wp.int32),
+    out: Rows,
     overflow: wp.array(dtype=wp.int32),
     overflow_slot: int,
 ):
@@ -177,9 +174,9 @@ def build_neighbor_lists_stretched(
     ``j`` is listed when ``|d| <= R`` or ``d^T Bhat^-1 d <= R^2`` (``d`` reflected back into
     the query's frame for a mirror image). Sorted rows, true counts, overflow as there."""
     i = wp.tid()
-    capacity = neighbors.shape[1]
-    p = query_positions[i]
-    radius = query_radius_scale[i] * query_spacing[i]
+    capacity = out.neighbors.shape[1]
+    p = query.positions[i]
+    radius = query.radius_scale[i] * query.spacing[i]
     r2 = radius * radius
     metric = query_metric[i]
     bound = radius * query_reach[i]  # the ellipse lies inside this circle
@@ -192,34 +189,22 @@ def build_neighbor_lists_stretched(
         if c0 >= 0 and c1 >= 0 and c2 >= 0:
             code = c0 | c1 | c2
             image = reflect_point(p, code, planes)
-            group = query_body[i]
+            group = query.body[i]
             lo = query_low(grid, image, bound)
             hi = query_high(grid, image, bound, lo)
-            for cz in range(lo[2], hi[2] + 1):
-                for cy in range(lo[1], hi[1] + 1):
-                    base = row_base(grid, cy, cz)
-                    for cx in range(lo[0], hi[0] + 1):
-                        key = row_key(grid, base, cx, group)
-                        for slot in range(grid.cell_start[key], grid.cell_end[key]):
-                            j = grid.sorted_ids[slot]
-                            xj = source_positions[j]
-                            d = xj - image
-                            dd = wp.dot(d, d)
-                            inside = dd <= r2
-                            if not inside and dd <= b2:
-                                e = reflect_vector(d, code)  # the query's own frame
-                                inside = wp.dot(e, metric * e) <= r2
-                            if inside:
-                                if code == 0 or not is_own_image(xj, code, planes,
-                                                                 wp.float64(1.0e-9) * source_spacing[j]):
-                                    entry = make_entry(j, code)
-                                    if n < capacity:
-                                        k = n
-                                        while k > 0 and neighbors[i, k - 1] > entry:
-                                            neighbors[i, k] = neighbors[i, k - 1]
-                                            k -= 1
-                                        neighbors[i, k] = entry
-                                    n += 1
-    count[i] = n
-    if n > capacity:
-        wp.atomic_max(overflow, overflow_slot, n)
+            for c in range(query_cell_count(lo, hi)):
+                key = query_cell_key(grid, lo, hi, c, group)
+                for slot in range(grid.cell_start[key], grid.cell_end[key]):
+                    j = grid.sorted_ids[slot]
+                    xj = source.positions[j]
+                    d = xj - image
+                    dd = wp.dot(d, d)
+                    inside = dd <= r2
+                    if not inside and dd <= b2:
+                        e = reflect_vector(d, code)  # the query's own frame
+                        inside = wp.dot(e, metric * e) <= r2
+                    if inside:
+                        if code == 0 or not is_own_image(xj, code, planes, wp.float64(1.0e-9) * source.spacing[j]):
+                            insert_sorted(out.neighbors, i, n, make_entry(j, code))
+                            n += 1
+    close_row(out.count, overflow, overflow_slot, i, n, capacity)

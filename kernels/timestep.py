@@ -21,6 +21,8 @@ Clock layout (``clock``, float64, on the device):
 
 import warp as wp
 
+from .views import MlsFit, MotionSet, RunState, StressSet
+
 TIME = 0
 DT = 1
 DT_PREVIOUS = 2
@@ -31,10 +33,8 @@ CLOCK_SIZE = 5
 
 @wp.kernel
 def stable_step_partial(
-    spacing: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    velocity: wp.array(dtype=wp.vec3d),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
+    fit: MlsFit,
+    stress: StressSet,
     dim: int,
     cfl: wp.float64,
     c_linear: wp.float64,
@@ -46,18 +46,18 @@ def stable_step_partial(
     ``partial.shape[0]`` threads): neighbouring threads read neighbouring particles, so the
     loads of a GPU warp are coalesced; the minimum does not depend on the order."""
     k = wp.tid()
-    n = spacing.shape[0]
+    n = fit.min_spacing.shape[0]
     stride = partial.shape[0]
     best = wp.float64(1.0e300)
     for s in range(k, n, stride):
-        h = spacing[s]
-        c = sound_speed[s]
-        lg = velocity_gradient[s]
+        h = fit.min_spacing[s]
+        c = stress.sound_speed[s]
+        lg = stress.velocity_gradient[s]
         rate = wp.float64(0.0)
         for i in range(3):
             if i < dim:
                 rate = wp.min(rate, lg[i, i])
-        signal = c + wp.length(velocity[s])
+        signal = c + wp.length(stress.velocity[s])
         if rate < wp.float64(0.0):
             signal += wp.float64(2.0) * (c_linear * c + c_quadratic * h * (-rate))
         signal = wp.max(signal, wp.float64(1.0e-30))
@@ -72,9 +72,7 @@ def stable_step_partial(
 
 @wp.kernel
 def acceleration_step_partial(
-    spacing: wp.array(dtype=wp.float64),
-    acceleration: wp.array(dtype=wp.vec3d),
-    fixed_mask: wp.array(dtype=wp.int32),
+    motion: MotionSet,
     dim: int,
     coefficient: wp.float64,
     partial: wp.array(dtype=wp.float64),
@@ -83,18 +81,18 @@ def acceleration_step_partial(
     ... (``spacing`` h [cm], ``acceleration`` a [cm/us^2]; prescribed components (bit k of
     ``fixed_mask``) and unused axes do not count). 1e300 where no particle accelerates."""
     k = wp.tid()
-    n = spacing.shape[0]
+    n = motion.spacing.shape[0]
     stride = partial.shape[0]
     best = wp.float64(1.0e300)
     for a in range(k, n, stride):
-        acc = acceleration[a]
-        mask = fixed_mask[a]
+        acc = motion.acceleration[a]
+        mask = motion.fixed_mask[a]
         square = wp.float64(0.0)
         for i in range(3):
             if i < dim and (mask >> i) & 1 == 0:
                 square += acc[i] * acc[i]
         if square > wp.float64(0.0):
-            best = wp.min(best, coefficient * wp.sqrt(spacing[a] / wp.sqrt(square)))
+            best = wp.min(best, coefficient * wp.sqrt(motion.spacing[a] / wp.sqrt(square)))
     partial[k] = best
 
 
@@ -106,11 +104,7 @@ def choose_step(
     growth: wp.float64,
     dt_max: wp.float64,
     collapse_fraction: wp.float64,
-    clock: wp.array(dtype=wp.float64),
-    fault: wp.array(dtype=wp.int32),
-    overflow: wp.array(dtype=wp.int32),
-    steps: wp.array(dtype=wp.int32),
-    fault_time: wp.array(dtype=wp.float64),
+    run: RunState,
 ):
     """One thread: reduce the partial minima (``partial`` of the stress particles' signal
     speeds, ``partial_motion`` of the motion particles' accelerations) and advance the clock's
@@ -126,7 +120,7 @@ def choose_step(
     ``fixed_dt > 0`` replaces the adaptive choice (partial minima, ``dt_max`` and the growth
     limit) by that constant [us]; the end-time clamp and the freezes still apply.
     """
-    previous = clock[DT]
+    previous = run.clock[DT]
     dt = dt_max
     if fixed_dt > wp.float64(0.0):
         dt = fixed_dt
@@ -137,24 +131,24 @@ def choose_step(
             dt = wp.min(dt, partial_motion[k])
         if previous > wp.float64(0.0):
             dt = wp.min(dt, growth * previous)
-    if clock[DT_REFERENCE] <= wp.float64(0.0):
-        clock[DT_REFERENCE] = dt
-    remaining = clock[T_END] - clock[TIME]
-    if dt < collapse_fraction * clock[DT_REFERENCE] and dt < remaining:
-        fault[0] = 1
-        fault[6] = 1
-        if fault[3] > steps[0]:
-            fault[3] = steps[0]
-            fault_time[0] = clock[TIME]
+    if run.clock[DT_REFERENCE] <= wp.float64(0.0):
+        run.clock[DT_REFERENCE] = dt
+    remaining = run.clock[T_END] - run.clock[TIME]
+    if dt < collapse_fraction * run.clock[DT_REFERENCE] and dt < remaining:
+        run.fault[0] = 1
+        run.fault[6] = 1
+        if run.fault[3] > run.steps[0]:
+            run.fault[3] = run.steps[0]
+            run.fault_time[0] = run.clock[TIME]
     if dt >= remaining:
         dt = wp.max(remaining, wp.float64(0.0))
-    if fault[0] != 0:
+    if run.fault[0] != 0:
         dt = wp.float64(0.0)
-    for k in range(overflow.shape[0]):
-        if overflow[k] != 0:
+    for k in range(run.overflow.shape[0]):
+        if run.overflow[k] != 0:
             dt = wp.float64(0.0)
-    clock[DT_PREVIOUS] = previous
-    clock[DT] = dt
+    run.clock[DT_PREVIOUS] = previous
+    run.clock[DT] = dt
 
 
 @wp.kernel

@@ -70,6 +70,30 @@ class StressSet:
 
 
 @wp.struct
+class Points:
+    """What a neighbour search reads of a particle set (either one): positions [cm], spacing
+    [cm], search radius in spacings, body index."""
+
+    positions: wp.array(dtype=wp.vec3d)
+    spacing: wp.array(dtype=wp.float64)
+    radius_scale: wp.array(dtype=wp.float64)
+    body: wp.array(dtype=wp.int32)
+
+
+@wp.struct
+class RunState:
+    """The run's device-side record (:mod:`.timestep`, :mod:`.guards`): the clock (t, dt,
+    dt_prev, t_end, dt_reference), the step counter, the fault record and its time, the
+    neighbour-list overflow record."""
+
+    clock: wp.array(dtype=wp.float64)
+    steps: wp.array(dtype=wp.int32)
+    fault: wp.array(dtype=wp.int32)
+    fault_time: wp.array(dtype=wp.float64)
+    overflow: wp.array(dtype=wp.int32)
+
+
+@wp.struct
 class MlsFit:
     """The position-only MLS fit of every stress particle (:class:`wsph.stages.FitGeometry`):
     the offset map of the weights, ``B`` and ``M^-1`` (mat33), the weighted mean offset
@@ -119,6 +143,20 @@ class CgState:
     inverse_diagonal_m: wp.array(dtype=wp.vec3d)
     interior: wp.array(dtype=wp.int32)
     cg: wp.array(dtype=wp.float64)
+
+
+@wp.struct
+class HourglassState:
+    """The hourglass stage's arrays per motion particle (:mod:`.hourglass`): the velocity
+    gradient [1/us] and sound speed [cm/us] gathered from the stress particles, the weight of
+    the owners, the kinetic energy removed [Mbar cm^3] and the acceleration before the
+    hourglass force (compatible energy scheme)."""
+
+    velocity_gradient: wp.array(dtype=wp.mat33d)
+    sound_speed: wp.array(dtype=wp.float64)
+    owner_weight: wp.array(dtype=wp.float64)
+    dissipation: wp.array(dtype=wp.float64)
+    acceleration_before: wp.array(dtype=wp.vec3d)
 
 
 @wp.struct

@@ -6,17 +6,15 @@ Sign convention: stress is tension-positive, so the viscous stress ``Q`` is nega
 
 import warp as wp
 
+from .views import StressSet
+
 
 @wp.kernel
 def scalar_viscosity(
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    spacing: wp.array(dtype=wp.float64),
+    stress: StressSet,
     c_linear: wp.float64,
     c_quadratic: wp.float64,
     hoop_factor: wp.float64,
-    viscous_stress: wp.array(dtype=wp.mat33d),
 ):
     """1D scalar form: ``q = rho du (C1 c + C2 du)`` with ``du = h |L_rr|`` in compression.
 
@@ -34,10 +32,10 @@ def scalar_viscosity(
     rates are zero.
     """
     s = wp.tid()
-    rate = velocity_gradient[s][0, 0]
+    rate = stress.velocity_gradient[s][0, 0]
     q = wp.float64(0.0)
     if rate < wp.float64(0.0):
-        du = spacing[s] * (-rate)
-        q = density[s] * du * (c_linear * sound_speed[s] + c_quadratic * du)
+        du = stress.spacing[s] * (-rate)
+        q = stress.density[s] * du * (c_linear * stress.sound_speed[s] + c_quadratic * du)
     qh = hoop_factor * q
-    viscous_stress[s] = wp.mat33d(-q, 0.0, 0.0, 0.0, -qh, 0.0, 0.0, 0.0, -qh)
+    stress.viscous_stress[s] = wp.mat33d(-q, 0.0, 0.0, 0.0, -qh, 0.0, 0.0, 0.0, -qh)

@@ -31,6 +31,7 @@ import warp as wp
 
 from .mls import symmetric_eigen
 from .viscosity_tensor import principal_viscous_stress
+from .views import StressSet
 
 
 @wp.func
@@ -67,29 +68,25 @@ def switched_viscous_stress(
 
 @wp.kernel
 def switched_tensor_viscosity(
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    spacing: wp.array(dtype=wp.float64),
+    stress: StressSet,
     c_linear: wp.float64,
     c_quadratic: wp.float64,
     switch_linear: int,
     switch_quadratic: int,
     floor: wp.float64,
-    free_surface: wp.array(dtype=wp.int32),
     contact_normal: wp.array(dtype=wp.vec3d),
     contact_tangent: wp.array(dtype=wp.vec3d),
     surface_floor: wp.float64,
-    viscous_stress: wp.array(dtype=wp.mat33d),
 ):
     """Viscous stress Q [Mbar] of every stress particle: ``surface_floor`` on free-surface
     particles that keep a free side (a particle in contact keeps one only at a corner, as a
     particle on a reflecting plane does), ``floor`` elsewhere."""
     s = wp.tid()
     fl = floor
-    if free_surface[s] != 0:
+    if stress.free_surface[s] != 0:
         fl = surface_floor
         if wp.length_sq(contact_normal[s]) > wp.float64(0.25) and wp.length_sq(contact_tangent[s]) < wp.float64(0.25):
             fl = floor
-    viscous_stress[s] = switched_viscous_stress(velocity_gradient[s], density[s], sound_speed[s], spacing[s],
-                                                c_linear, c_quadratic, switch_linear, switch_quadratic, fl)
+    stress.viscous_stress[s] = switched_viscous_stress(stress.velocity_gradient[s], stress.density[s],
+                                                       stress.sound_speed[s], stress.spacing[s], c_linear, c_quadratic,
+                                                       switch_linear, switch_quadratic, fl)

@@ -31,6 +31,7 @@ are equal the first in the eigen-solver's order is taken as ``n``.
 import warp as wp
 
 from .mls import symmetric_eigen
+from .views import StressSet
 
 @wp.func
 def principal_viscous_stress(
@@ -93,34 +94,27 @@ def shock_normal_viscous_stress(
 
 @wp.kernel
 def tensor_viscosity(
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    spacing: wp.array(dtype=wp.float64),
+    stress: StressSet,
     c_linear: wp.float64,
     c_quadratic: wp.float64,
-    viscous_stress: wp.array(dtype=wp.mat33d),
 ):
     """Viscous stress Q [Mbar] of every stress particle."""
     s = wp.tid()
-    viscous_stress[s] = tensor_viscous_stress(velocity_gradient[s], density[s], sound_speed[s], spacing[s],
-                                              c_linear, c_quadratic)
+    stress.viscous_stress[s] = tensor_viscous_stress(stress.velocity_gradient[s], stress.density[s],
+                                                     stress.sound_speed[s], stress.spacing[s], c_linear, c_quadratic)
 
 
 @wp.kernel
 def shock_normal_viscosity(
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    spacing: wp.array(dtype=wp.float64),
+    stress: StressSet,
     c_linear: wp.float64,
     c_quadratic: wp.float64,
     transverse_factor: wp.float64,
     n_used: int,
-    viscous_stress: wp.array(dtype=wp.mat33d),
 ):
     """Viscous stress Q [Mbar] of every stress particle, shock-normal form with
     ``transverse_factor``; ``n_used`` used directions (dim plus hoop)."""
     s = wp.tid()
-    viscous_stress[s] = shock_normal_viscous_stress(velocity_gradient[s], density[s], sound_speed[s], spacing[s],
-                                                    c_linear, c_quadratic, transverse_factor, n_used)
+    stress.viscous_stress[s] = shock_normal_viscous_stress(stress.velocity_gradient[s], stress.density[s],
+                                                           stress.sound_speed[s], stress.spacing[s], c_linear,
+                                                           c_quadratic, transverse_factor, n_used)

@@ -5,6 +5,7 @@ import pytest
 import warp as wp
 
 from wsph.kernels import boundary, viscosity, viscosity_tensor
+from wsph.kernels.views import StressSet, view_of_arrays
 
 
 @wp.kernel
@@ -45,26 +46,31 @@ def test_jacobi_eigen_decomposition_is_float64_accurate(device):
     assert np.abs(np.sort(e, axis=1) - np.linalg.eigvalsh(a)).max() < 1e-12 * np.abs(a).max()
 
 
+def viscous_inputs(device, lg, rho, c, h, q, free=None):
+    """The stress-particle arrays a viscosity kernel reads (uniform rho, c, h) and writes (q)."""
+    n = len(lg)
+    full = lambda v: wp.full(n, v, dtype=wp.float64, device=device)
+    return view_of_arrays(StressSet, velocity_gradient=wp.array(lg, dtype=wp.mat33d, device=device), density=full(rho),
+                          sound_speed=full(c), spacing=full(h), viscous_stress=q, free_surface=free)
+
+
 def run_tensor(device, lg, rho=2.0, c=0.3, h=0.05, c1=1.0, c2=0.75, transverse_factor=None, n_used=3):
     n = len(lg)
     q = wp.zeros(n, dtype=wp.mat33d, device=device)
-    full = lambda v: wp.full(n, v, dtype=wp.float64, device=device)
-    args = [wp.array(lg, dtype=wp.mat33d, device=device), full(rho), full(c), full(h), c1, c2]
+    args = [viscous_inputs(device, lg, rho, c, h, q), c1, c2]
     if transverse_factor is None:
-        wp.launch(viscosity_tensor.tensor_viscosity, dim=n, device=device, inputs=args + [q])
+        wp.launch(viscosity_tensor.tensor_viscosity, dim=n, device=device, inputs=args)
     else:
         wp.launch(viscosity_tensor.shock_normal_viscosity, dim=n, device=device,
-                  inputs=args + [float(transverse_factor), n_used, q])
+                  inputs=args + [float(transverse_factor), n_used])
     return q.numpy()
 
 
 def run_scalar(device, lg, hoop_factor, rho=2.0, c=0.3, h=0.05, c1=1.0, c2=0.75):
     n = len(lg)
     q = wp.zeros(n, dtype=wp.mat33d, device=device)
-    full = lambda v: wp.full(n, v, dtype=wp.float64, device=device)
     wp.launch(viscosity.scalar_viscosity, dim=n, device=device,
-              inputs=[wp.array(lg, dtype=wp.mat33d, device=device), full(rho), full(c), full(h), c1, c2,
-                      hoop_factor, q])
+              inputs=[viscous_inputs(device, lg, rho, c, h, q), c1, c2, hoop_factor])
     return q.numpy()
 
 
@@ -85,10 +91,8 @@ def test_tensor_viscosity_equals_scalar_form_in_uniaxial_compression(device):
     q_tensor = run_tensor(device, lg, c1=1.0, c2=0.75)
     n = len(rates)
     q_scalar = wp.zeros(n, dtype=wp.mat33d, device=device)
-    full = lambda v: wp.full(n, v, dtype=wp.float64, device=device)
     wp.launch(viscosity.scalar_viscosity, dim=n, device=device,
-              inputs=[wp.array(lg, dtype=wp.mat33d, device=device), full(2.0), full(0.3), full(0.05), 1.0, 0.75,
-                      0.0, q_scalar])
+              inputs=[viscous_inputs(device, lg, 2.0, 0.3, 0.05, q_scalar), 1.0, 0.75, 0.0])
     qs = q_scalar.numpy()
     assert np.allclose(q_tensor[:, 0, 0], qs[:, 0, 0], rtol=1e-14, atol=0)
     assert (q_tensor[:, 0, 0] < 0).all()

@@ -17,6 +17,7 @@ import warp as wp
 
 from wsph.kernels import neighbors
 from wsph.kernels.mirror import CODE_BITS, MirrorPlanes
+from wsph.kernels.views import Points, Rows, view_of_arrays
 from wsph.lattice import grid_lattice
 from wsph.scene import Body, IdealGas, Scene
 from wsph.simulation import Simulation, SimulationFault
@@ -33,10 +34,15 @@ def lists_of(device, query, radius, source, capacity, fault=None, prefill=-7):
     nbr = wp.array(np.full((n, capacity), prefill, dtype=np.int32), dtype=wp.int32, device=device)
     count = wp.array(np.full(n, -3, dtype=np.int32), dtype=wp.int32, device=device)
     overflow = wp.zeros(2, dtype=wp.int32, device=device)
+    query_points = view_of_arrays(Points, positions=wp.array(query, dtype=wp.vec3d, device=device),
+                                  spacing=wp.array(radius, dtype=wp.float64, device=device),
+                                  radius_scale=wp.full(n, 1.0, dtype=wp.float64, device=device),
+                                  body=wp.zeros(n, dtype=wp.int32, device=device))
+    source_points = view_of_arrays(Points, positions=src, spacing=wp.full(len(source), 0.1, dtype=wp.float64,
+                                                                          device=device))
     wp.launch(neighbors.build_neighbor_lists, dim=n, device=device, inputs=[
-        grid.grid, wp.array(query, dtype=wp.vec3d, device=device), wp.array(radius, dtype=wp.float64, device=device),
-        wp.full(n, 1.0, dtype=wp.float64, device=device), wp.zeros(n, dtype=wp.int32, device=device),
-        src, wp.full(len(source), 0.1, dtype=wp.float64, device=device), MirrorPlanes(), nbr, count, overflow, 1])
+        grid.grid, query_points, source_points, MirrorPlanes(), view_of_arrays(Rows, neighbors=nbr, count=count),
+        overflow, 1])
     return nbr.numpy(), count.numpy(), overflow.numpy()
 
 

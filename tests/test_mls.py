@@ -149,9 +149,9 @@ def transpose(device, nbr, count, n_targets):
     keys = wp.zeros(2 * ns * cap, dtype=wp.int32, device=device)
     values = wp.zeros(2 * ns * cap, dtype=wp.int32, device=device)
     offsets = wp.zeros(n_targets + 1, dtype=wp.int32, device=device)
-    wp.launch(neighbors.transpose_keys, dim=(ns, cap), device=device,
-              inputs=[wp.array(nbr, dtype=wp.int32, device=device), wp.array(count, dtype=wp.int32, device=device),
-                      n_targets, keys, values])
+    rows = view_of_arrays(Rows, neighbors=wp.array(nbr, dtype=wp.int32, device=device),
+                          count=wp.array(count, dtype=wp.int32, device=device))
+    wp.launch(neighbors.transpose_keys, dim=(ns, cap), device=device, inputs=[rows, n_targets, keys, values])
     wp.utils.radix_sort_pairs(keys, values, ns * cap)
     wp.launch(neighbors.transpose_offsets, dim=n_targets + 1, device=device, inputs=[keys, ns * cap, offsets])
     return offsets, values

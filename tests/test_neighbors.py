@@ -7,6 +7,7 @@ import warp as wp
 from conftest import brute_force_lists, random_cloud
 from wsph.kernels import neighbors
 from wsph.kernels.mirror import CODE_BITS, MirrorPlanes
+from wsph.kernels.views import Points, Rows, view_of_arrays
 from wsph.stages import CellGridBuilder
 
 
@@ -18,10 +19,16 @@ def build(device, query, source, radius, qbody, sbody, capacity, cell, dims=(16,
     nbr = wp.zeros((n, capacity), dtype=wp.int32, device=device)
     count = wp.zeros(n, dtype=wp.int32, device=device)
     overflow = wp.zeros(2, dtype=wp.int32, device=device)
+    # the query's spacing is its radius (radius scale 1)
+    query_points = view_of_arrays(Points, positions=wp.array(query, dtype=wp.vec3d, device=device),
+                                  spacing=wp.array(radius, dtype=wp.float64, device=device),
+                                  radius_scale=wp.full(n, 1.0, dtype=wp.float64, device=device),
+                                  body=wp.array(qbody, dtype=wp.int32, device=device))
+    source_points = view_of_arrays(Points, positions=src,
+                                   spacing=wp.full(len(source), 1.0, dtype=wp.float64, device=device))
     wp.launch(neighbors.build_neighbor_lists, dim=n, device=device, inputs=[
-        grid.grid, wp.array(query, dtype=wp.vec3d, device=device), wp.array(radius, dtype=wp.float64, device=device),
-        wp.full(n, 1.0, dtype=wp.float64, device=device), wp.array(qbody, dtype=wp.int32, device=device),
-        src, wp.full(len(source), 1.0, dtype=wp.float64, device=device), MirrorPlanes(), nbr, count, overflow, 1])
+        grid.grid, query_points, source_points, MirrorPlanes(), view_of_arrays(Rows, neighbors=nbr, count=count),
+        overflow, 1])
     return nbr.numpy() >> CODE_BITS, count.numpy(), overflow.numpy()
 
 
@@ -81,14 +88,17 @@ def test_captured_builds_of_two_grids_replay_exactly(device):
     ones_q = [wp.full(n, 1.0, dtype=wp.float64, device=device) for n in n_q]
     ones_s = [wp.full(len(p), 1.0, dtype=wp.float64, device=device) for p in pos]
 
+    queries = [view_of_arrays(Points, positions=pos[1 - g], spacing=q_radius[g], radius_scale=ones_q[g],
+                              body=bodies[1 - g]) for g in range(2)]
+    sources = [view_of_arrays(Points, positions=pos[g], spacing=ones_s[g]) for g in range(2)]
+    rows = [view_of_arrays(Rows, neighbors=lists[g], count=counts[g]) for g in range(2)]
+
     def step():
         for g in range(2):
             grids[g].build(pos[g], bodies[g])
         for g in range(2):
-            q = 1 - g
             wp.launch(neighbors.build_neighbor_lists, dim=n_q[g], device=device, inputs=[
-                grids[g].grid, pos[q], q_radius[g], ones_q[g], bodies[q], pos[g], ones_s[g], MirrorPlanes(),
-                lists[g], counts[g], overflow, g])
+                grids[g].grid, queries[g], sources[g], MirrorPlanes(), rows[g], overflow, g])
 
     step()  # compile outside the capture
     with wp.ScopedCapture(device=device) as capture:

@@ -8,6 +8,7 @@ import pytest
 import warp as wp
 
 from wsph.kernels import viscosity_solid, viscosity_tensor
+from wsph.kernels.views import StressSet, view_of_arrays
 
 RHO, C, H, C1, C2 = 7.85, 0.59, 0.076, 0.3, 0.25
 
@@ -24,7 +25,8 @@ def _tensor(grads, c1=C1, c2=C2):
     c = wp.full(n, C, dtype=wp.float64, device="cpu")
     h = wp.full(n, H, dtype=wp.float64, device="cpu")
     out = wp.zeros(n, dtype=wp.mat33d, device="cpu")
-    wp.launch(viscosity_tensor.tensor_viscosity, dim=n, device="cpu", inputs=[lg, rho, c, h, c1, c2, out])
+    stress = view_of_arrays(StressSet, velocity_gradient=lg, density=rho, sound_speed=c, spacing=h, viscous_stress=out)
+    wp.launch(viscosity_tensor.tensor_viscosity, dim=n, device="cpu", inputs=[stress, c1, c2])
     return out.numpy()
 
 
@@ -38,8 +40,10 @@ def _switched(grads, linear=1, quadratic=1, floor=0.0, free=None, normal=None, t
     c = wp.full(n, C, dtype=wp.float64, device="cpu")
     h = wp.full(n, H, dtype=wp.float64, device="cpu")
     out = wp.zeros(n, dtype=wp.mat33d, device="cpu")
+    stress = view_of_arrays(StressSet, velocity_gradient=lg, density=rho, sound_speed=c, spacing=h, viscous_stress=out,
+                            free_surface=free)
     wp.launch(viscosity_solid.switched_tensor_viscosity, dim=n, device="cpu",
-              inputs=[lg, rho, c, h, C1, C2, linear, quadratic, floor, free, normal, tangent, surface_floor, out])
+              inputs=[stress, C1, C2, linear, quadratic, floor, normal, tangent, surface_floor])
     return out.numpy()
 
 

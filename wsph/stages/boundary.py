@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import warp as wp
 
+from ..kernels.views import MlsFit, StressSet, UnprojectedStress, group, view
 from .base import Stage
 from .eos_mie_gruneisen import mie_gruneisen_params
 
@@ -59,9 +60,9 @@ class SurfaceStress(Stage):
 
     def launch(self):
         ctx, s = self.ctx, self.ctx.stress
+        stress = view(s, StressSet)
         wp.launch(self.k.surface_normals, dim=s.count, device=ctx.device,
-                  inputs=[s.positions, self.fit.dbar, s.free_surface, s.surface_prev, s.surface_next,
-                          s.shear_free_mask, ctx.scene.dim, s.normal])
+                  inputs=[stress, view(self.fit, MlsFit), ctx.scene.dim])
         if self.plane_stress:
             # the stress the constitutive update did its work with, before plane stress changes
             # the pressure (the work correction counts that change too)
@@ -77,13 +78,12 @@ class SurfaceStress(Stage):
                           + [s.density[a:b], s.pressure[a:b], s.sound_speed[a:b], s.stress[a:b]])
         wp.copy(self.raw_stress, s.stress)
         wp.copy(self.raw_viscous_stress, s.viscous_stress)
-        wp.launch(self.k.project_surface_stress, dim=s.count, device=ctx.device,
-                  inputs=[s.normal, s.free_surface, s.shear_free_mask, s.stress, s.viscous_stress])
+        wp.launch(self.k.project_surface_stress, dim=s.count, device=ctx.device, inputs=[stress])
         if self.contact is not None:
             self.contact.launch_stress()
         if ctx.staggered_energy:
             return  # the stress work is taken with the projected stress the force used
+        # the work is taken with the stress the constitutive update did its work with
+        updated = group(UnprojectedStress, raw_stress=self.updated_stress, raw_viscous_stress=self.raw_viscous_stress)
         wp.launch(self.k.surface_work_correction, dim=s.count, device=ctx.device,
-                  inputs=[ctx.clock, s.free_surface, s.shear_free_mask, s.velocity_gradient, s.density,
-                          s.density_old, self.updated_stress, self.raw_viscous_stress, s.stress, s.viscous_stress,
-                          self.stress_change, s.energy])
+                  inputs=[ctx.clock, stress, updated, self.stress_change])

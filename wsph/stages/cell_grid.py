@@ -61,9 +61,7 @@ class CellGridBuilder:
             return
         # empty the entries the previous build filled (O(n), not O(cells); several threads may
         # clear one entry, all writing the same zero)
-        wp.launch(k.cell_grid_clear_keys, dim=n, device=self.device,
-                  inputs=[self.keys, g.cell_start, g.cell_end, g.fault])
+        wp.launch(k.cell_grid_clear_keys, dim=n, device=self.device, inputs=[self.keys, g])
         wp.launch(k.cell_grid_keys, dim=n, device=self.device, inputs=[positions, groups, g, self.keys, self.ids])
         wp.utils.radix_sort_pairs(self.keys, self.ids, n, 0, self.end_bit)
-        wp.launch(k.cell_grid_ranges, dim=n, device=self.device,
-                  inputs=[self.keys, n, g.cell_start, g.cell_end, g.fault])
+        wp.launch(k.cell_grid_ranges, dim=n, device=self.device, inputs=[self.keys, n, g])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
+from ..kernels.views import StressSet, rows_view, view
 from .base import Stage
 
 
@@ -32,19 +33,13 @@ class Continuity(Stage):
 
     def launch(self):
         ctx, s = self.ctx, self.ctx.stress
+        stress = view(s, StressSet)
         if self.lattice is not None:
             wp.launch(self.k.stress_lattice_gradient, dim=s.count, device=ctx.device,
-                      inputs=[s.positions, s.spacing, self.lattice.neighbors, self.lattice.count, s.velocity,
-                              ctx.planes, ctx.scene.dim, ctx.scene.n_hoop, self.lattice_gradient])
+                      inputs=[stress, rows_view(self.lattice), ctx.planes, ctx.scene.dim, ctx.scene.n_hoop,
+                              self.lattice_gradient])
             wp.launch(self.k.continuity_lattice_and_drift, dim=s.count, device=ctx.device,
-                      inputs=[ctx.clock, s.velocity, s.velocity_gradient, self.lattice_gradient, ctx.scene.dim,
-                              s.density, s.density_old, s.spacing, s.positions])
+                      inputs=[ctx.clock, stress, self.lattice_gradient, ctx.scene.dim])
             return
-        if self.carried:
-            wp.launch(self.k.continuity_carried_and_drift, dim=s.count, device=ctx.device,
-                      inputs=[ctx.clock, s.velocity, s.velocity_gradient, s.carried_volume, ctx.scene.dim, s.density,
-                              s.density_old, s.spacing, s.positions])
-            return
-        wp.launch(self.k.continuity_and_drift, dim=s.count, device=ctx.device,
-                  inputs=[ctx.clock, s.velocity, s.velocity_gradient, ctx.scene.dim, s.density, s.density_old,
-                          s.spacing, s.positions])
+        kernel = self.k.continuity_carried_and_drift if self.carried else self.k.continuity_and_drift
+        wp.launch(kernel, dim=s.count, device=ctx.device, inputs=[ctx.clock, stress, ctx.scene.dim])

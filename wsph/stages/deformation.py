@@ -117,4 +117,4 @@ class StressPowerHeating(Stage):
                   inputs=[ctx.clock, lg, view(s, StressSet), ctx.budget.stress_heat])
         if self.continuity is not None:
             wp.launch(self.continuity.carried_volume_increment, dim=s.count, device=ctx.device,
-                      inputs=[ctx.clock, lg, s.density, s.carried_volume])
+                      inputs=[ctx.clock, lg, view(s, StressSet)])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
+from ..kernels.views import MotionSet, RunState, StressSet, view
 from .base import Stage
 
 
@@ -26,9 +27,9 @@ class Guards(Stage):
 
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        run = view(ctx, RunState)
         wp.launch(self.k.check_stress_particles, dim=s.count, device=ctx.device,
-                  inputs=[ctx.clock, ctx.steps, s.positions, s.density, s.energy, s.pressure, self.lo, self.hi,
-                          ctx.fault, ctx.fault_time])
+                  inputs=[run, view(s, StressSet), self.lo, self.hi])
         wp.launch(self.k.check_motion_particles, dim=m.count, device=ctx.device,
-                  inputs=[ctx.clock, ctx.steps, m.positions, m.velocity, self.lo, self.hi, ctx.fault, ctx.fault_time])
+                  inputs=[run, view(m, MotionSet), self.lo, self.hi])
         wp.launch(self.t.advance_clock, dim=1, device=ctx.device, inputs=[ctx.clock, ctx.steps])

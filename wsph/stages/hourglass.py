@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import warp as wp
 
+from ..kernels.views import HourglassState, MotionSet, StressSet, csr_view, rows_view, view
 from .base import Stage
 
 if TYPE_CHECKING:  # annotations only (a runtime import would be circular)
@@ -48,21 +49,16 @@ class Hourglass(Stage):
 
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
+        motion, stress, state = view(m, MotionSet), view(s, StressSet), view(self, HourglassState)
         wp.launch(self.k.motion_velocity_gradient, dim=m.count, device=ctx.device,
-                  inputs=[m.positions, self.transpose.offsets, self.transpose.values, s.positions, s.spacing,
-                          s.velocity_gradient, s.sound_speed, ctx.planes, self.velocity_gradient, self.sound_speed,
-                          m.spacing, self.owner_weight])
+                  inputs=[motion, csr_view(self.transpose), stress, ctx.planes, state])
         if self.acceleration_before is not None:
             wp.copy(self.acceleration_before, m.acceleration)
         wp.launch(self.k.hourglass_acceleration, dim=m.count, device=ctx.device,
-                  inputs=[m.positions, m.velocity, m.mass, m.spacing, self.velocity_gradient, self.sound_speed,
-                          self.pairs.neighbors, self.pairs.count, ctx.planes, float(ctx.scene.hourglass.coefficient),
-                          1.0 if ctx.scene.hourglass.quadratic else 0.0, ctx.scene.dim, m.acceleration,
-                          self.dissipation])
+                  inputs=[motion, state, rows_view(self.pairs), ctx.planes, float(ctx.scene.hourglass.coefficient),
+                          1.0 if ctx.scene.hourglass.quadratic else 0.0, ctx.scene.dim])
         if self.acceleration_before is not None:
             return
         # the removed kinetic energy becomes heat of the stress particles (before their EOS update)
         wp.launch(self.k.hourglass_heating, dim=s.count, device=ctx.device,
-                  inputs=[ctx.clock, s.positions, s.spacing, s.mass, self.stress_lists.neighbors,
-                          self.stress_lists.count, m.positions, ctx.planes, self.dissipation, self.owner_weight,
-                          s.energy])
+                  inputs=[ctx.clock, stress, rows_view(self.stress_lists), motion, ctx.planes, state])

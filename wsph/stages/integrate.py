@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
+from ..kernels.views import HourglassState, MotionSet, StressSet, rows_view, view
 from .base import Stage
 
 
@@ -22,8 +23,8 @@ class Kick(Stage):
     def launch(self):
         ctx, m = self.ctx, self.ctx.motion
         wp.launch(self.k.kick, dim=m.count, device=ctx.device,
-                  inputs=[ctx.clock, m.acceleration, m.fixed_mask, m.fixed_velocity, m.mass, ctx.scene.dim, m.velocity,
-                          ctx.budget.force_work, ctx.budget.constraint_work])
+                  inputs=[ctx.clock, view(m, MotionSet), ctx.scene.dim, ctx.budget.force_work,
+                          ctx.budget.constraint_work])
 
 
 class HourglassHeating(Stage):
@@ -42,12 +43,10 @@ class HourglassHeating(Stage):
 
     def launch(self):
         ctx, m, s, hg = self.ctx, self.ctx.motion, self.ctx.stress, self.hourglass
-        wp.launch(self.k.centred_dissipation, dim=m.count, device=ctx.device,
-                  inputs=[hg.acceleration_before, m.acceleration, m.mass, m.velocity, hg.dissipation])
+        motion, state = view(m, MotionSet), view(hg, HourglassState)
+        wp.launch(self.k.centred_dissipation, dim=m.count, device=ctx.device, inputs=[state, motion])
         wp.launch(hg.k.hourglass_heating, dim=s.count, device=ctx.device,
-                  inputs=[ctx.clock, s.positions, s.spacing, s.mass, hg.stress_lists.neighbors,
-                          hg.stress_lists.count, m.positions, ctx.planes, hg.dissipation, hg.owner_weight,
-                          s.energy])
+                  inputs=[ctx.clock, view(s, StressSet), rows_view(hg.stress_lists), motion, ctx.planes, state])
 
 
 class Drift(Stage):
@@ -62,4 +61,4 @@ class Drift(Stage):
 
     def launch(self):
         ctx, m = self.ctx, self.ctx.motion
-        wp.launch(self.k.drift, dim=m.count, device=ctx.device, inputs=[ctx.clock, ctx.planes, m.velocity, m.positions])
+        wp.launch(self.k.drift, dim=m.count, device=ctx.device, inputs=[ctx.clock, ctx.planes, view(m, MotionSet)])

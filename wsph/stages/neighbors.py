@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
+from ..kernels.views import Csr, Points, Rows, csr_view, group, rows_view, view
 from .base import Stage
 from .cell_grid import CellGridBuilder
 
@@ -42,9 +43,8 @@ class NeighborSearch(Stage):
         """Lists from a fresh cell-grid query at the current positions (every step, here)."""
         self.grid.build(self.source.positions, self.source.body)
         wp.launch(self.k.build_neighbor_lists, dim=self.query.count, device=self.ctx.device,
-                  inputs=[self.grid.grid, self.query.positions, self.query.spacing, self.query.radius_scale,
-                          self.query.body, self.source.positions, self.source.spacing, self.ctx.planes,
-                          self.neighbors, self.count, self.ctx.overflow, self.overflow_slot])
+                  inputs=[self.grid.grid, view(self.query, Points), view(self.source, Points), self.ctx.planes,
+                          rows_view(self), self.ctx.overflow, self.overflow_slot])
 
 
 class NeighborRefresh(NeighborSearch):
@@ -66,7 +66,7 @@ class NeighborRefresh(NeighborSearch):
     """
 
     #: first two hops limited to this many spacings of the query particle (<= 0: the seed's
-    #: full three hops; see :func:`wsph.kernels.neighbors.refresh_lists_rows`)
+    #: full three hops; see :func:`wsph.kernels.neighbors.refresh_lists`)
     hop_reach = 1.5
 
     def __init__(self, ctx, name: str, query, source, capacity: int, overflow_slot: int, partner=None,
@@ -81,8 +81,8 @@ class NeighborRefresh(NeighborSearch):
         reach = get_method(ctx.scene.method).hop_reach
         if reach is not None:  # the method preset's hop reach (the seed's: all three hops)
             self.hop_reach = float(reach)
-        self.kernels = (self.k.build_neighbor_lists, self.k.refresh_lists_rows, self.k.refresh_lists_transposed,
-                        self.k.refresh_add_bridged) + self.grid.kernels
+        self.kernels = (self.k.build_neighbor_lists, self.k.refresh_lists, self.k.refresh_add_bridged) \
+            + self.grid.kernels
 
     def allocate(self, capacity: int):
         super().allocate(capacity)
@@ -97,23 +97,20 @@ class NeighborRefresh(NeighborSearch):
     def refresh(self, previous, previous_count, neighbors, count):
         """Enqueue the refresh of ``previous``/``previous_count`` into ``neighbors``/``count``
         (distinct arrays of this relation's shapes), through this stage's partner."""
-        common = [self.query.positions, self.query.spacing, self.query.radius_scale, self.source.positions,
-                  self.source.spacing, self.ctx.planes, float(self.hop_reach), neighbors, count,
-                  self.ctx.overflow, self.overflow_slot, self.ctx.fault]
-        if isinstance(self.partner, TransposeLists):
-            wp.launch(self.k.refresh_lists_transposed, dim=self.query.count, device=self.ctx.device,
-                      inputs=[previous, previous_count, self.partner.offsets, self.partner.values] + common)
-        else:
-            rows, rows_count = (previous, previous_count) if self.partner is None else \
-                (self.partner.neighbors, self.partner.count)
-            wp.launch(self.k.refresh_lists_rows, dim=self.query.count, device=self.ctx.device,
-                      inputs=[previous, previous_count, rows, rows_count] + common)
+        query, source = view(self.query, Points), view(self.source, Points)
+        old, out = group(Rows, neighbors=previous, count=previous_count), group(Rows, neighbors=neighbors, count=count)
+        # the middle hop: the transpose of the previous lists (CSR), the partner's rows, or the
+        # previous lists themselves (the other form is passed empty: the kernel does not read it)
+        transposed = isinstance(self.partner, TransposeLists)
+        rows = old if self.partner is None else (Rows() if transposed else rows_view(self.partner))
+        csr = csr_view(self.partner) if transposed else Csr()
+        wp.launch(self.k.refresh_lists, dim=self.query.count, device=self.ctx.device,
+                  inputs=[old, rows, csr, int(transposed), query, source, self.ctx.planes, float(self.hop_reach), out,
+                          self.ctx.overflow, self.overflow_slot, self.ctx.fault])
         if self.bridge is not None:
             transpose, stress_lists = self.bridge
             wp.launch(self.k.refresh_add_bridged, dim=self.query.count, device=self.ctx.device,
-                      inputs=[transpose.offsets, transpose.values, stress_lists.neighbors, stress_lists.count,
-                              self.query.positions, self.query.spacing, self.query.radius_scale,
-                              self.source.positions, self.source.spacing, self.ctx.planes, neighbors, count,
+                      inputs=[csr_view(transpose), rows_view(stress_lists), query, source, self.ctx.planes, out,
                               self.ctx.overflow, self.overflow_slot, self.ctx.fault])
 
 
@@ -177,7 +174,7 @@ class TransposeLists(Stage):
     def launch(self):
         lists = self.lists
         wp.launch(self.k.transpose_keys, dim=(lists.query.count, lists.capacity), device=self.ctx.device,
-                  inputs=[lists.neighbors, lists.count, self.n_targets, self.keys, self.values])
+                  inputs=[rows_view(lists), self.n_targets, self.keys, self.values])
         wp.utils.radix_sort_pairs(self.keys, self.values, self.n_pairs, 0, self.end_bit)
         wp.launch(self.k.transpose_offsets, dim=self.n_targets + 1, device=self.ctx.device,
                   inputs=[self.keys, self.n_pairs, self.offsets])

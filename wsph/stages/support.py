@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import warp as wp
 
+from ..kernels.views import Points, rows_view, view
 from .base import Stage
 from .neighbors import NeighborSearch
 
@@ -56,9 +57,8 @@ class StretchedNeighborSearch(NeighborSearch):
     def build_exact(self):
         self.grid.build(self.source.positions, self.source.body)
         wp.launch(self.ks.build_neighbor_lists_stretched, dim=self.query.count, device=self.ctx.device,
-                  inputs=[self.grid.grid, self.query.positions, self.query.spacing, self.query.radius_scale,
-                          self.unit_metric, self.reach, self.query.body, self.source.positions,
-                          self.source.spacing, self.ctx.planes, self.neighbors, self.count, self.ctx.overflow,
+                  inputs=[self.grid.grid, view(self.query, Points), self.unit_metric, self.reach,
+                          view(self.source, Points), self.ctx.planes, rows_view(self), self.ctx.overflow,
                           self.overflow_slot])
 
 

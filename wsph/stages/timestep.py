@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
+from ..kernels.views import MlsFit, MotionSet, RunState, StressSet, view
 from .base import Stage
 
 
@@ -42,17 +43,15 @@ class TimeStep(Stage):
         # the smallest principal spacing of each neighbourhood (from the last fit): under
         # anisotropic compression it is far below the isotropic spacing
         wp.launch(self.k.stable_step_partial, dim=self.partial.shape[0], device=ctx.device,
-                  inputs=[ctx.fit.min_spacing, s.sound_speed, s.velocity, s.velocity_gradient, ctx.scene.dim,
-                          float(ctx.scene.cfl), self.c1, self.c2, float(ctx.scene.max_volume_change), self.partial])
+                  inputs=[view(ctx.fit, MlsFit), view(s, StressSet), ctx.scene.dim, float(ctx.scene.cfl), self.c1,
+                          self.c2, float(ctx.scene.max_volume_change), self.partial])
         if self.acceleration_cfl > 0.0:
             # the acceleration of the last force evaluation (on the first step, the initial state's)
             m = ctx.motion
             wp.launch(self.k.acceleration_step_partial, dim=self.partial_motion.shape[0], device=ctx.device,
-                      inputs=[m.spacing, m.acceleration, m.fixed_mask, ctx.scene.dim, self.acceleration_cfl,
-                              self.partial_motion])
+                      inputs=[view(m, MotionSet), ctx.scene.dim, self.acceleration_cfl, self.partial_motion])
         # fixed_dt <= 0 means "adaptive" inside the kernel
         fixed = float(ctx.scene.fixed_dt) if ctx.scene.fixed_dt is not None else 0.0
         wp.launch(self.k.choose_step, dim=1, device=ctx.device,
                   inputs=[self.partial, self.partial_motion, fixed, float(ctx.scene.dt_growth),
-                          float(ctx.scene.dt_max), float(ctx.scene.dt_collapse), ctx.clock, ctx.fault, ctx.overflow,
-                          ctx.steps, ctx.fault_time])
+                          float(ctx.scene.dt_max), float(ctx.scene.dt_collapse), view(ctx, RunState)])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
+from ..kernels.views import StressSet, view
 from .base import Stage
 
 
@@ -22,5 +23,4 @@ class ScalarViscosityStage(Stage):
     def launch(self):
         ctx, s, v = self.ctx, self.ctx.stress, self.ctx.scene.viscosity
         wp.launch(self.k.scalar_viscosity, dim=s.count, device=ctx.device,
-                  inputs=[s.velocity_gradient, s.density, s.sound_speed, s.spacing, float(v.c_linear),
-                          float(v.c_quadratic), float(v.hoop_factor), s.viscous_stress])
+                  inputs=[view(s, StressSet), float(v.c_linear), float(v.c_quadratic), float(v.hoop_factor)])

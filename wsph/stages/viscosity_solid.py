@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
+from ..kernels.views import StressSet, view
 from .base import Stage
 
 
@@ -27,7 +28,6 @@ class SwitchedTensorViscosityStage(Stage):
     def launch(self):
         ctx, s, v = self.ctx, self.ctx.stress, self.ctx.scene.viscosity
         wp.launch(self.k.switched_tensor_viscosity, dim=s.count, device=ctx.device,
-                  inputs=[s.velocity_gradient, s.density, s.sound_speed, s.spacing, float(v.c_linear),
-                          float(v.c_quadratic), int(bool(v.switch_linear)), int(bool(v.switch_quadratic)),
-                          float(v.floor), s.free_surface, self.contact_normal, self.contact_tangent,
-                          float(v.floor if v.surface_floor is None else v.surface_floor), s.viscous_stress])
+                  inputs=[view(s, StressSet), float(v.c_linear), float(v.c_quadratic), int(bool(v.switch_linear)),
+                          int(bool(v.switch_quadratic)), float(v.floor), self.contact_normal, self.contact_tangent,
+                          float(v.floor if v.surface_floor is None else v.surface_floor)])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
+from ..kernels.views import StressSet, view
 from .base import Stage
 
 
@@ -24,10 +25,8 @@ class TensorViscosityStage(Stage):
         ctx, s, v = self.ctx, self.ctx.stress, self.ctx.scene.viscosity
         if self.shock_normal:
             wp.launch(self.k.shock_normal_viscosity, dim=s.count, device=ctx.device,
-                      inputs=[s.velocity_gradient, s.density, s.sound_speed, s.spacing, float(v.c_linear),
-                              float(v.c_quadratic), float(v.transverse_factor), ctx.scene.dim + ctx.scene.n_hoop,
-                              s.viscous_stress])
+                      inputs=[view(s, StressSet), float(v.c_linear), float(v.c_quadratic), float(v.transverse_factor),
+                              ctx.scene.dim + ctx.scene.n_hoop])
         else:
             wp.launch(self.k.tensor_viscosity, dim=s.count, device=ctx.device,
-                      inputs=[s.velocity_gradient, s.density, s.sound_speed, s.spacing, float(v.c_linear),
-                              float(v.c_quadratic), s.viscous_stress])
+                      inputs=[view(s, StressSet), float(v.c_linear), float(v.c_quadratic)])
