@@ -253,19 +253,25 @@ def csr_view(transpose) -> Csr:
     return view(transpose, Csr, fresh=True)
 
 
-_groups = {}
-
-
-def group(struct, **fields):
-    """The ``struct`` instance of these fields (arrays, or values of its scalar fields): built
-    on the first call for that combination, then returned from the cache (which holds the
-    arrays, so a combination's identity stays valid)."""
+def group(owner, struct, **fields):
+    """The ``struct`` instance of these fields (arrays, or values of its scalar fields) that
+    ``owner`` passes (a solver's search direction and its fit, the run record of a context):
+    built on the first call for that combination, then returned from ``owner``'s cache, which
+    holds the arrays, so a combination's identity stays valid while the owner lives."""
     key = (struct,) + tuple((name, id(value)) if hasattr(value, "ptr") else (name, value)
                             for name, value in sorted(fields.items()))
-    out = _groups.get(key)
-    if out is None:
-        out = _groups[key] = (view_of_arrays(struct, **fields), fields)
-    return out[0]
+    kept = _views.setdefault(owner, {})
+    found = kept.get(key)
+    if found is None:
+        found = kept[key] = (view_of_arrays(struct, **fields), fields)
+    return found[0]
+
+
+def run_view(owner, ctx) -> RunState:
+    """:class:`RunState` of a step context's clock, counter and records, cached on ``owner``
+    (a stage: the context itself holds no cache)."""
+    return group(owner, RunState, clock=ctx.clock, steps=ctx.steps, fault=ctx.fault, fault_time=ctx.fault_time,
+                 overflow=ctx.overflow)
 
 
 def view_of_arrays(struct, **fields):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
-from ..kernels.views import MotionSet, RunState, StressSet, view
+from ..kernels.views import MotionSet, StressSet, run_view, view
 from .base import Stage
 
 
@@ -12,6 +12,9 @@ class Guards(Stage):
     """Non-finite values, non-positive density, particles leaving the domain; then t += dt."""
 
     name = "guards"
+    reads = ("run.clock", "run.steps", "run.fault", "stress.positions", "stress.density", "stress.energy",
+             "stress.pressure", "motion.positions", "motion.velocity")
+    writes = ("run.fault", "run.fault_time", "run.clock", "run.steps")
 
     def __init__(self, ctx):
         from ..kernels import guards as k
@@ -27,7 +30,7 @@ class Guards(Stage):
 
     def launch(self):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
-        run = view(ctx, RunState)
+        run = run_view(self, ctx)
         wp.launch(self.k.check_stress_particles, dim=s.count, device=ctx.device,
                   inputs=[run, view(s, StressSet), self.lo, self.hi])
         wp.launch(self.k.check_motion_particles, dim=m.count, device=ctx.device,

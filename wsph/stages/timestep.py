@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
-from ..kernels.views import MlsFit, MotionSet, RunState, StressSet, view
+from ..kernels.views import MlsFit, MotionSet, StressSet, run_view, view
 from .base import Stage
 
 
@@ -19,12 +19,14 @@ class TimeStep(Stage):
     #: for the single thread that reduces them
     max_partials = 2048
 
-    def __init__(self, ctx, chunk: int = 256):
+    def __init__(self, ctx, fit, chunk: int = 256):
         from ..kernels import timestep as k
 
         self.k = k
         self.kernels = (k.stable_step_partial, k.acceleration_step_partial, k.choose_step)
         self.ctx = ctx
+        #: the :class:`~wsph.stages.deformation.FitGeometry` whose smallest spacing sets the step
+        self.fit = fit
         n = ctx.stress.count
         # one partial per `chunk` particles, capped
         self.partial = wp.zeros(max(1, min(self.max_partials, (n + chunk - 1) // chunk)), dtype=wp.float64,
@@ -37,13 +39,18 @@ class TimeStep(Stage):
         visc = ctx.scene.viscosity
         self.c1 = float(visc.c_linear) if visc is not None else 0.0
         self.c2 = float(visc.c_quadratic) if visc is not None else 0.0
+        self.reads = ("fit.min_spacing", "stress.sound_speed", "stress.velocity", "stress.velocity_gradient")
+        if self.acceleration_cfl > 0.0:
+            self.reads += ("motion.spacing", "motion.acceleration", "motion.fixed_mask")
+        self.reads += ("run.clock", "run.fault", "run.overflow", "run.steps")
+        self.writes = ("run.clock", "run.fault", "run.fault_time")
 
     def launch(self):
         ctx, s = self.ctx, self.ctx.stress
         # the smallest principal spacing of each neighbourhood (from the last fit): under
         # anisotropic compression it is far below the isotropic spacing
         wp.launch(self.k.stable_step_partial, dim=self.partial.shape[0], device=ctx.device,
-                  inputs=[view(ctx.fit, MlsFit), view(s, StressSet), ctx.scene.dim, float(ctx.scene.cfl), self.c1,
+                  inputs=[view(self.fit, MlsFit), view(s, StressSet), ctx.scene.dim, float(ctx.scene.cfl), self.c1,
                           self.c2, float(ctx.scene.max_volume_change), self.partial])
         if self.acceleration_cfl > 0.0:
             # the acceleration of the last force evaluation (on the first step, the initial state's)
@@ -54,4 +61,4 @@ class TimeStep(Stage):
         fixed = float(ctx.scene.fixed_dt) if ctx.scene.fixed_dt is not None else 0.0
         wp.launch(self.k.choose_step, dim=1, device=ctx.device,
                   inputs=[self.partial, self.partial_motion, fixed, float(ctx.scene.dt_growth),
-                          float(ctx.scene.dt_max), float(ctx.scene.dt_collapse), view(ctx, RunState)])
+                          float(ctx.scene.dt_max), float(ctx.scene.dt_collapse), run_view(self, ctx)])
