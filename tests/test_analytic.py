@@ -23,6 +23,12 @@ DIMENSION = {"planar": 1, "cylindrical": 2, "spherical": 3}
 SIGMA = {"planar": 2.0, "cylindrical": 2.0 * math.pi, "spherical": 4.0 * math.pi}
 
 
+def raises_naming(name, function, **args):
+    """``function(**args)`` raises a ValueError whose message names the parameter ``name``."""
+    with pytest.raises(ValueError, match=rf"\b{name}\b"):
+        function(**args)
+
+
 def _fluxes(rho, w, p, e):
     """Mass, momentum and energy fluxes through a surface moving with the shock.
 
@@ -103,10 +109,7 @@ def test_noh_unshocked_profile_and_origin(geometry):
     (dict(r=[0.1, -0.2]), "r"),
 ])
 def test_noh_validation(kwargs, name):
-    args = dict(r=[0.1, 0.2], t=0.5)
-    args.update(kwargs)
-    with pytest.raises(ValueError, match=rf"\b{name}\b"):
-        noh_solution(**args)
+    raises_naming(name, noh_solution, **{**dict(r=[0.1, 0.2], t=0.5), **kwargs})
 
 
 def test_noh_post_shock_density_validation():
@@ -278,10 +281,7 @@ def test_sedov_speed_1000_radii():
     (dict(r=[-0.5]), "r"),
 ])
 def test_sedov_validation(kwargs, name):
-    args = dict(r=[0.1, 0.2], t=1.0, energy=1.0)
-    args.update(kwargs)
-    with pytest.raises(ValueError, match=rf"\b{name}\b"):
-        sedov_solution(**args)
+    raises_naming(name, sedov_solution, **{**dict(r=[0.1, 0.2], t=1.0, energy=1.0), **kwargs})
 
 
 def test_sedov_alpha_validation():

@@ -14,9 +14,7 @@ import pytest
 import warp as wp
 
 from helpers import scene_args
-from test_mls import arrangement, compatible_force, fit, fit_arrays, no_correction, no_planes, transpose
-from wsph.kernels import deformation
-from wsph.kernels.views import MlsFit, MotionSet, Rows, StressSet, view_of_arrays
+from test_mls import arrangement, compatible_force, fit, transpose
 from wsph.kernels import support as ks
 from wsph.scenes import taylor_copper_rz as cu
 from wsph.simulation import Simulation
@@ -60,23 +58,9 @@ def test_weight_map_undoes_the_stretch_of_an_affine_map():
 
 
 def metric_fit(device, dim, stress, motion, velocity, maps):
-    """As test_mls.fit, with the per-stress-particle weight maps ``maps``."""
-    out = fit(device, dim, stress, motion, velocity)
-    ys, hs, nb, ct, xm = out["arrays"]
-    ns = len(stress)
-    gmap = wp.array(maps, dtype=wp.mat33d, device=device)
-    geo = fit_arrays(ns, device)
-    stress_set = view_of_arrays(StressSet, positions=ys, spacing=hs, fixed_mask=wp.zeros(ns, dtype=wp.int32),
-                                fixed_velocity=wp.zeros(ns, dtype=wp.vec3d))
-    motion_set = view_of_arrays(MotionSet, positions=xm, velocity=wp.array(velocity, dtype=wp.vec3d, device=device))
-    fit_view, rows = view_of_arrays(MlsFit, weight_map=gmap, **geo), view_of_arrays(Rows, neighbors=nb, count=ct)
-    wp.launch(deformation.stress_fit_geometry, dim=ns, device=device,
-              inputs=[stress_set, fit_view, rows, motion_set, no_planes(), dim])
-    vs = wp.zeros(ns, dtype=wp.vec3d, device=device)
-    lg = wp.zeros(ns, dtype=wp.mat33d, device=device)
-    wp.launch(deformation.stress_velocity_gradient, dim=ns, device=device,
-              inputs=[stress_set, fit_view, rows, motion_set, no_planes(), no_correction(device), dim, 0, vs, lg])
-    return dict(out, geo=geo, gmap=gmap, vs=vs.numpy(), L=lg.numpy(), isotropic_L=out["L"])
+    """test_mls.fit with the per-stress-particle weight maps ``maps``, and the isotropic fit's L."""
+    out = fit(device, dim, stress, motion, velocity, maps=maps)
+    return dict(out, gmap=out["eye"], isotropic_L=fit(device, dim, stress, motion, velocity)["L"])
 
 
 @pytest.mark.parametrize("dim", [2, 3])

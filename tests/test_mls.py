@@ -74,7 +74,9 @@ def arrangement(dim, seed, n=None):
     return rng, stress, motion
 
 
-def fit(device, dim, stress, motion, velocity, n_hoop=0, fixed_mask=None, radius=2.2):
+def fit(device, dim, stress, motion, velocity, n_hoop=0, fixed_mask=None, radius=2.2, maps=None):
+    """Fit geometry, velocity and gradient at the stress particles over brute-force lists;
+    ``maps`` (Ns, 3, 3): per-particle weight maps (default the identity: isotropic weights)."""
     lists = brute_force_lists(stress, motion, np.full(len(stress), radius))
     nbr, count = ell(lists)
     ns = len(stress)
@@ -82,7 +84,7 @@ def fit(device, dim, stress, motion, velocity, n_hoop=0, fixed_mask=None, radius
     geo = fit_arrays(ns, device)
     ys, hs = arr(stress, wp.vec3d), wp.full(ns, 1.0, dtype=wp.float64, device=device)
     nb, ct, xm = arr(nbr, wp.int32), arr(count, wp.int32), arr(motion, wp.vec3d)
-    eye = wp.array(np.tile(np.eye(3), (ns, 1, 1)), dtype=wp.mat33d, device=device)  # isotropic weights
+    eye = wp.array(np.tile(np.eye(3), (ns, 1, 1)) if maps is None else maps, dtype=wp.mat33d, device=device)
     mask = np.zeros(ns, dtype=np.int32) if fixed_mask is None else fixed_mask
     stress_set = view_of_arrays(StressSet, positions=ys, spacing=hs, fixed_mask=arr(mask, wp.int32),
                                 fixed_velocity=wp.zeros(ns, dtype=wp.vec3d, device=device))
