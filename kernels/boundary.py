@@ -45,11 +45,7 @@ def segment_normal(a: wp.vec3d, b: wp.vec3d) -> wp.vec3d:
 
 
 @wp.kernel
-def surface_normals(
-    stress: StressSet,
-    fit: MlsFit,
-    dim: int,
-):
+def surface_normals(stress: StressSet, fit: MlsFit, dim: int):
     """Outward unit normal of every free-surface stress particle (zero elsewhere)."""
     s = wp.tid()
     n = wp.vec3d(0.0, 0.0, 0.0)
@@ -90,9 +86,7 @@ def zero_normal_shear(sig: wp.mat33d, mask: int) -> wp.mat33d:
 
 
 @wp.kernel
-def project_surface_stress(
-    stress: StressSet,
-):
+def project_surface_stress(stress: StressSet):
     """Apply the free-surface and reflecting-plane constraints to stress and viscous stress [Mbar]."""
     s = wp.tid()
     mask = stress.shear_free_mask[s]
@@ -113,12 +107,8 @@ def project_surface_stress(
 
 
 @wp.kernel
-def surface_work_correction(
-    clock: wp.array(dtype=wp.float64),
-    stress: StressSet,
-    raw: UnprojectedStress,
-    stress_change: wp.array(dtype=wp.mat33d),
-):
+def surface_work_correction(clock: wp.array(dtype=wp.float64), stress: StressSet, raw: UnprojectedStress,
+                            stress_change: wp.array(dtype=wp.mat33d)):
     """Energy [Mbar cc/g] of constrained surface particles made consistent with the projected stress.
 
     The constitutive update works with the unprojected stress, so its energy equation counts

@@ -20,17 +20,11 @@ order. Memory: ``2 n`` keys and ids for the sort plus two tables of ``prod(dims)
 int32; a build first empties only the entries the previous build filled.
 
 A query visits the slots of the cells overlapping ``[p - r, p + r]`` (at most one pass per
-axis, so a wrapped axis is never visited twice) and, in each, the range of one group:
-
-    lo = query_low(grid, p, r)
-    hi = query_high(grid, p, r, lo)
-    for c in range(query_cell_count(lo, hi)):
-        key = query_cell_key(grid, lo, hi, c, group)
-        for slot in range(grid.cell_start[key], grid.cell_end[key]):
-            j = grid.sorted_ids[slot]
-
-(cells in the order x fastest, then y, then z; :func:`row_base`/:func:`row_key` are the same
-visit written as three loops with the row's slot hoisted.)
+axis, so a wrapped axis is never visited twice) and, in each, the range of one group: the box
+of cells is ``[query_low, query_high]``, its ``query_cell_count`` cells are numbered x fastest,
+then y, then z, and ``query_cell_key`` gives the table entry of the ``c``-th cell and a group,
+whose points are ``sorted_ids[cell_start[key]:cell_end[key]]`` (:func:`row_base` /
+:func:`row_key` are the same visit written as three loops with the row's slot hoisted).
 """
 
 import warp as wp
@@ -135,13 +129,8 @@ def query_cell_key(grid: CellGrid, low: wp.vec3i, high: wp.vec3i, c: int, group:
 
 
 @wp.kernel
-def cell_grid_keys(
-    positions: wp.array(dtype=wp.vec3d),
-    group: wp.array(dtype=wp.int32),
-    grid: CellGrid,
-    keys: wp.array(dtype=wp.int32),
-    ids: wp.array(dtype=wp.int32),
-):
+def cell_grid_keys(positions: wp.array(dtype=wp.vec3d), group: wp.array(dtype=wp.int32), grid: CellGrid,
+                   keys: wp.array(dtype=wp.int32), ids: wp.array(dtype=wp.int32)):
     """keys[i] = table entry of point i's cell and group; ids[i] = i (sorted along).
     After a fault (:func:`.guards.halted`) the previous build's sorted keys and ids stay, so
     the sort that follows keeps them and the tables stay consistent."""
@@ -155,10 +144,7 @@ def cell_grid_keys(
 
 
 @wp.kernel
-def cell_grid_clear_keys(
-    keys: wp.array(dtype=wp.int32),
-    grid: CellGrid,
-):
+def cell_grid_clear_keys(keys: wp.array(dtype=wp.int32), grid: CellGrid):
     """Empty the table entries of the previous build's (sorted) keys: O(points), not O(cells).
     Threads sharing a key all write the same zero."""
     i = wp.tid()
@@ -170,11 +156,7 @@ def cell_grid_clear_keys(
 
 
 @wp.kernel
-def cell_grid_ranges(
-    keys: wp.array(dtype=wp.int32),
-    count: int,
-    grid: CellGrid,
-):
+def cell_grid_ranges(keys: wp.array(dtype=wp.int32), count: int, grid: CellGrid):
     """After the sort: the first and one-past-last sorted position of each key present
     (each entry is written by exactly one thread: the one at the range's edge)."""
     i = wp.tid()

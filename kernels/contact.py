@@ -114,17 +114,8 @@ def partner_candidate(i: int, grid: CellGrid, stress: StressSet, contact: Contac
 
 
 @wp.kernel
-def contact_detect(
-    grid: CellGrid,
-    clock: wp.array(dtype=wp.float64),
-    stress: StressSet,
-    contact: ContactState,
-    raw: UnprojectedStress,
-    search_scale: wp.float64,
-    tolerance: wp.float64,
-    dim: int,
-    n_hoop: int,
-):
+def contact_detect(grid: CellGrid, clock: wp.array(dtype=wp.float64), stress: StressSet, contact: ContactState,
+                   raw: UnprojectedStress, search_scale: wp.float64, tolerance: wp.float64, dim: int, n_hoop: int):
     """Partner segment, normal, Riemann state and activity of each contact-surface particle.
 
     Outputs per stress particle (fields of ``contact``): ``normal`` (unit, A to B; zero when not
@@ -237,16 +228,8 @@ CONTACT_LATERAL_3D = wp.constant(wp.float64(0.75))
 
 
 @wp.kernel
-def contact_detect_3d(
-    grid: CellGrid,
-    clock: wp.array(dtype=wp.float64),
-    stress: StressSet,
-    contact: ContactState,
-    raw: UnprojectedStress,
-    fit: MlsFit,
-    search_scale: wp.float64,
-    tolerance: wp.float64,
-):
+def contact_detect_3d(grid: CellGrid, clock: wp.array(dtype=wp.float64), stress: StressSet, contact: ContactState,
+                      raw: UnprojectedStress, fit: MlsFit, search_scale: wp.float64, tolerance: wp.float64):
     """3D body-body contact (no surface mesh): the outputs of :func:`contact_detect`.
 
     The partner is the nearest surface stress particle ``j`` of another contact body within
@@ -304,13 +287,7 @@ def contact_detect_3d(
 
 
 @wp.kernel
-def contact_velocity(
-    stress: StressSet,
-    contact: ContactState,
-    fit: MlsFit,
-    dim: int,
-    n_hoop: int,
-):
+def contact_velocity(stress: StressSet, contact: ContactState, fit: MlsFit, dim: int, n_hoop: int):
     """Impose the contact normal velocity [cm/us] on the stress particle and correct L [1/us]:
     ``L <- L - dv_s e'^T`` with the face vector ``e'`` of :func:`.contact_face.face_gradient_vector` (the
     fit's own ``e`` passed too small a force to the body) where it is set (rigid walls), the
@@ -332,11 +309,7 @@ def contact_velocity(
 
 
 @wp.kernel
-def contact_stress(
-    contact: ContactState,
-    raw: UnprojectedStress,
-    stress: StressSet,
-):
+def contact_stress(contact: ContactState, raw: UnprojectedStress, stress: StressSet):
     """Frictionless contact stress [Mbar]: normal traction s* from the step's unprojected
     stresses, zero shear traction. ``contact.traction`` records s* (0 where not in contact)."""
     i = wp.tid()

@@ -35,14 +35,8 @@ from .views import Rows, StressSet
 
 
 @wp.kernel
-def stress_lattice_gradient(
-    stress: StressSet,
-    rows: Rows,
-    planes: MirrorPlanes,
-    dim: int,
-    n_hoop: int,
-    gradient: wp.array(dtype=wp.mat33d),
-):
+def stress_lattice_gradient(stress: StressSet, rows: Rows, planes: MirrorPlanes, dim: int, n_hoop: int,
+                            gradient: wp.array(dtype=wp.mat33d)):
     """Velocity gradient [1/us] of the stress particles' own motion, fitted over their stress
     neighbours: ``L = sum_j w_j (v_j - v_s) (B d_j)^T``, ``B = (sum_j w_j d_j d_j^T)^-1``,
     hoop rates ``v_r / r`` as in :mod:`.deformation`."""
@@ -99,11 +93,7 @@ def advance_stress_particle(s: int, dt: wp.float64, f: wp.mat33d, jac: wp.float6
 
 
 @wp.kernel
-def continuity_and_drift(
-    clock: wp.array(dtype=wp.float64),
-    stress: StressSet,
-    dim: int,
-):
+def continuity_and_drift(clock: wp.array(dtype=wp.float64), stress: StressSet, dim: int):
     """Updates density [g/cc], spacing [cm] and position [cm]; keeps rho^n in density_old.
 
     A step that inverts the material (``J <= 0``) leaves a non-positive density behind,
@@ -116,12 +106,8 @@ def continuity_and_drift(
 
 
 @wp.kernel
-def continuity_lattice_and_drift(
-    clock: wp.array(dtype=wp.float64),
-    stress: StressSet,
-    lattice_gradient: wp.array(dtype=wp.mat33d),
-    dim: int,
-):
+def continuity_lattice_and_drift(clock: wp.array(dtype=wp.float64), stress: StressSet,
+                                 lattice_gradient: wp.array(dtype=wp.mat33d), dim: int):
     """As :func:`continuity_and_drift`, with the density following the stress particles' own
     motion, ``rho^{n+1} = rho^n / det(I + dt L_lattice)`` (``Scene.density_update =
     "stress_lattice"``); spacing and position as there."""
@@ -133,11 +119,8 @@ def continuity_lattice_and_drift(
 
 
 @wp.kernel
-def carried_volume_increment(
-    clock: wp.array(dtype=wp.float64),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    stress: StressSet,
-):
+def carried_volume_increment(clock: wp.array(dtype=wp.float64), velocity_gradient: wp.array(dtype=wp.mat33d),
+                             stress: StressSet):
     """Half of the step's change of the carried specific volume [cc/g] (compatible energy
     scheme), the companion of :func:`wsph.kernels.deformation.stress_power_heating` with the same
     gradient: ``nu += (dt_kick / 2) tr(L) / rho^n``, once with ``L(v^{n-1/2})`` and once with
@@ -151,11 +134,7 @@ def carried_volume_increment(
 
 
 @wp.kernel
-def continuity_carried_and_drift(
-    clock: wp.array(dtype=wp.float64),
-    stress: StressSet,
-    dim: int,
-):
+def continuity_carried_and_drift(clock: wp.array(dtype=wp.float64), stress: StressSet, dim: int):
     """Compatible energy scheme: the whole-step density the next force and EOS use, predicted
     from the carried half-step volume ``nu^{n+1/2}`` with half of this step's map,
     ``rho^{n+1} = 1 / (nu^{n+1/2} det(I + dt L / 2))`` (``L = L(v^{n+1/2})`` at ``x^n``); the

@@ -49,12 +49,25 @@ def intercept_weight(d: wp.vec3d, w: wp.float64, wsum: wp.float64, dbar: wp.vec3
 
 
 @wp.func
-def correction_value(entry: int, d: wp.vec3d, correction: Correction) -> wp.vec3d:
-    """``f = xi - Xi d`` of the neighbour list ``entry`` at offset ``d`` [cm], in the frame of
-    the (possibly mirrored) image the list entry stands for."""
-    code = entry_code(entry)
-    j = entry_index(entry)
+def correction_of(correction: Correction, j: int, code: int, d: wp.vec3d) -> wp.vec3d:
+    """``f = xi - Xi d`` of motion particle ``j`` at offset ``d`` [cm], in the frame of its image
+    under the reflections of ``code``."""
     return reflect_vector(correction.xi[j], code) - reflect_tensor(correction.xi_m[j], code) * d
+
+
+@wp.func
+def correction_value(entry: int, d: wp.vec3d, correction: Correction) -> wp.vec3d:
+    """:func:`correction_of` the neighbour list ``entry`` (the image it stands for)."""
+    return correction_of(correction, entry_index(entry), entry_code(entry), d)
+
+
+@wp.func
+def gradient_weights(s: int, d: wp.vec3d, w: wp.float64, base: wp.float64, fit: MlsFit):
+    """The weights of a neighbour at offset ``d`` [cm] with MLS weight ``w`` in stress particle
+    ``s``'s fit, times ``base``: ``phi`` (its value's weight in the intercept) and ``w B d`` (in
+    the gradient). The adjoint sweeps (:mod:`.momentum`, :mod:`.quadrature`) gather them."""
+    phi = base * w * (wp.float64(1.0) / fit.wsum[s] - wp.dot(fit.dbar[s], fit.minv[s] * (d - fit.dbar[s])))
+    return phi, base * w * (fit.b[s] * d)
 
 
 @wp.func
@@ -67,14 +80,8 @@ def correction_weight(d: wp.vec3d, w: wp.float64, f: wp.vec3d, mean: wp.vec3d, s
 
 
 @wp.kernel
-def correction_fit(
-    stress: StressSet,
-    rows: Rows,
-    motion: MotionSet,
-    field: Correction,
-    planes: MirrorPlanes,
-    fit: MlsFit,
-):
+def correction_fit(stress: StressSet, rows: Rows, motion: MotionSet, field: Correction, planes: MirrorPlanes,
+                   fit: MlsFit):
     """Weighted linear least-squares fit ``mean + slope (d - dbar)`` of the correction values
     ``f = xi - Xi d`` of each stress particle's neighbours (the weights and moment matrix of
     :func:`stress_fit_geometry`)."""
@@ -100,14 +107,7 @@ def correction_fit(
 
 
 @wp.kernel
-def stress_fit_geometry(
-    stress: StressSet,
-    fit: MlsFit,
-    rows: Rows,
-    motion: MotionSet,
-    planes: MirrorPlanes,
-    dim: int,
-):
+def stress_fit_geometry(stress: StressSet, fit: MlsFit, rows: Rows, motion: MotionSet, planes: MirrorPlanes, dim: int):
     """Per stress particle: B [cm], M^-1 [cm], dbar [cm], W [cm^-3], e [cm^-2], and the
     smallest principal spacing [cm] of its neighbourhood (:func:`.mls.spacing_tensor`).
 
@@ -195,12 +195,8 @@ def stress_velocity_gradient(
 
 
 @wp.kernel
-def stress_power_heating(
-    clock: wp.array(dtype=wp.float64),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    stress: StressSet,
-    heat: wp.array(dtype=wp.float64),
-):
+def stress_power_heating(clock: wp.array(dtype=wp.float64), velocity_gradient: wp.array(dtype=wp.mat33d),
+                         stress: StressSet, heat: wp.array(dtype=wp.float64)):
     """Half of the step's stress work into the specific energy [Mbar cc/g] (and ``heat`` [Mbar cc],
     cumulative): ``e += (dt_kick / 2) V (sigma + Q) : L / m`` with ``L`` the gradient of one of the
     two velocities around the kick (called once before it with ``v^{n-1/2}``, once after with

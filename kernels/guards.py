@@ -48,12 +48,7 @@ def record(fault: wp.array(dtype=wp.int32), fault_time: wp.array(dtype=wp.float6
 
 
 @wp.kernel
-def check_stress_particles(
-    run: RunState,
-    stress: StressSet,
-    domain_lo: wp.vec3d,
-    domain_hi: wp.vec3d,
-):
+def check_stress_particles(run: RunState, stress: StressSet, domain_lo: wp.vec3d, domain_hi: wp.vec3d):
     s = wp.tid()
     step = run.steps[0]
     if run.fault[3] < step:
@@ -70,12 +65,7 @@ def check_stress_particles(
 
 
 @wp.kernel
-def check_motion_particles(
-    run: RunState,
-    motion: MotionSet,
-    domain_lo: wp.vec3d,
-    domain_hi: wp.vec3d,
-):
+def check_motion_particles(run: RunState, motion: MotionSet, domain_lo: wp.vec3d, domain_hi: wp.vec3d):
     a = wp.tid()
     step = run.steps[0]
     if run.fault[3] < step:

@@ -39,13 +39,8 @@ from .views import Csr, HourglassState, MotionSet, Rows, StressSet
 
 
 @wp.kernel
-def motion_velocity_gradient(
-    motion: MotionSet,
-    owners: Csr,
-    stress: StressSet,
-    planes: MirrorPlanes,
-    hourglass: HourglassState,
-):
+def motion_velocity_gradient(motion: MotionSet, owners: Csr, stress: StressSet, planes: MirrorPlanes,
+                             hourglass: HourglassState):
     """L [1/us], sound speed [cm/us] and spacing [cm] at motion particles, averaged (1/r^3
     weights) over the stress particles whose lists contain the motion particle."""
     a = wp.tid()
@@ -85,15 +80,8 @@ def velocity_scale(c: wp.float64, delta: wp.vec3d, d: wp.vec3d, quadratic: wp.fl
 
 
 @wp.kernel
-def hourglass_acceleration(
-    motion: MotionSet,
-    hourglass: HourglassState,
-    pairs: Rows,
-    planes: MirrorPlanes,
-    coefficient: wp.float64,
-    quadratic: wp.float64,
-    dim: int,
-):
+def hourglass_acceleration(motion: MotionSet, hourglass: HourglassState, pairs: Rows, planes: MirrorPlanes,
+                           coefficient: wp.float64, quadratic: wp.float64, dim: int):
     """Adds the hourglass acceleration [cm/us^2] of each motion particle (gather over its pairs)
     and stores its dissipated power ``-F_a . v_a`` [Mbar cc/us]."""
     a = wp.tid()
@@ -128,14 +116,8 @@ def hourglass_acceleration(
 
 
 @wp.kernel
-def hourglass_heating(
-    clock: wp.array(dtype=wp.float64),
-    stress: StressSet,
-    rows: Rows,
-    motion: MotionSet,
-    planes: MirrorPlanes,
-    hourglass: HourglassState,
-):
+def hourglass_heating(clock: wp.array(dtype=wp.float64), stress: StressSet, rows: Rows, motion: MotionSet,
+                      planes: MirrorPlanes, hourglass: HourglassState):
     """Specific internal energy [Mbar cc/g] += the stress particle's share of the hourglass
     dissipation of its motion neighbours over the kick interval ``(dt + dt_prev)/2``."""
     s = wp.tid()

@@ -15,13 +15,8 @@ from .views import HourglassState, MotionSet
 
 
 @wp.kernel
-def kick(
-    clock: wp.array(dtype=wp.float64),
-    motion: MotionSet,
-    dim: int,
-    force_work: wp.array(dtype=wp.float64),
-    constraint_work: wp.array(dtype=wp.float64),
-):
+def kick(clock: wp.array(dtype=wp.float64), motion: MotionSet, dim: int, force_work: wp.array(dtype=wp.float64),
+         constraint_work: wp.array(dtype=wp.float64)):
     """v += dt_avg a [cm/us]; prescribed components (``fixed_mask`` bit k) are imposed.
 
     Energy budget [Mbar cc], cumulative per particle: ``force_work += dt_avg F . (v_old + v_new)/2``
@@ -39,11 +34,7 @@ def kick(
 
 
 @wp.kernel
-def drift(
-    clock: wp.array(dtype=wp.float64),
-    planes: MirrorPlanes,
-    motion: MotionSet,
-):
+def drift(clock: wp.array(dtype=wp.float64), planes: MirrorPlanes, motion: MotionSet):
     """x += dt v [cm]; a motion particle that would cross a reflecting plane is reflected
     specularly (position mirrored back, normal velocity reversed: a rigid frictionless wall
     keeps its kinetic energy). The mirror-image stencil normally stops particles well before
@@ -63,10 +54,7 @@ def drift(
 
 
 @wp.kernel
-def centred_dissipation(
-    hourglass: HourglassState,
-    motion: MotionSet,
-):
+def centred_dissipation(hourglass: HourglassState, motion: MotionSet):
     """Hourglass power [Mbar cc/us] with the kick's time-centred velocity (compatible energy
     scheme): ``dissipation`` holds ``-F . v^{n-1/2}`` from the hourglass sweep; after the kick it
     becomes ``-F . (v^{n-1/2} + v^{n+1/2})/2``, with ``F = m (a - a_before)`` the hourglass part of

@@ -118,15 +118,8 @@ def push_out(y: wp.vec3d, found: wp.vec4d, fraction: wp.float64, max_depth: wp.f
 
 
 @wp.kernel
-def keep_out_surface_closure(
-    grid: CellGrid,
-    stress: StressSet,
-    contact: ContactState,
-    radius: wp.float64,
-    max_depth: wp.float64,
-    dim: int,
-    state: KeepOutState,
-):
+def keep_out_surface_closure(grid: CellGrid, stress: StressSet, contact: ContactState, radius: wp.float64,
+                             max_depth: wp.float64, dim: int, state: KeepOutState):
     """Step 1 (stress particles): ``closed[i]`` [cm] is ``positions[i]`` moved out of another
     body by half its depth for a contact-surface particle, ``positions[i]`` elsewhere."""
     i = wp.tid()
@@ -140,16 +133,8 @@ def keep_out_surface_closure(
 
 
 @wp.kernel
-def keep_out_stress(
-    grid: CellGrid,
-    state: KeepOutState,
-    stress: StressSet,
-    contact: ContactState,
-    radius: wp.float64,
-    max_depth: wp.float64,
-    dim: int,
-    movers: int,
-):
+def keep_out_stress(grid: CellGrid, state: KeepOutState, stress: StressSet, contact: ContactState, radius: wp.float64,
+                    max_depth: wp.float64, dim: int, movers: int):
     """Step 2 (stress particles of the bodies with ``keep_out[i]`` 1): ``positions[i]`` [cm]
     becomes ``closed[i]``, put onto the other body's surface (of ``closed``) if still inside.
     ``movers`` -1: every body's particles move; 0 or 1: only those of the bodies of that
@@ -165,17 +150,8 @@ def keep_out_stress(
 
 
 @wp.kernel
-def keep_out_motion_push(
-    stress_grid: CellGrid,
-    motion_grid: CellGrid,
-    state: KeepOutState,
-    stress: StressSet,
-    contact: ContactState,
-    motion: MotionSet,
-    radius: wp.float64,
-    max_depth: wp.float64,
-    dim: int,
-):
+def keep_out_motion_push(stress_grid: CellGrid, motion_grid: CellGrid, state: KeepOutState, stress: StressSet,
+                         contact: ContactState, motion: MotionSet, radius: wp.float64, max_depth: wp.float64, dim: int):
     """Step 2 (motion particles): ``push[i]`` [cm] onto the other body's surface where ``i`` is
     inside it; ``partner[i]`` the nearest free motion particle of that body within ``radius``
     (-1: none) and ``impulse[i]`` [g cm/us per radian in RZ] the inelastic normal impulse on
@@ -224,12 +200,7 @@ def keep_out_motion_push(
 
 
 @wp.kernel
-def keep_out_motion_apply(
-    motion_grid: CellGrid,
-    state: KeepOutState,
-    motion: MotionSet,
-    radius: wp.float64,
-):
+def keep_out_motion_apply(motion_grid: CellGrid, state: KeepOutState, motion: MotionSet, radius: wp.float64):
     """Step 3 (motion particles): position += push; velocity += (own impulse - the impulses of
     the particles that chose this one as partner) / mass, gathered in the grid's (index)
     order; ``absorbed[i]`` [Mbar cm^3] += the kinetic energy this takes from the particle."""

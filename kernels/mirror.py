@@ -71,13 +71,13 @@ def reflect_vector(v: wp.vec3d, code: int) -> wp.vec3d:
 
 @wp.func
 def reflect_tensor(t: wp.mat33d, code: int) -> wp.mat33d:
-    """``M t M`` for a tensor (stress, velocity gradient)."""
+    """``M t M`` for a tensor (stress, velocity gradient), ``M = diag(reflect_vector(1, code))``:
+    entry (k, l) changes sign when exactly one of axes k, l is mirrored."""
+    sign = reflect_vector(wp.vec3d(1.0, 1.0, 1.0), code)
     out = t
     for k in range(3):
-        if (code >> (2 * k)) & 3 != 0:
-            for l in range(3):
-                out[k, l] = -out[k, l]
-                out[l, k] = -out[l, k]
+        for l in range(3):
+            out[k, l] = sign[k] * t[k, l] * sign[l]
     return out
 
 
@@ -93,6 +93,19 @@ def mirror_option(p: wp.vec3d, radius: wp.float64, axis: int, option: int, plane
         return -1
     if (planes.flags >> (2 * axis + 1)) & 1 == 1 and planes.hi[axis] - p[axis] <= radius:
         return 2 << (2 * axis)
+    return -1
+
+
+@wp.func
+def mirror_code(p: wp.vec3d, radius: wp.float64, option: int, planes: MirrorPlanes) -> int:
+    """The mirror code of reflection combination ``option`` (0..26: ``option % 3``,
+    ``(option // 3) % 3``, ``option // 9`` the :func:`mirror_option` of axes 0, 1, 2) when
+    every reflection in it can bring a neighbour within ``radius`` [cm] of ``p``, else -1."""
+    c0 = mirror_option(p, radius, 0, option % 3, planes)
+    c1 = mirror_option(p, radius, 1, (option // 3) % 3, planes)
+    c2 = mirror_option(p, radius, 2, option // 9, planes)
+    if c0 >= 0 and c1 >= 0 and c2 >= 0:
+        return c0 | c1 | c2
     return -1
 
 

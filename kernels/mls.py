@@ -54,25 +54,33 @@ def complete_velocity_gradient(lg: wp.mat33d, v: wp.vec3d, r: wp.float64, h: wp.
 
 
 @wp.func
-def pad_unused(m: wp.mat33d, dim: int) -> wp.mat33d:
-    """Replace rows/columns ``k >= dim`` of a moment matrix by the identity."""
-    out = m
-    for k in range(3):
-        if k >= dim:
-            for l in range(3):
-                out[k, l] = wp.float64(0.0)
-                out[l, k] = wp.float64(0.0)
-            out[k, k] = wp.float64(1.0)
-    return out
-
-
-@wp.func
 def mask_unused(v: wp.vec3d, dim: int) -> wp.vec3d:
     """Zero the components ``k >= dim`` of a vector."""
     out = v
     for k in range(3):
         if k >= dim:
             out[k] = wp.float64(0.0)
+    return out
+
+
+@wp.func
+def mask_unused_matrix(m: wp.mat33d, dim: int) -> wp.mat33d:
+    """Zero the rows and columns ``k >= dim`` of a matrix."""
+    out = m
+    for k in range(3):
+        for l in range(3):
+            if k >= dim or l >= dim:
+                out[k, l] = wp.float64(0.0)
+    return out
+
+
+@wp.func
+def pad_unused(m: wp.mat33d, dim: int) -> wp.mat33d:
+    """Replace rows/columns ``k >= dim`` of a moment matrix by the identity."""
+    out = mask_unused_matrix(m, dim)
+    for k in range(3):
+        if k >= dim:
+            out[k, k] = wp.float64(1.0)
     return out
 
 

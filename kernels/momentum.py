@@ -15,20 +15,14 @@ and the stress needed by the hoop terms at the motion particle.
 
 import warp as wp
 
+from .deformation import correction_of, correction_weight, gradient_weights
 from .mirror import MirrorPlanes, entry_code, entry_index, image_position, reflect_point, reflect_tensor, reflect_vector
 from .mls import moment_inverse, mls_weight
 from .views import Correction, Csr, MlsFit, MotionSet, StressSet
 
 
 @wp.kernel
-def direct_acceleration(
-    motion: MotionSet,
-    owners: Csr,
-    stress: StressSet,
-    planes: MirrorPlanes,
-    dim: int,
-    n_hoop: int,
-):
+def direct_acceleration(motion: MotionSet, owners: Csr, stress: StressSet, planes: MirrorPlanes, dim: int, n_hoop: int):
     """The seed's eq. (1): an MLS stress divergence at each motion particle, over a symmetric neighbour relation.
 
     The stress neighbours of motion particle ``a`` are the stress particles whose lists
@@ -163,11 +157,10 @@ def compatible_acceleration(
         # image, reflected back, is the force on a (v_image = M v_a)
         d = reflect_point(xa, code, planes) - ys
         w = mls_weight(fit.weight_map[s] * d, stress.spacing[s])  # the fit's weight
-        phi = base * w * (wp.float64(1.0) / fit.wsum[s] - wp.dot(fit.dbar[s], fit.minv[s] * (d - fit.dbar[s])))
-        bd = base * w * (fit.b[s] * d)
+        phi, bd = gradient_weights(s, d, w, base, fit)
         if correction.on != 0:
-            f = reflect_vector(correction.xi[a], code) - reflect_tensor(correction.xi_m[a], code) * d
-            bd += w * (f - correction.mean[s] - correction.slope[s] * (d - fit.dbar[s]))
+            f = correction_of(correction, a, code, d)
+            bd += correction_weight(d, w, f, correction.mean[s], correction.slope[s], fit.dbar[s])
         e = fit.e[s]
         sig = stress.stress[s] + stress.viscous_stress[s]
         volume = stress.mass[s] / stress.density[s]

@@ -29,7 +29,7 @@ import warp as wp
 
 from .cell_grid import CellGrid, query_cell_count, query_cell_key, query_high, query_low
 from .guards import halted
-from .mirror import MirrorPlanes, entry_code, entry_index, is_own_image, make_entry, mirror_option, reflect_point
+from .mirror import MirrorPlanes, entry_code, entry_index, is_own_image, make_entry, mirror_code, reflect_point
 from .views import Csr, Points, Rows
 
 #: a count never grows past this (well above any capacity; far below the int32 limit)
@@ -60,15 +60,8 @@ def insert_sorted(neighbors: wp.array2d(dtype=wp.int32), i: int, n: int, entry: 
 
 
 @wp.kernel
-def build_neighbor_lists(
-    grid: CellGrid,
-    query: Points,
-    source: Points,
-    planes: MirrorPlanes,
-    out: Rows,
-    overflow: wp.array(dtype=wp.int32),
-    overflow_slot: int,
-):
+def build_neighbor_lists(grid: CellGrid, query: Points, source: Points, planes: MirrorPlanes, out: Rows,
+                         overflow: wp.array(dtype=wp.int32), overflow_slot: int):
     """One thread per query particle; gather-only (writes its own row).
 
     Entries are ``make_entry(j, code)`` (:mod:`.mirror`): source ``j`` itself (code 0) or its
@@ -85,11 +78,8 @@ def build_neighbor_lists(
     r2 = radius * radius
     n = int(0)
     for option in range(27):
-        c0 = mirror_option(p, radius, 0, option % 3, planes)
-        c1 = mirror_option(p, radius, 1, (option // 3) % 3, planes)
-        c2 = mirror_option(p, radius, 2, option // 9, planes)
-        if c0 >= 0 and c1 >= 0 and c2 >= 0:
-            code = c0 | c1 | c2
+        code = mirror_code(p, radius, option, planes)
+        if code >= 0:
             image = reflect_point(p, code, planes)
             # the grid is grouped by body: particles only ever see their own body's particles
             group = query.body[i]
@@ -109,12 +99,7 @@ def build_neighbor_lists(
 
 
 @wp.kernel
-def transpose_keys(
-    rows: Rows,
-    n_targets: int,
-    keys: wp.array(dtype=wp.int32),
-    values: wp.array(dtype=wp.int32),
-):
+def transpose_keys(rows: Rows, n_targets: int, keys: wp.array(dtype=wp.int32), values: wp.array(dtype=wp.int32)):
     """Flatten list slots to (neighbour, owner) pairs; empty slots get the key ``n_targets``.
 
     The key is the neighbour's index, the value the owner's entry ``make_entry(i, code)``
@@ -187,10 +172,7 @@ def open_mirror_options(p: wp.vec3d, radius: wp.float64, planes: MirrorPlanes) -
     reflections can bring a neighbour within ``radius`` of ``p``; bit 0 (no reflection) always."""
     mask = int(0)
     for option in range(27):
-        c0 = mirror_option(p, radius, 0, option % 3, planes)
-        c1 = mirror_option(p, radius, 1, (option // 3) % 3, planes)
-        c2 = mirror_option(p, radius, 2, option // 9, planes)
-        if c0 >= 0 and c1 >= 0 and c2 >= 0:
+        if mirror_code(p, radius, option, planes) >= 0:
             mask = mask | (1 << option)
     return mask
 
@@ -206,10 +188,7 @@ def add_candidate(j: int, p: wp.vec3d, radius: wp.float64, options: int, source:
     option = int(0)
     while m != 0:
         if (m & 1) == 1:
-            c0 = mirror_option(p, radius, 0, option % 3, planes)
-            c1 = mirror_option(p, radius, 1, (option // 3) % 3, planes)
-            c2 = mirror_option(p, radius, 2, option // 9, planes)
-            code = c0 | c1 | c2
+            code = mirror_code(p, radius, option, planes)  # an open option: never -1
             image = reflect_point(p, code, planes)
             d = xj - image
             if wp.dot(d, d) <= r2:
@@ -328,17 +307,8 @@ def refresh_lists(
 
 
 @wp.kernel
-def refresh_add_bridged(
-    owners: Csr,
-    bridge: Rows,
-    query: Points,
-    source: Points,
-    planes: MirrorPlanes,
-    out: Rows,
-    overflow: wp.array(dtype=wp.int32),
-    overflow_slot: int,
-    fault: wp.array(dtype=wp.int32),
-):
+def refresh_add_bridged(owners: Csr, bridge: Rows, query: Points, source: Points, planes: MirrorPlanes, out: Rows,
+                        overflow: wp.array(dtype=wp.int32), overflow_slot: int, fault: wp.array(dtype=wp.int32)):
     """Adds to refreshed motion->motion lists the candidates that share a stress particle with
     the query: ``j in bridge[s]`` (the current stress->motion lists) for every ``s`` listing
     ``i`` (their exact transpose ``owners``), with the exact test of :func:`build_neighbor_lists`.
@@ -362,12 +332,8 @@ def refresh_add_bridged(
 
 
 @wp.kernel
-def count_neighbors(
-    grid: wp.uint64,
-    positions: wp.array(dtype=wp.vec3d),
-    radius: wp.array(dtype=wp.float64),
-    count: wp.array(dtype=wp.int32),
-):
+def count_neighbors(grid: wp.uint64, positions: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp.float64),
+                    count: wp.array(dtype=wp.int32)):
     """Benchmark floor: the number of points within ``radius[i]`` [cm] of point ``i`` (itself
     included), from a hash grid over the same points. No lists, no mirror images."""
     i = wp.tid()

@@ -30,9 +30,9 @@ The CG scalars live in ``cg``: 0 r.z, 1 p.Kp, 2 new r.z.
 
 import warp as wp
 
-from .deformation import correction_weight
+from .deformation import correction_of, correction_weight, gradient_weights
 from .mirror import MirrorPlanes, entry_code, entry_index, reflect_point, reflect_tensor, reflect_vector
-from .mls import mls_weight
+from .mls import mask_unused, mask_unused_matrix, mls_weight
 from .views import CgState, Correction, Csr, MlsFit, MotionSet, StressSet
 
 RZ = 0
@@ -69,25 +69,6 @@ def interior_set(
     interior[a] = inside
 
 
-@wp.func
-def mask_matrix(m: wp.mat33d, dim: int) -> wp.mat33d:
-    out = m
-    for k in range(3):
-        for l in range(3):
-            if k >= dim or l >= dim:
-                out[k, l] = wp.float64(0.0)
-    return out
-
-
-@wp.func
-def mask_vector(v: wp.vec3d, dim: int) -> wp.vec3d:
-    out = v
-    for k in range(3):
-        if k >= dim:
-            out[k] = wp.float64(0.0)
-    return out
-
-
 @wp.kernel
 def correction_moments(
     motion: MotionSet,
@@ -122,10 +103,9 @@ def correction_moments(
         d = reflect_point(xa, code, planes) - ys
         w = mls_weight(d, stress.spacing[s])
         dbar = fit.dbar[s]
-        phi = base * w * (wp.float64(1.0) / fit.wsum[s] - wp.dot(dbar, fit.minv[s] * (d - dbar)))
-        f = reflect_vector(field.xi[a], code) - reflect_tensor(field.xi_m[a], code) * d
-        delta = correction_weight(d, w, f, field.mean[s], field.slope[s], dbar)
-        bd = base * w * (fit.b[s] * d) + delta
+        phi, bd = gradient_weights(s, d, w, base, fit)
+        delta = correction_weight(d, w, correction_of(field, a, code, d), field.mean[s], field.slope[s], dbar)
+        bd = bd + delta
         e = fit.e[s]
         volume = stress.mass[s] / stress.density[s]
         mask = stress.fixed_mask[s]
@@ -191,21 +171,13 @@ def correction_moments(
     if solve.interior[a] == 0:
         force = wp.vec3d(0.0, 0.0, 0.0)
         moment = wp.mat33d(0.0)
-    solve.applied[a] = mask_vector(force, dim)
-    solve.applied_m[a] = mask_matrix(moment, dim)
+    solve.applied[a] = mask_unused(force, dim)
+    solve.applied_m[a] = mask_unused_matrix(moment, dim)
 
 
 @wp.kernel
-def jacobi_diagonal(
-    motion: MotionSet,
-    owners: Csr,
-    stress: StressSet,
-    fit: MlsFit,
-    solve: CgState,
-    use_moments: int,
-    planes: MirrorPlanes,
-    n_hoop: int,
-):
+def jacobi_diagonal(motion: MotionSet, owners: Csr, stress: StressSet, fit: MlsFit, solve: CgState, use_moments: int,
+                    planes: MirrorPlanes, n_hoop: int):
     """Inverse diagonal of K on the interior set (0 elsewhere), per component of ``xi``:
     ``sum_s V_s [W_s (1 - P_s)]_aa`` summed over every pair of list entries of ``s`` that are
     images of ``a`` (the coupling of a particle with its own mirror image, with the sign the
@@ -267,9 +239,7 @@ def precondition(r: wp.vec3d, rm: wp.mat33d, dinv: wp.vec3d, dinv_moment: wp.vec
 
 
 @wp.kernel
-def start_residual(
-    solve: CgState,
-):
+def start_residual(solve: CgState):
     """r = -(conditions), z = D^-1 r, p = z."""
     a = wp.tid()
     r = -solve.applied[a]
@@ -325,9 +295,7 @@ def safe_ratio(num: wp.float64, den: wp.float64) -> wp.float64:
 
 
 @wp.kernel
-def step_solution(
-    solve: CgState,
-):
+def step_solution(solve: CgState):
     """alpha = r.z / p.Kp; u += alpha p; r -= alpha Kp; z = D^-1 r."""
     a = wp.tid()
     alpha = safe_ratio(solve.cg[RZ], solve.cg[PKP])
@@ -343,9 +311,7 @@ def step_solution(
 
 
 @wp.kernel
-def step_direction(
-    solve: CgState,
-):
+def step_direction(solve: CgState):
     """beta = r.z_new / r.z_old; p = z + beta p."""
     a = wp.tid()
     beta = safe_ratio(solve.cg[RZ_NEW], solve.cg[RZ])

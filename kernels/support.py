@@ -34,7 +34,7 @@ stretches, and so the selection, unchanged (``B = R U^2 R^T``).
 import warp as wp
 
 from .cell_grid import CellGrid, query_cell_count, query_cell_key, query_high, query_low
-from .mirror import MirrorPlanes, is_own_image, make_entry, mirror_option, reflect_point, reflect_vector
+from .mirror import MirrorPlanes, is_own_image, make_entry, mirror_code, reflect_point, reflect_vector
 from .mls import symmetric_eigen
 from .neighbors import close_row, insert_sorted
 from .views import Points, Rows
@@ -183,11 +183,8 @@ def build_neighbor_lists_stretched(
     b2 = bound * bound
     n = int(0)
     for option in range(27):
-        c0 = mirror_option(p, bound, 0, option % 3, planes)
-        c1 = mirror_option(p, bound, 1, (option // 3) % 3, planes)
-        c2 = mirror_option(p, bound, 2, option // 9, planes)
-        if c0 >= 0 and c1 >= 0 and c2 >= 0:
-            code = c0 | c1 | c2
+        code = mirror_code(p, bound, option, planes)
+        if code >= 0:
             image = reflect_point(p, code, planes)
             group = query.body[i]
             lo = query_low(grid, image, bound)

@@ -32,16 +32,8 @@ CLOCK_SIZE = 5
 
 
 @wp.kernel
-def stable_step_partial(
-    fit: MlsFit,
-    stress: StressSet,
-    dim: int,
-    cfl: wp.float64,
-    c_linear: wp.float64,
-    c_quadratic: wp.float64,
-    max_volume_change: wp.float64,
-    partial: wp.array(dtype=wp.float64),
-):
+def stable_step_partial(fit: MlsFit, stress: StressSet, dim: int, cfl: wp.float64, c_linear: wp.float64,
+                        c_quadratic: wp.float64, max_volume_change: wp.float64, partial: wp.array(dtype=wp.float64)):
     """partial[k] = smallest stable dt [us] over particles k, k + P, k + 2P, ... (P =
     ``partial.shape[0]`` threads): neighbouring threads read neighbouring particles, so the
     loads of a GPU warp are coalesced; the minimum does not depend on the order."""
@@ -71,12 +63,8 @@ def stable_step_partial(
 
 
 @wp.kernel
-def acceleration_step_partial(
-    motion: MotionSet,
-    dim: int,
-    coefficient: wp.float64,
-    partial: wp.array(dtype=wp.float64),
-):
+def acceleration_step_partial(motion: MotionSet, dim: int, coefficient: wp.float64,
+                              partial: wp.array(dtype=wp.float64)):
     """partial[k] = smallest ``coefficient * sqrt(h / |a|)`` [us] over motion particles k, k + P,
     ... (``spacing`` h [cm], ``acceleration`` a [cm/us^2]; prescribed components (bit k of
     ``fixed_mask``) and unused axes do not count). 1e300 where no particle accelerates."""
@@ -97,15 +85,8 @@ def acceleration_step_partial(
 
 
 @wp.kernel
-def choose_step(
-    partial: wp.array(dtype=wp.float64),
-    partial_motion: wp.array(dtype=wp.float64),
-    fixed_dt: wp.float64,
-    growth: wp.float64,
-    dt_max: wp.float64,
-    collapse_fraction: wp.float64,
-    run: RunState,
-):
+def choose_step(partial: wp.array(dtype=wp.float64), partial_motion: wp.array(dtype=wp.float64), fixed_dt: wp.float64,
+                growth: wp.float64, dt_max: wp.float64, collapse_fraction: wp.float64, run: RunState):
     """One thread: reduce the partial minima (``partial`` of the stress particles' signal
     speeds, ``partial_motion`` of the motion particles' accelerations) and advance the clock's
     dt slots.

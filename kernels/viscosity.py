@@ -10,12 +10,7 @@ from .views import StressSet
 
 
 @wp.kernel
-def scalar_viscosity(
-    stress: StressSet,
-    c_linear: wp.float64,
-    c_quadratic: wp.float64,
-    hoop_factor: wp.float64,
-):
+def scalar_viscosity(stress: StressSet, c_linear: wp.float64, c_quadratic: wp.float64, hoop_factor: wp.float64):
     """1D scalar form: ``q = rho du (C1 c + C2 du)`` with ``du = h |L_rr|`` in compression.
 
     Only the radial (component 0) rate switches it on, so a uniformly converging flow,

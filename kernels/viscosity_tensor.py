@@ -34,10 +34,8 @@ from .mls import symmetric_eigen
 from .views import StressSet
 
 @wp.func
-def principal_viscous_stress(
-    eps: wp.vec3d, r: wp.mat33d, rho: wp.float64, c: wp.float64, h: wp.float64, c_linear: wp.float64,
-    c_quadratic: wp.float64
-) -> wp.mat33d:
+def principal_viscous_stress(eps: wp.vec3d, r: wp.mat33d, rho: wp.float64, c: wp.float64, h: wp.float64,
+                             c_linear: wp.float64, c_quadratic: wp.float64) -> wp.mat33d:
     """Q [Mbar] from the principal rates ``eps`` [1/us] and directions (columns of ``r``) of D:
     ``rho h eps_k (C1 c - C2 h eps_k)`` on each compressed direction, zero on the others."""
     q = wp.mat33d(0.0)
@@ -51,9 +49,8 @@ def principal_viscous_stress(
 
 
 @wp.func
-def tensor_viscous_stress(
-    lg: wp.mat33d, rho: wp.float64, c: wp.float64, h: wp.float64, c_linear: wp.float64, c_quadratic: wp.float64
-) -> wp.mat33d:
+def tensor_viscous_stress(lg: wp.mat33d, rho: wp.float64, c: wp.float64, h: wp.float64, c_linear: wp.float64,
+                          c_quadratic: wp.float64) -> wp.mat33d:
     """Q [Mbar] for velocity gradient ``lg`` [1/us], density [g/cc], sound speed [cm/us], spacing [cm]."""
     d = wp.float64(0.5) * (lg + wp.transpose(lg))
     eps, r = symmetric_eigen(d)
@@ -61,10 +58,8 @@ def tensor_viscous_stress(
 
 
 @wp.func
-def shock_normal_viscous_stress(
-    lg: wp.mat33d, rho: wp.float64, c: wp.float64, h: wp.float64, c_linear: wp.float64, c_quadratic: wp.float64,
-    transverse_factor: wp.float64, n_used: int
-) -> wp.mat33d:
+def shock_normal_viscous_stress(lg: wp.mat33d, rho: wp.float64, c: wp.float64, h: wp.float64, c_linear: wp.float64,
+                                c_quadratic: wp.float64, transverse_factor: wp.float64, n_used: int) -> wp.mat33d:
     """Q [Mbar] of the shock-normal form; ``n_used`` = dim + number of hoop directions."""
     d = wp.float64(0.5) * (lg + wp.transpose(lg))
     eps, r = symmetric_eigen(d)
@@ -93,11 +88,7 @@ def shock_normal_viscous_stress(
 
 
 @wp.kernel
-def tensor_viscosity(
-    stress: StressSet,
-    c_linear: wp.float64,
-    c_quadratic: wp.float64,
-):
+def tensor_viscosity(stress: StressSet, c_linear: wp.float64, c_quadratic: wp.float64):
     """Viscous stress Q [Mbar] of every stress particle."""
     s = wp.tid()
     stress.viscous_stress[s] = tensor_viscous_stress(stress.velocity_gradient[s], stress.density[s],
@@ -105,13 +96,8 @@ def tensor_viscosity(
 
 
 @wp.kernel
-def shock_normal_viscosity(
-    stress: StressSet,
-    c_linear: wp.float64,
-    c_quadratic: wp.float64,
-    transverse_factor: wp.float64,
-    n_used: int,
-):
+def shock_normal_viscosity(stress: StressSet, c_linear: wp.float64, c_quadratic: wp.float64,
+                           transverse_factor: wp.float64, n_used: int):
     """Viscous stress Q [Mbar] of every stress particle, shock-normal form with
     ``transverse_factor``; ``n_used`` used directions (dim plus hoop)."""
     s = wp.tid()
