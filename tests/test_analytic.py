@@ -96,22 +96,6 @@ def test_noh_unshocked_profile_and_origin(geometry):
     assert initial["shock_radius"] == 0.0
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(gamma=1.0), "gamma"),
-    (dict(gamma=0.5), "gamma"),
-    (dict(t=-1.0), "t"),
-    (dict(rho0=0.0), "rho0"),
-    (dict(rho0=-1.0), "rho0"),
-    (dict(u0=0.0), "u0"),
-    (dict(u0=-1.0), "u0"),
-    (dict(geometry="spheical"), "geometry"),
-    (dict(geometry=4), "geometry"),
-    (dict(r=[0.1, -0.2]), "r"),
-])
-def test_noh_validation(kwargs, name):
-    raises_naming(name, noh_solution, **{**dict(r=[0.1, 0.2], t=0.5), **kwargs})
-
-
 def test_noh_post_shock_density_validation():
     with pytest.raises(ValueError, match="gamma"):
         noh_post_shock_density(1.0, "planar")
@@ -269,19 +253,23 @@ def test_sedov_speed_1000_radii():
     assert time.perf_counter() - start < 0.5
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(gamma=1.0), "gamma"),
-    (dict(gamma=7.0), "gamma"),
-    (dict(t=-0.1), "t"),
-    (dict(energy=0.0), "energy"),
-    (dict(energy=-1.0), "energy"),
-    (dict(rho0=0.0), "rho0"),
-    (dict(geometry="toroidal"), "geometry"),
-    (dict(geometry=0), "geometry"),
-    (dict(r=[-0.5]), "r"),
-])
-def test_sedov_validation(kwargs, name):
-    raises_naming(name, sedov_solution, **{**dict(r=[0.1, 0.2], t=1.0, energy=1.0), **kwargs})
+#: per solution: valid arguments, and (one bad argument, the parameter its error must name)
+BAD_ARGUMENTS = {
+    noh_solution: (dict(r=[0.1, 0.2], t=0.5), [
+        (dict(gamma=1.0), "gamma"), (dict(gamma=0.5), "gamma"), (dict(t=-1.0), "t"), (dict(rho0=0.0), "rho0"),
+        (dict(rho0=-1.0), "rho0"), (dict(u0=0.0), "u0"), (dict(u0=-1.0), "u0"),
+        (dict(geometry="spheical"), "geometry"), (dict(geometry=4), "geometry"), (dict(r=[0.1, -0.2]), "r")]),
+    sedov_solution: (dict(r=[0.1, 0.2], t=1.0, energy=1.0), [
+        (dict(gamma=1.0), "gamma"), (dict(gamma=7.0), "gamma"), (dict(t=-0.1), "t"), (dict(energy=0.0), "energy"),
+        (dict(energy=-1.0), "energy"), (dict(rho0=0.0), "rho0"), (dict(geometry="toroidal"), "geometry"),
+        (dict(geometry=0), "geometry"), (dict(r=[-0.5]), "r")]),
+}
+
+
+@pytest.mark.parametrize("solution, args, bad, name",
+                         [(f, args, bad, name) for f, (args, cases) in BAD_ARGUMENTS.items() for bad, name in cases])
+def test_solution_validation_names_the_parameter(solution, args, bad, name):
+    raises_naming(name, solution, **{**args, **bad})
 
 
 def test_sedov_alpha_validation():
