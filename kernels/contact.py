@@ -101,16 +101,17 @@ def nearest_other_surface(grid: CellGrid, yi: wp.vec3d, radius: wp.float64, own_
 
 
 @wp.func
-def partner_candidate(i: int, grid: CellGrid, stress: StressSet, contact: ContactState,
-                      search_scale: wp.float64) -> int:
-    """Reset particle ``i``'s contact outputs; then its partner candidate: the nearest surface
-    particle of another contact body within ``search_scale h_i`` (-1: none, or ``i`` is not a
-    contact-surface particle)."""
+def partner_candidate(i: int, grid: CellGrid, stress: StressSet, contact: ContactState, search_scale: wp.float64):
+    """Reset particle ``i``'s contact outputs; then (its partner candidate, its position [cm],
+    its spacing [cm]): the candidate is the nearest surface particle of another contact body
+    within ``search_scale h_i`` (-1: none, or ``i`` is not a contact-surface particle)."""
     reset_contact(i, contact)
-    if contact.contact_surface[i] == 0:
-        return -1
-    return nearest_other_surface(grid, stress.positions[i], search_scale * stress.spacing[i], stress.body[i], stress,
-                                 contact)
+    yi = stress.positions[i]
+    hi = stress.spacing[i]
+    best = int(-1)
+    if contact.contact_surface[i] != 0:
+        best = nearest_other_surface(grid, yi, search_scale * hi, stress.body[i], stress, contact)
+    return best, yi, hi
 
 
 @wp.kernel
@@ -127,11 +128,9 @@ def contact_detect(grid: CellGrid, clock: wp.array(dtype=wp.float64), stress: St
     i = wp.tid()
     if halted(grid.fault):
         return  # after a fault: nothing is searched in a blown-up state (the host restores)
-    best = partner_candidate(i, grid, stress, contact, search_scale)
+    best, yi, hi = partner_candidate(i, grid, stress, contact, search_scale)
     if best < 0:
         return
-    yi = stress.positions[i]
-    hi = stress.spacing[i]
     # the nearer of the two segments of B's polyline at the nearest particle
     yj = stress.positions[best]
     pj = contact.loop_prev[best]
@@ -246,11 +245,9 @@ def contact_detect_3d(grid: CellGrid, clock: wp.array(dtype=wp.float64), stress:
     i = wp.tid()
     if halted(grid.fault):
         return
-    best = partner_candidate(i, grid, stress, contact, search_scale)
+    best, yi, hi = partner_candidate(i, grid, stress, contact, search_scale)
     if best < 0:
         return
-    yi = stress.positions[i]
-    hi = stress.spacing[i]
     mask = stress.shear_free_mask[i]
     outward = free_components(-fit.dbar[i], mask, 3)
     n_a = unit_or_zero(outward)

@@ -149,18 +149,9 @@ def stress_fit_geometry(stress: StressSet, fit: MlsFit, rows: Rows, motion: Moti
 
 
 @wp.kernel
-def stress_velocity_gradient(
-    stress: StressSet,
-    fit: MlsFit,
-    rows: Rows,
-    motion: MotionSet,
-    planes: MirrorPlanes,
-    correction: Correction,
-    dim: int,
-    n_hoop: int,
-    velocity: wp.array(dtype=wp.vec3d),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-):
+def stress_velocity_gradient(stress: StressSet, fit: MlsFit, rows: Rows, motion: MotionSet, planes: MirrorPlanes,
+                             correction: Correction, dim: int, n_hoop: int, velocity: wp.array(dtype=wp.vec3d),
+                             velocity_gradient: wp.array(dtype=wp.mat33d)):
     """velocity [cm/us] and velocity gradient L [1/us] at each stress particle.
 
     ``fixed_mask`` bit k set: velocity component k is prescribed as ``fixed_velocity[s][k]``.

@@ -18,7 +18,7 @@ import warp as wp
 from .deformation import correction_of, correction_weight, gradient_weights
 from .mirror import MirrorPlanes, entry_code, entry_index, image_position, reflect_point, reflect_tensor, reflect_vector
 from .mls import moment_inverse, mls_weight
-from .views import Correction, Csr, MlsFit, MotionSet, StressSet
+from .views import ContactState, Correction, Csr, MlsFit, MotionSet, StressSet
 
 
 @wp.kernel
@@ -109,19 +109,8 @@ def direct_acceleration(motion: MotionSet, owners: Csr, stress: StressSet, plane
 
 
 @wp.kernel
-def compatible_acceleration(
-    motion: MotionSet,
-    owners: Csr,
-    stress: StressSet,
-    fit: MlsFit,
-    stress_constraint_normal: wp.array(dtype=wp.vec3d),
-    stress_constraint_e: wp.array(dtype=wp.vec3d),
-    correction: Correction,
-    base: wp.float64,
-    planes: MirrorPlanes,
-    dim: int,
-    n_hoop: int,
-):
+def compatible_acceleration(motion: MotionSet, owners: Csr, stress: StressSet, fit: MlsFit, faces: ContactState,
+                            correction: Correction, base: wp.float64, planes: MirrorPlanes, dim: int, n_hoop: int):
     """Force on each motion particle as the exact adjoint of the stress-particle MLS gradient.
 
     The stress power is ``P = sum_s V_s sigma_s : L_s`` with ``L_s`` the (linear in v) MLS
@@ -134,10 +123,10 @@ def compatible_acceleration(
     Curvilinear geometry needs no separate hoop force: it enters through ``L_kk = v_r/r``
     and the geometry-weighted volumes ``V_s = m_s/rho_s``. ``acceleration = F_a / m_a``.
 
-    ``stress_constraint_normal[s]``, a unit vector ``n`` (zero: none), marks a velocity
+    ``faces.normal[s]`` (the contact faces), a unit vector ``n`` (zero: none), marks a velocity
     prescribed along ``n`` (contact, :mod:`.contact`): then ``dv_s/dv_a = phi P`` with
     ``P = diag(free components) - n n^T`` and the force is the adjoint of that gradient.
-    There ``stress_constraint_e[s]`` (``e'``, :func:`wsph.kernels.contact.face_gradient_vector`),
+    There ``faces.face_e[s]`` (``e'``, :func:`wsph.kernels.contact_face.face_gradient_vector`),
     where it is not zero, replaces the fit's ``e``: ``L = sum w v_a (B d)^T + v_fit (e' - e)^T
     - v_s e'^T``.
 
@@ -173,14 +162,14 @@ def compatible_acceleration(
         r = ys[0]
         on_axis = r <= wp.float64(1.0e-9) * stress.spacing[s]
         image_force = wp.vec3d(0.0, 0.0, 0.0)
-        nc = stress_constraint_normal[s]
+        nc = faces.normal[s]
         if wp.length_sq(nc) > wp.float64(0.25):
             # velocity prescribed along nc (and on the masked axes): dv_s/dv_a = phi P
             proj = wp.mat33d(0.0) - wp.outer(nc, nc)
             for k in range(3):
                 if k < dim and (mask >> k) & 1 == 0:
                     proj[k, k] = proj[k, k] + wp.float64(1.0)
-            ec = stress_constraint_e[s]
+            ec = faces.face_e[s]
             if wp.length_sq(ec) == wp.float64(0.0):  # not given: the fit's own e
                 ec = e
             bde = bd + phi * (ec - e)

@@ -178,6 +178,14 @@ def open_mirror_options(p: wp.vec3d, radius: wp.float64, planes: MirrorPlanes) -
 
 
 @wp.func
+def query_row(query: Points, i: int, planes: MirrorPlanes):
+    """Query particle ``i``'s position [cm], search radius [cm] and open mirror options."""
+    p = query.positions[i]
+    radius = query.radius_scale[i] * query.spacing[i]
+    return p, radius, open_mirror_options(p, radius, planes)
+
+
+@wp.func
 def add_candidate(j: int, p: wp.vec3d, radius: wp.float64, options: int, source: Points, planes: MirrorPlanes,
                   neighbors: wp.array2d(dtype=wp.int32), i: int, n: int) -> int:
     """The exact test of :func:`build_neighbor_lists` for one candidate source ``j`` and every
@@ -239,20 +247,9 @@ def close_row(count: wp.array(dtype=wp.int32), overflow: wp.array(dtype=wp.int32
 
 
 @wp.kernel
-def refresh_lists(
-    previous: Rows,
-    partner: Rows,
-    partner_csr: Csr,
-    transposed: int,
-    query: Points,
-    source: Points,
-    planes: MirrorPlanes,
-    hop_reach: wp.float64,
-    out: Rows,
-    overflow: wp.array(dtype=wp.int32),
-    overflow_slot: int,
-    fault: wp.array(dtype=wp.int32),
-):
+def refresh_lists(previous: Rows, partner: Rows, partner_csr: Csr, transposed: int, query: Points, source: Points,
+                  planes: MirrorPlanes, hop_reach: wp.float64, out: Rows, overflow: wp.array(dtype=wp.int32),
+                  overflow_slot: int, fault: wp.array(dtype=wp.int32)):
     """The seed's candidate refresh.
 
     Candidates of query ``i`` are the neighbours of the neighbours of the neighbours in the
@@ -276,10 +273,8 @@ def refresh_lists(
     i = wp.tid()
     if halted(fault):
         return
+    p, radius, options = query_row(query, i, planes)
     capacity = out.neighbors.shape[1]
-    p = query.positions[i]
-    radius = query.radius_scale[i] * query.spacing[i]
-    options = open_mirror_options(p, radius, planes)
     n = int(0)
     reach2 = hop_reach * hop_reach * query.spacing[i] * query.spacing[i]
     n1 = wp.min(previous.count[i], previous.neighbors.shape[1])
@@ -320,10 +315,8 @@ def refresh_add_bridged(owners: Csr, bridge: Rows, query: Points, source: Points
     i = wp.tid()
     if halted(fault):
         return
+    p, radius, options = query_row(query, i, planes)
     capacity = out.neighbors.shape[1]
-    p = query.positions[i]
-    radius = query.radius_scale[i] * query.spacing[i]
-    options = open_mirror_options(p, radius, planes)
     n = out.count[i]
     for k1 in range(owners.offsets[i], owners.offsets[i + 1]):
         s = entry_index(owners.values[k1])

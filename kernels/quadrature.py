@@ -33,7 +33,7 @@ import warp as wp
 from .deformation import correction_of, correction_weight, gradient_weights
 from .mirror import MirrorPlanes, entry_code, entry_index, reflect_point, reflect_tensor, reflect_vector
 from .mls import mask_unused, mask_unused_matrix, mls_weight
-from .views import CgState, Correction, Csr, MlsFit, MotionSet, StressSet
+from .views import CgState, ContactState, Correction, Csr, MlsFit, MotionSet, StressSet
 
 RZ = 0
 PKP = 1
@@ -42,18 +42,12 @@ CG_SIZE = 3
 
 
 @wp.kernel
-def interior_set(
-    owners: Csr,
-    stress_open: wp.array(dtype=wp.int32),
-    stress_closed: wp.array(dtype=wp.vec3d),
-    stress_closed_tangent: wp.array(dtype=wp.vec3d),
-    motion: MotionSet,
-    interior: wp.array(dtype=wp.int32),
-):
+def interior_set(owners: Csr, stress_open: wp.array(dtype=wp.int32), faces: ContactState, motion: MotionSet,
+                 interior: wp.array(dtype=wp.int32)):
     """interior[a] = 1 when motion particle ``a`` has no prescribed velocity and no stress
     particle with an open (one-sided, or prescribed-velocity) neighbourhood lists it. A surface
-    particle in contact (``stress_closed[s]``, the contact normal, set, and no free side:
-    ``stress_closed_tangent[s]`` zero) is closed: the contact traction replaces the missing
+    particle in contact (``faces.normal[s]``, the contact normal, set, and no free side:
+    ``faces.tangent[s]`` zero) is closed: the contact traction replaces the missing
     side, and its face vector carries the face's area into the constraint."""
     a = wp.tid()
     inside = 1
@@ -62,29 +56,17 @@ def interior_set(
     for idx in range(owners.offsets[a], owners.offsets[a + 1]):
         s = entry_index(owners.values[idx])
         if stress_open[s] != 0:
-            closed = wp.length_sq(stress_closed[s]) > wp.float64(0.25) \
-                and wp.length_sq(stress_closed_tangent[s]) < wp.float64(0.25)
+            closed = wp.length_sq(faces.normal[s]) > wp.float64(0.25) \
+                and wp.length_sq(faces.tangent[s]) < wp.float64(0.25)
             if not closed:
                 inside = 0
     interior[a] = inside
 
 
 @wp.kernel
-def correction_moments(
-    motion: MotionSet,
-    owners: Csr,
-    stress: StressSet,
-    fit: MlsFit,
-    stress_constraint_normal: wp.array(dtype=wp.vec3d),
-    stress_constraint_e: wp.array(dtype=wp.vec3d),
-    field: Correction,
-    base: wp.float64,
-    solve: CgState,
-    moment_penalty: wp.float64,
-    planes: MirrorPlanes,
-    dim: int,
-    n_hoop: int,
-):
+def correction_moments(motion: MotionSet, owners: Csr, stress: StressSet, fit: MlsFit, faces: ContactState,
+                       field: Correction, base: wp.float64, solve: CgState, moment_penalty: wp.float64,
+                       planes: MirrorPlanes, dim: int, n_hoop: int):
     """For the correction ``(field, field_moment)`` (its per-stress fit in ``field_mean``,
     ``field_slope``): ``zeroth[a]`` = the compatible force of the stress ``-I`` with unit mass
     (the uncorrected weights scaled by ``base``: 1 gives the residual of the integration
@@ -112,7 +94,7 @@ def correction_moments(
         on_axis = ys[0] <= wp.float64(1.0e-9) * stress.spacing[s]
         image_force = wp.vec3d(0.0, 0.0, 0.0)
         kappa_delta = delta
-        nc = stress_constraint_normal[s]
+        nc = faces.normal[s]
         if wp.length_sq(nc) > wp.float64(0.25):
             # a contact face particle (velocity prescribed along nc): the constrained branch of
             # compatible_acceleration with sigma = -I, its face vector e' included
@@ -120,7 +102,7 @@ def correction_moments(
             for k in range(3):
                 if k < dim and (mask >> k) & 1 == 0:
                     proj[k, k] = proj[k, k] + wp.float64(1.0)
-            ec = stress_constraint_e[s]
+            ec = faces.face_e[s]
             if wp.length_sq(ec) == wp.float64(0.0):
                 ec = e
             bde = bd + phi * (ec - e)

@@ -18,20 +18,9 @@ from .views import ContactState, MlsFit, StressSet, UnprojectedStress
 
 
 @wp.kernel
-def rigid_wall_detect(
-    clock: wp.array(dtype=wp.float64),
-    stress: StressSet,
-    wall_side: wp.array(dtype=wp.int32),
-    axis: int,
-    position: wp.float64,
-    contact: ContactState,
-    raw: UnprojectedStress,
-    fit: MlsFit,
-    tolerance: wp.float64,
-    dim: int,
-    n_hoop: int,
-    after_pairs: int,
-):
+def rigid_wall_detect(clock: wp.array(dtype=wp.float64), stress: StressSet, wall_side: wp.array(dtype=wp.int32),
+                      axis: int, position: wp.float64, contact: ContactState, raw: UnprojectedStress, fit: MlsFit,
+                      tolerance: wp.float64, dim: int, n_hoop: int, after_pairs: int):
     """Activity, normal and Riemann state of surface particles against one rigid wall
     ``x[axis] = position`` [cm]; ``wall_side[i]`` is +1 or -1 for the side particle ``i``'s body
     lies on, 0 for particles the wall ignores. Same outputs as :func:`.contact.contact_detect`.
@@ -101,16 +90,9 @@ def rigid_wall_detect(
 
 
 @wp.kernel
-def wall_keep_out(
-    side: wp.array(dtype=wp.int32),
-    axis: int,
-    position: wp.float64,
-    mass: wp.array(dtype=wp.float64),
-    with_velocity: int,
-    positions: wp.array(dtype=wp.vec3d),
-    velocity: wp.array(dtype=wp.vec3d),
-    absorbed: wp.array(dtype=wp.float64),
-):
+def wall_keep_out(side: wp.array(dtype=wp.int32), axis: int, position: wp.float64, mass: wp.array(dtype=wp.float64),
+                  with_velocity: int, positions: wp.array(dtype=wp.vec3d), velocity: wp.array(dtype=wp.vec3d),
+                  absorbed: wp.array(dtype=wp.float64)):
     """No particle of a wall's bodies behind the wall ``x[axis] = position`` [cm] at the end of
     a step: ``side[i]`` (+1/-1, 0 ignored) is the side its body lies on. A particle found behind
     is put back on the wall; a motion particle (``with_velocity`` 1) on it that still moves

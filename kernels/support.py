@@ -41,9 +41,19 @@ from .views import Points, Rows
 
 
 @wp.func
+def scaled_block(m: wp.mat33d, scale: wp.float64, dim: int) -> wp.mat33d:
+    """The identity with its used block (rows and columns ``< dim``) replaced by ``scale m``."""
+    out = wp.identity(n=3, dtype=wp.float64)
+    for k in range(3):
+        for l in range(3):
+            if k < dim and l < dim:
+                out[k, l] = scale * m[k, l]
+    return out
+
+
+@wp.func
 def unit_stretch(b: wp.mat33d, dim: int) -> wp.mat33d:
     """``B / det(B)^(1/dim)`` on the used block (identity elsewhere); identity if det <= 0."""
-    out = wp.identity(n=3, dtype=wp.float64)
     det = wp.float64(1.0)
     if dim == 1:
         det = b[0, 0]
@@ -52,12 +62,8 @@ def unit_stretch(b: wp.mat33d, dim: int) -> wp.mat33d:
     else:
         det = wp.determinant(b)
     if det > wp.float64(1.0e-300):
-        scale = wp.float64(1.0) / wp.pow(det, wp.float64(1.0) / wp.float64(dim))
-        for k in range(3):
-            for l in range(3):
-                if k < dim and l < dim:
-                    out[k, l] = scale * b[k, l]
-    return out
+        return scaled_block(b, wp.float64(1.0) / wp.pow(det, wp.float64(1.0) / wp.float64(dim)), dim)
+    return wp.identity(n=3, dtype=wp.float64)
 
 
 @wp.func
@@ -85,12 +91,7 @@ def reference_offset_map(bhat: wp.mat33d, dim: int) -> wp.mat33d:
     1/r^3 weight across the stretched direction falls 20^3 times against the compressed one).
     A uniform scale of the map leaves the MLS coefficients unchanged; the unit determinant
     keeps the weight's distance floor (a fraction of the spacing) comparable."""
-    padded = wp.identity(n=3, dtype=wp.float64)
-    for k in range(3):
-        for l in range(3):
-            if k < dim and l < dim:
-                padded[k, l] = bhat[k, l]
-    values, vectors = symmetric_eigen(padded)
+    values, vectors = symmetric_eigen(scaled_block(bhat, wp.float64(1.0), dim))
     inv_sqrt = wp.mat33d(0.0)
     log_sum = wp.float64(0.0)
     for k in range(3):
@@ -99,13 +100,7 @@ def reference_offset_map(bhat: wp.mat33d, dim: int) -> wp.mat33d:
         log_sum += wp.log(lam)
     out = vectors * inv_sqrt * wp.transpose(vectors)
     # unit determinant over the used block (the unused directions have eigenvalue 1)
-    scale = wp.exp(wp.float64(0.5) * log_sum / wp.float64(dim))
-    result = wp.identity(n=3, dtype=wp.float64)
-    for k in range(3):
-        for l in range(3):
-            if k < dim and l < dim:
-                result[k, l] = scale * out[k, l]
-    return result
+    return scaled_block(out, wp.exp(wp.float64(0.5) * log_sum / wp.float64(dim)), dim)
 
 
 @wp.kernel
@@ -159,17 +154,9 @@ def follow_stretch(
 
 
 @wp.kernel
-def build_neighbor_lists_stretched(
-    grid: CellGrid,
-    query: Points,
-    query_metric: wp.array(dtype=wp.mat33d),
-    query_reach: wp.array(dtype=wp.float64),
-    source: Points,
-    planes: MirrorPlanes,
-    out: Rows,
-    overflow: wp.array(dtype=wp.int32),
-    overflow_slot: int,
-):
+def build_neighbor_lists_stretched(grid: CellGrid, query: Points, query_metric: wp.array(dtype=wp.mat33d),
+                                   query_reach: wp.array(dtype=wp.float64), source: Points, planes: MirrorPlanes,
+                                   out: Rows, overflow: wp.array(dtype=wp.int32), overflow_slot: int):
     """:func:`wsph.kernels.neighbors.build_neighbor_lists` with the support of this module:
     ``j`` is listed when ``|d| <= R`` or ``d^T Bhat^-1 d <= R^2`` (``d`` reflected back into
     the query's frame for a mirror image). Sorted rows, true counts, overflow as there."""

@@ -49,10 +49,9 @@ def compression_fraction(eps: wp.vec3d) -> wp.float64:
 
 
 @wp.func
-def switched_viscous_stress(
-    lg: wp.mat33d, rho: wp.float64, c: wp.float64, h: wp.float64, c_linear: wp.float64, c_quadratic: wp.float64,
-    switch_linear: int, switch_quadratic: int, floor: wp.float64,
-) -> wp.mat33d:
+def switched_viscous_stress(lg: wp.mat33d, rho: wp.float64, c: wp.float64, h: wp.float64, c_linear: wp.float64,
+                            c_quadratic: wp.float64, switch_linear: int, switch_quadratic: int,
+                            floor: wp.float64) -> wp.mat33d:
     """Q [Mbar] for velocity gradient ``lg`` [1/us], density [g/cc], sound speed [cm/us], spacing [cm]."""
     d = wp.float64(0.5) * (lg + wp.transpose(lg))
     eps, r = symmetric_eigen(d)
@@ -67,17 +66,9 @@ def switched_viscous_stress(
 
 
 @wp.kernel
-def switched_tensor_viscosity(
-    stress: StressSet,
-    c_linear: wp.float64,
-    c_quadratic: wp.float64,
-    switch_linear: int,
-    switch_quadratic: int,
-    floor: wp.float64,
-    contact_normal: wp.array(dtype=wp.vec3d),
-    contact_tangent: wp.array(dtype=wp.vec3d),
-    surface_floor: wp.float64,
-):
+def switched_tensor_viscosity(stress: StressSet, c_linear: wp.float64, c_quadratic: wp.float64, switch_linear: int,
+                              switch_quadratic: int, floor: wp.float64, contact_normal: wp.array(dtype=wp.vec3d),
+                              contact_tangent: wp.array(dtype=wp.vec3d), surface_floor: wp.float64):
     """Viscous stress Q [Mbar] of every stress particle: ``surface_floor`` on free-surface
     particles that keep a free side (a particle in contact keeps one only at a corner, as a
     particle on a reflecting plane does), ``floor`` elsewhere."""

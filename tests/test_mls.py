@@ -11,7 +11,7 @@ import warp as wp
 from conftest import brute_force_lists, random_cloud
 from wsph.kernels import deformation, momentum, neighbors
 from wsph.kernels.mirror import CODE_BITS, MirrorPlanes
-from wsph.kernels.views import Correction, Csr, MlsFit, MotionSet, Rows, StressSet, view_of_arrays
+from wsph.kernels.views import ContactState, Correction, Csr, MlsFit, MotionSet, Rows, StressSet, view_of_arrays
 
 
 def no_correction(device):
@@ -46,7 +46,8 @@ def compatible_force(device, dim, n_hoop, out, offsets, values, sig, vol, mask, 
     fit_view = view_of_arrays(MlsFit, weight_map=out["eye"] if weight_map is None else weight_map, **out["geo"])
     wp.launch(momentum.compatible_acceleration, dim=nm, device=device, inputs=[
         motion, view_of_arrays(Csr, offsets=offsets, values=values), stress, fit_view,
-        wp.zeros(ns, dtype=wp.vec3d, device=device), wp.zeros(ns, dtype=wp.vec3d, device=device),
+        view_of_arrays(ContactState, normal=wp.zeros(ns, dtype=wp.vec3d, device=device),
+                       face_e=wp.zeros(ns, dtype=wp.vec3d, device=device)),
         no_correction(device), 1.0, no_planes(), dim, n_hoop])
     return acc.numpy()
 

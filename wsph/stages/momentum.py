@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING
 
 import warp as wp
 
-from ..kernels.views import MlsFit, MotionSet, StressSet, csr_view, view
+from ..kernels.views import ContactState, MlsFit, MotionSet, StressSet, csr_view, group, view
 from .base import Stage
 from .quadrature import CORRECTION_FIELDS, correction_arrays, fit_arrays
 
@@ -50,8 +50,8 @@ class CompatibleMomentum(Stage):
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
         wp.launch(self.k.compatible_acceleration, dim=m.count, device=ctx.device,
                   inputs=[view(m, MotionSet), csr_view(self.transpose), view(s, StressSet), view(self.fit, MlsFit),
-                          self.constraint_normal, self.constraint_e, self.correction, 1.0, ctx.planes, ctx.scene.dim,
-                          ctx.scene.n_hoop])
+                          group(self, ContactState, normal=self.constraint_normal, face_e=self.constraint_e),
+                          self.correction, 1.0, ctx.planes, ctx.scene.dim, ctx.scene.n_hoop])
 
 
 class DirectMomentum(Stage):

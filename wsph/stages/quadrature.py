@@ -7,8 +7,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import warp as wp
 
-from ..kernels.views import CgState, Correction, MlsFit, MotionSet, StressSet, csr_view, group, rows_view, view, \
-    view_of_arrays
+from ..kernels.views import (CgState, ContactState, Correction, MlsFit, MotionSet, StressSet, csr_view, group,
+                             rows_view, view, view_of_arrays)
 from .base import Stage
 
 if TYPE_CHECKING:  # annotations only (a runtime import would be circular)
@@ -78,12 +78,12 @@ class IntegrationCorrection(Stage):
             self.reads += ("contact.normal", "contact.tangent", "contact.face_e")
         self.writes = CORRECTION_FIELDS
 
-    def _contact_arrays(self):
-        """(normal, tangent, face vector) of the contact faces, read by the constraint."""
-        contact = self.contact
-        if contact is None:
-            return self.no_contact, self.no_contact, self.no_contact
-        return contact.normal, contact.tangent, contact.face_e
+    def _contact_faces(self):
+        """The contact faces' normal, tangent and face vector, read by the constraint (zero
+        without contact)."""
+        if self.contact is None:
+            return group(self, ContactState, normal=self.no_contact, tangent=self.no_contact, face_e=self.no_contact)
+        return view(self.contact, ContactState)
 
     def arrays(self):
         """What the momentum and deformation sweeps take: xi, Xi, their fit (mean, slope), on."""
@@ -114,19 +114,17 @@ class IntegrationCorrection(Stage):
     def _moments(self, field, field_m, mean, slope, base):
         """The conditions (base 1) or their linear part (base 0) into applied/applied_m."""
         ctx, m, s = self.ctx, self.ctx.motion, self.ctx.stress
-        normal, _, face_e = self._contact_arrays()
+        correction = group(self, Correction, xi=field, xi_m=field_m, mean=mean, slope=slope, on=1)
         wp.launch(self.k.correction_moments, dim=m.count, device=ctx.device,
                   inputs=[view(m, MotionSet), csr_view(self.transpose), view(s, StressSet), view(self.fit, MlsFit),
-                          normal, face_e, group(self, Correction, xi=field, xi_m=field_m, mean=mean, slope=slope, on=1),
-                          float(base), view(self, CgState), float(self.moment_penalty), ctx.planes, ctx.scene.dim,
-                          ctx.scene.n_hoop])
+                          self._contact_faces(), correction, float(base), view(self, CgState),
+                          float(self.moment_penalty), ctx.planes, ctx.scene.dim, ctx.scene.n_hoop])
 
     def _start(self):
         ctx, m, s, k = self.ctx, self.ctx.motion, self.ctx.stress, self.k
-        normal, tangent, _ = self._contact_arrays()
         motion, owners, solve = view(m, MotionSet), csr_view(self.transpose), view(self, CgState)
         wp.launch(k.interior_set, dim=m.count, device=ctx.device,
-                  inputs=[owners, self.stress_open, normal, tangent, motion, self.interior])
+                  inputs=[owners, self.stress_open, self._contact_faces(), motion, self.interior])
         wp.launch(k.jacobi_diagonal, dim=m.count, device=ctx.device,
                   inputs=[motion, owners, view(s, StressSet), view(self.fit, MlsFit), solve,
                           int(self.moment_penalty > 0.0), ctx.planes, ctx.scene.n_hoop])
