@@ -108,6 +108,46 @@ def direct_acceleration(motion: MotionSet, owners: Csr, stress: StressSet, plane
     motion.spacing[a] = h_mean / wsum
 
 
+@wp.func
+def constraint_frame(nc: wp.vec3d, mask: int, dim: int, face_e: wp.vec3d, e: wp.vec3d, bd: wp.vec3d, phi: wp.float64):
+    """A face particle whose velocity is prescribed along the contact normal ``nc`` (and on the
+    masked axes): ``dv_s/dv_a = phi P`` with ``P = diag(free components) - nc nc^T``. Returns
+    (``P``, the face vector used, ``e'`` where it is set and the fit's ``e`` elsewhere, and
+    ``w B d + phi (e' - e)``, the neighbour's gradient weight with ``e'`` in place of ``e``)."""
+    proj = wp.mat33d(0.0) - wp.outer(nc, nc)
+    for k in range(3):
+        if k < dim and (mask >> k) & 1 == 0:
+            proj[k, k] = proj[k, k] + wp.float64(1.0)
+    ec = face_e
+    if wp.length_sq(ec) == wp.float64(0.0):  # not given: the fit's own e
+        ec = e
+    return proj, ec, bd + phi * (ec - e)
+
+
+@wp.func
+def constrained_rates(lead_rates: wp.vec3d, bde: wp.vec3d, pse: wp.vec3d, phi: wp.float64, proj: wp.mat33d,
+                      ec: wp.vec3d, hoop: wp.float64, r: wp.float64, on_axis: bool, dim: int, n_hoop: int) -> wp.vec3d:
+    """Per used direction ``alpha``, the derivative of a constrained face particle's stress power
+    per unit volume with respect to the neighbour's velocity component ``alpha``:
+    ``lead_rates[alpha] - phi pse[alpha]`` plus the hoop terms (``hoop``: the hoop stress sum;
+    ``r`` [cm] the radius, on the axis their limit). ``pse = P (sigma e')``, ``lead_rates =
+    sigma (w B d + phi (e' - e))`` (:func:`constraint_frame`)."""
+    out = wp.vec3d(0.0, 0.0, 0.0)
+    for alpha in range(3):
+        if alpha < dim:
+            dp = lead_rates[alpha] - phi * pse[alpha]
+            if n_hoop > 0:
+                if on_axis:
+                    lead = wp.float64(0.0)
+                    if alpha == 0:
+                        lead = bde[0]
+                    dp += hoop * (lead - phi * proj[0, alpha] * ec[0])
+                else:
+                    dp += hoop * phi * proj[0, alpha] / r
+            out[alpha] = dp
+    return out
+
+
 @wp.kernel
 def compatible_acceleration(motion: MotionSet, owners: Csr, stress: StressSet, fit: MlsFit, faces: ContactState,
                             correction: Correction, base: wp.float64, planes: MirrorPlanes, dim: int, n_hoop: int):
@@ -165,28 +205,11 @@ def compatible_acceleration(motion: MotionSet, owners: Csr, stress: StressSet, f
         nc = faces.normal[s]
         if wp.length_sq(nc) > wp.float64(0.25):
             # velocity prescribed along nc (and on the masked axes): dv_s/dv_a = phi P
-            proj = wp.mat33d(0.0) - wp.outer(nc, nc)
-            for k in range(3):
-                if k < dim and (mask >> k) & 1 == 0:
-                    proj[k, k] = proj[k, k] + wp.float64(1.0)
-            ec = faces.face_e[s]
-            if wp.length_sq(ec) == wp.float64(0.0):  # not given: the fit's own e
-                ec = e
-            bde = bd + phi * (ec - e)
-            pse = proj * (sig * ec)
-            sbd = sig * bde
+            proj, ec, bde = constraint_frame(nc, mask, dim, faces.face_e[s], e, bd, phi)
+            rates = constrained_rates(sig * bde, bde, proj * (sig * ec), phi, proj, ec, hoop, r, on_axis, dim, n_hoop)
             for alpha in range(3):
                 if alpha < dim:
-                    dp = sbd[alpha] - phi * pse[alpha]
-                    if n_hoop > 0:
-                        if on_axis:
-                            lead = wp.float64(0.0)
-                            if alpha == 0:
-                                lead = bde[0]
-                            dp += hoop * (lead - phi * proj[0, alpha] * ec[0])
-                        else:
-                            dp += hoop * phi * proj[0, alpha] / r
-                    image_force[alpha] = -volume * dp
+                    image_force[alpha] = -volume * rates[alpha]
             force += reflect_vector(image_force, code)
             continue
         for alpha in range(3):

@@ -33,6 +33,7 @@ import warp as wp
 from .deformation import correction_of, correction_weight, gradient_weights
 from .mirror import MirrorPlanes, entry_code, entry_index, reflect_point, reflect_tensor, reflect_vector
 from .mls import mask_unused, mask_unused_matrix, mls_weight
+from .momentum import constrained_rates, constraint_frame
 from .views import CgState, ContactState, Correction, Csr, MlsFit, MotionSet, StressSet
 
 RZ = 0
@@ -98,27 +99,12 @@ def correction_moments(motion: MotionSet, owners: Csr, stress: StressSet, fit: M
         if wp.length_sq(nc) > wp.float64(0.25):
             # a contact face particle (velocity prescribed along nc): the constrained branch of
             # compatible_acceleration with sigma = -I, its face vector e' included
-            proj = wp.mat33d(0.0) - wp.outer(nc, nc)
-            for k in range(3):
-                if k < dim and (mask >> k) & 1 == 0:
-                    proj[k, k] = proj[k, k] + wp.float64(1.0)
-            ec = faces.face_e[s]
-            if wp.length_sq(ec) == wp.float64(0.0):
-                ec = e
-            bde = bd + phi * (ec - e)
-            pse = proj * ec
+            proj, ec, bde = constraint_frame(nc, mask, dim, faces.face_e[s], e, bd, phi)
+            rates = constrained_rates(bde, bde, proj * ec, phi, proj, ec, wp.float64(n_hoop), ys[0], on_axis, dim,
+                                      n_hoop)
             for alpha in range(3):
                 if alpha < dim:
-                    t = bde[alpha] - phi * pse[alpha]
-                    if n_hoop > 0:
-                        if on_axis:
-                            lead = wp.float64(0.0)
-                            if alpha == 0:
-                                lead = bde[0]
-                            t += wp.float64(n_hoop) * (lead - phi * proj[0, alpha] * ec[0])
-                        else:
-                            t += wp.float64(n_hoop) * phi * proj[0, alpha] / ys[0]
-                    image_force[alpha] = volume * t
+                    image_force[alpha] = volume * rates[alpha]
             if on_axis and n_hoop > 0:
                 kappa_delta[0] = kappa_delta[0] + wp.float64(n_hoop) * delta[0]
             force += reflect_vector(image_force, code)
