@@ -140,12 +140,8 @@ def noh_solution(r, t, gamma: float = 5.0 / 3.0, geometry="spherical",
         with the shape of ``r``; ``shock_radius`` (cm) and ``shock_speed``
         (cm/us): floats.
 
-    Raises
-    ------
-    ValueError
-        If gamma <= 1, t < 0, rho0 <= 0, u0 <= 0, r has a negative or
-        non-finite entry, or geometry is unknown.  The message names the
-        offending parameter.
+    Raises ``ValueError`` naming the offending parameter if gamma <= 1, t < 0,
+    rho0 <= 0, u0 <= 0, r has a negative or non-finite entry, or geometry is unknown.
     """
     gamma = _check_gamma(gamma)
     n = _geometry_dimension(geometry)
@@ -153,9 +149,7 @@ def noh_solution(r, t, gamma: float = 5.0 / 3.0, geometry="spherical",
     rho0 = _check_positive("rho0", rho0)
     u0 = _check_positive("u0", u0)
     r = _check_radii(r)
-    # Work on a flat copy so that scalar input behaves like any other shape.
-    shape = r.shape
-    r = r.reshape(-1)
+    shape, r = r.shape, r.reshape(-1)  # a flat copy: scalar input behaves like any other shape
 
     shock_speed = 0.5 * (gamma - 1.0) * u0
     shock_radius = shock_speed * t
