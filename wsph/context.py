@@ -129,25 +129,7 @@ def staggered_energy(scene) -> bool:
     return scene.energy_scheme == "compatible" and scene.momentum == "compatible"
 
 
-#: the condition classes of each ``kind`` (used only while the scene has no ``conditions(kind)``)
-_KIND_CLASSES = {
-    "reflecting_plane": "ReflectingPlane", "free_surface": "FreeSurface", "fixed_velocity": "FixedVelocity",
-    "contact": "Contact", "rigid_wall": "RigidWall",
-}
-
-
 def conditions_of(scene, kind: str) -> list:
-    """The scene's boundary conditions of ``kind`` ("contact", "rigid_wall", ...), in scene order.
-
-    ``scene.conditions(kind)`` where the scene has it; otherwise the conditions whose class is
-    the one of that kind in :mod:`wsph.scene` (the same list, before conditions carry a kind).
-    """
-    if hasattr(scene, "conditions"):
-        return list(scene.conditions(kind))
-    from . import scene as scene_module
-
-    name = _KIND_CLASSES.get(kind)
-    cls = getattr(scene_module, name) if name is not None else None
-    if cls is None:
-        return [bc for bc in scene.boundary_conditions if getattr(bc, "kind", None) == kind]
-    return [bc for bc in scene.boundary_conditions if isinstance(bc, cls)]
+    """The scene's boundary conditions of ``kind`` ("contact", "rigid_wall", ...), in scene order
+    (:meth:`wsph.scene.Scene.conditions`)."""
+    return list(scene.conditions(kind))

@@ -98,20 +98,14 @@ def _viscosity(b):
 
 
 def material_stages(ctx, body: int) -> list:
-    """The EOS / strength stages of body ``body``: its material's ``stages(ctx, body)`` hook,
-    or (a material without the hook) the stages of the built-in ideal gas and solid."""
-    from .materials import Solid
-    from .scene import IdealGas
-
+    """The EOS / strength stages of body ``body``: its material's ``stages(ctx, body)`` hook
+    (:mod:`wsph.materials`)."""
     material = ctx.scene.bodies[body].material
     hook = getattr(material, "stages", None)
-    if callable(hook):
-        return list(hook(ctx, body))
-    if isinstance(material, IdealGas):
-        return [st.IdealGasStage(ctx, body)]
-    if isinstance(material, Solid):  # strength (if any), then EOS
-        return st.solid_stages(ctx, body)
-    raise TypeError(f"bodies[{body}].material: unsupported material {type(material).__name__}")
+    if not callable(hook):
+        raise TypeError(f"bodies[{body}].material: {type(material).__name__} declares no stages(ctx, body); "
+                        f"a material must (wsph.materials)")
+    return list(hook(ctx, body))
 
 
 def condition_stages(ctx, condition, builder=None) -> list:
