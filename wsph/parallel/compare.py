@@ -1,0 +1,107 @@
+"""Run a scene for a number of steps on the ranks of ``mpiexec`` (or on one rank without it)
+and write the gathered state to an .npz file; with ``--reference`` compare it with a file
+written by one rank and print the largest relative difference per field.
+
+    mpiexec -n 2 python -m wsph.parallel.compare noh_1d --steps 100 --out two.npz -- --resolution 60
+    python -m wsph.parallel.compare noh_1d --steps 100 --out one.npz -- --resolution 60
+    python -m wsph.parallel.compare --diff one.npz two.npz
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+
+def state_arrays(sim) -> dict:
+    """Host copies of every state array, named "motion.X" / "stress.X" (the fields() view)."""
+    out = {}
+    for group, fields in sim.fields().items():
+        for name, value in fields.items():
+            out[f"{group}.{name}"] = np.asarray(value)
+    out["run.clock"] = sim.clock.numpy()
+    return out
+
+
+def relative_differences(a: dict, b: dict) -> dict:
+    """Per field: max |a - b| / max |b| (0 where both are all zero)."""
+    out = {}
+    for key in sorted(set(a) & set(b)):
+        x, y = np.asarray(a[key], dtype=np.float64), np.asarray(b[key], dtype=np.float64)
+        if x.shape != y.shape:
+            out[key] = float("inf")
+            continue
+        scale = float(np.max(np.abs(y))) if y.size else 0.0
+        diff = float(np.max(np.abs(x - y))) if y.size else 0.0
+        out[key] = diff / scale if scale > 0 else diff
+    return out
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    scene_argv = []
+    if "--" in argv:
+        cut = argv.index("--")
+        argv, scene_argv = argv[:cut], argv[cut + 1:]
+    parser = argparse.ArgumentParser(prog="python -m wsph.parallel.compare")
+    parser.add_argument("scene", nargs="?")
+    parser.add_argument("--steps", type=int, default=100)
+    parser.add_argument("--cadence", type=int, default=50)
+    parser.add_argument("--depth", type=float, default=3.0)
+    parser.add_argument("--out", default=None)
+    parser.add_argument("--restart", default=None, help="continue from this state file")
+    parser.add_argument("--checkpoint", default=None, help="write a state file here at the end")
+    parser.add_argument("--diff", nargs=2, default=None, metavar=("REFERENCE", "OTHER"))
+    args = parser.parse_args(argv)
+    if args.diff:
+        a, b = (dict(np.load(p)) for p in args.diff)
+        diffs = relative_differences(b, a)
+        for key, value in diffs.items():
+            equal = np.array_equal(a[key], b[key])
+            print(f"  {key:32s} {'EQUAL' if equal else f'{value:.3e}'}")
+        return 0
+    from ..runner import make_parser, scene_module
+    from ..simulation import Simulation
+    from .run import DistributedRun, world
+
+    module = scene_module(args.scene)
+    scene = module.build(make_parser(module).parse_args(scene_argv))
+    scene.validate()
+    comm = world()
+    start = time.perf_counter()
+    if comm is None:
+        sim = Simulation(scene, device="cpu", cadence=args.cadence)
+        if args.restart:
+            sim.restore(args.restart)
+        sim.advance(args.steps)
+        rank = 0
+    else:
+        sim = DistributedRun(scene, comm, device="cpu", depth=args.depth, cadence=args.cadence)
+        if args.restart:
+            sim.restore(args.restart)
+        sim.run_steps(args.steps)
+        rank = comm.Get_rank()
+    wall = time.perf_counter() - start
+    rep = sim.report() if comm is not None else None  # collective: every rank
+    if rank == 0:
+        if args.out:
+            np.savez(args.out, **state_arrays(sim))
+        if args.checkpoint:
+            sim.write_checkpoint(args.checkpoint)
+        extra = ""
+        if comm is not None:
+            extra = f", ranks {rep['ranks']}, rebuilds {rep['rebuilds']}, migrated {rep['migrated']}, " + ", ".join(
+                f"r{e['rank']}: {e['owned']}+{e['ghosts']} ghosts, exch {e['seconds']['exchange']:.2f} s"
+                for e in rep["per_rank"])
+        print(f"{args.scene}: {sim.step_count()} steps, t = {sim.time_now():.6g} us, wall {wall:.1f} s{extra}",
+              flush=True)
+    elif args.checkpoint:
+        sim.write_checkpoint(args.checkpoint)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

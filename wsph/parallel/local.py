@@ -1,0 +1,255 @@
+"""One rank's Simulation on its owned + ghost particles, and the per-particle arrays it holds.
+
+The distributed run keeps a *global* Simulation of the whole scene (the template: the full
+state, gathered at every host check) and, on each rank, a *local* Simulation of that rank's
+particles built from subsets of the template's particle sets. Every per-particle array of the
+local run (particle sets, stage-owned arrays, the energy budget) is found by walking the
+same paths in both runs (:func:`catalogue`), so the state moves between them by index.
+
+Index-valued arrays (a particle's partner along the surface or the contact ring) are
+renumbered into the local set (:data:`INDEX_VALUED`); a partner that is not held locally
+becomes -1 (surface polylines: "no partner") or the particle itself (contact rings). Such
+particles sit at the outer edge of the halo, where no owned particle reads them.
+"""
+
+from __future__ import annotations
+
+import copy
+import inspect
+
+import numpy as np
+import warp as wp
+
+#: per-particle arrays holding particle indices of the same set: name -> value for "not held"
+INDEX_VALUED = {"surface_prev": "none", "surface_next": "none", "loop_prev": "self", "loop_next": "self",
+                "partner": None}
+#: arrays that no stage writes (set-up data): copied once into a local run, never exchanged
+STATIC = {"body", "fixed_mask", "fixed_velocity", "shear_free_mask", "free_surface", "boundary", "radius_scale",
+          "contact_surface", "stress_open", "motion_flag", "stress_flag"}
+
+
+def _is_array(value) -> bool:
+    return isinstance(value, wp.array)
+
+
+def _walk(obj, path, counts, out, seen, depth=0):
+    """Collect (path, set) of the per-particle arrays under ``obj`` (see :func:`catalogue`)."""
+    from ..state import MotionParticles, StressParticles
+
+    for name, value in list(vars(obj).items()):
+        if name in ("ctx", "sim") or isinstance(value, (MotionParticles, StressParticles)):
+            continue
+        _visit(value, path + (name,), counts, out, seen, depth)
+
+
+def _visit(value, path, counts, out, seen, depth):
+    if _is_array(value):
+        if id(value) in seen or value.ndim < 1 or path[-1] in INDEX_VALUED and path[-1] == "partner":
+            return
+        n = value.shape[0]
+        sets = [s for s, c in counts.items() if c == n]
+        if len(sets) == 2:
+            raise NotImplementedError("the distributed run needs different motion and stress particle counts "
+                                      f"(both are {n}): it tells the arrays of the two sets apart by length")
+        if sets:
+            seen.add(id(value))
+            out.append((path, sets[0]))
+    elif isinstance(value, (list, tuple)) and depth < 3:
+        for i, item in enumerate(value):
+            _visit(item, path + (i,), counts, out, seen, depth + 1)
+    elif type(value).__name__ == "PairQuery":
+        _walk(value, path, counts, out, seen, depth + 1)
+
+
+def catalogue(sim) -> list[tuple[tuple, str]]:
+    """Every per-particle array of ``sim``: a list of (path, set) with set "motion" or "stress".
+
+    Paths start at ``("motion",)``, ``("stress",)``, ``("budget",)`` or ``("stage", i)`` (the
+    i-th stage of the step graph) and continue with attribute names and list indices. The
+    neighbour lists and their transposes are left out: they are rebuilt every step.
+    """
+    from .. import stages as st
+
+    counts = {"motion": sim.motion.count, "stress": sim.stress.count}
+    out, seen = [], set()
+    for s in ("motion", "stress"):
+        for name, value in vars(getattr(sim, s)).items():
+            if _is_array(value) and value.shape[0] == counts[s] and id(value) not in seen:
+                seen.add(id(value))
+                out.append(((s, name), s))
+    _walk(sim.budget, ("budget",), counts, out, seen)
+    skip = tuple(c for c in (getattr(st, "NeighborSearch", None), getattr(st, "TransposeLists", None),
+                             getattr(st, "CellGridBuilder", None)) if c is not None)
+    for i, stage in enumerate(sim.graph.stages):
+        if isinstance(stage, skip):
+            continue
+        _walk(stage, ("stage", i), counts, out, seen)
+    return out
+
+
+def resolve(sim, path):
+    """The array at ``path`` (from :func:`catalogue`) in ``sim``."""
+    head = path[0]
+    if head == "stage":
+        obj, rest = sim.graph.stages[path[1]], path[2:]
+    else:
+        obj, rest = getattr(sim, head), path[1:]
+    for key in rest:
+        obj = obj[key] if isinstance(key, int) else getattr(obj, key)
+    return obj
+
+
+def _assign(target, path, value):
+    """Replace the array at the end of ``path`` in ``target`` (tuples rebuilt)."""
+    *parents, last = path
+    if isinstance(last, int):
+        container = _follow(target, parents)
+        if isinstance(container, list):
+            container[last] = value
+        else:  # a tuple: rebuild it in its parent
+            items = list(container)
+            items[last] = value
+            _assign(target, parents, type(container)(items))
+    else:
+        setattr(_follow(target, parents), last, value)
+
+
+def _follow(obj, keys):
+    for key in keys:
+        obj = obj[key] if isinstance(key, int) else getattr(obj, key)
+    return obj
+
+
+def renumber(values: np.ndarray, name: str, local_of: np.ndarray) -> np.ndarray:
+    """Global partner indices -> local ones (``local_of``: global -> local, -1 if not held)."""
+    out = np.where(values >= 0, local_of[np.clip(values, 0, None)], -1).astype(values.dtype)
+    if INDEX_VALUED[name] == "self":
+        missing = out < 0
+        out[missing] = np.flatnonzero(missing).astype(values.dtype)
+    return out
+
+
+def subset(particles, indices: np.ndarray, device):
+    """A copy of a particle set (``MotionParticles`` or ``StressParticles``) holding only the
+    particles ``indices`` (global, increasing), on ``device``: every array of the set's length
+    sliced, partner indices renumbered, ``count`` and the body ``ranges`` recomputed; the
+    flags (``has_strength``, ``has_surface_constraints``, ``state_fields``) are the global
+    set's, so every rank builds the same stages."""
+    own = getattr(type(particles), "subset", None)
+    if own is not None:  # the particle sets' own subset (wsph.state), when it exists
+        return own(particles, indices, device)
+    indices = np.asarray(indices, dtype=np.int64)
+    local_of = np.full(particles.count, -1, dtype=np.int64)
+    local_of[indices] = np.arange(len(indices))
+    out = object.__new__(type(particles))
+    for name, value in vars(particles).items():
+        if _is_array(value) and value.shape[0] == particles.count:
+            host = value.numpy()[indices]
+            if name in INDEX_VALUED:
+                host = renumber(host, name, local_of)
+            setattr(out, name, wp.array(host, dtype=value.dtype, device=device))
+        else:
+            setattr(out, name, copy.copy(value))
+    out.count = len(indices)
+    body = particles.body.numpy()[indices]
+    out.ranges = [(int(np.searchsorted(body, b, "left")), int(np.searchsorted(body, b, "right")))
+                  for b in range(len(particles.ranges))]
+    return out
+
+
+def _local_scene(scene, stress_local: np.ndarray, stress_ranges_global):
+    """A shallow copy of ``scene`` whose lattices' ``boundary_loops`` (body-relative stress
+    indices) are renumbered into the local set, so stage constructors that walk the loops
+    (contact rings) index the local arrays. Loop members not held locally are dropped."""
+    local_scene = copy.copy(scene)
+    bodies = []
+    for b, body in enumerate(scene.bodies):
+        loops = getattr(body.lattice, "boundary_loops", None)
+        if not loops:
+            bodies.append(body)
+            continue
+        start, end = stress_ranges_global[b]
+        held = stress_local[(stress_local >= start) & (stress_local < end)] - start
+        local_of = np.full(end - start, -1, dtype=np.int64)
+        local_of[held] = np.arange(len(held))
+        new_loops = []
+        for loop in loops:
+            mapped = local_of[np.asarray(loop, dtype=np.int64)]
+            new_loops.append(mapped[mapped >= 0])
+        lattice = copy.copy(body.lattice)
+        try:
+            lattice.boundary_loops = new_loops
+        except AttributeError:  # pragma: no cover - a property without a setter
+            object.__setattr__(lattice, "boundary_loops", new_loops)
+        body = copy.copy(body)
+        body.lattice = lattice
+        bodies.append(body)
+    local_scene.bodies = bodies
+    return local_scene
+
+
+def build_local(template, local: dict, device, neighbor_capacity=None):
+    """The local Simulation of one rank: ``local`` = {"motion": idx, "stress": idx} (global,
+    increasing). Built eagerly (no graph capture) from subsets of ``template``'s particle sets,
+    then every per-particle array is overwritten with the template's values (the state of the
+    template now), so the local run continues the global one."""
+    from .. import simulation as simmod
+
+    if template.scene.integration_correction:
+        raise NotImplementedError("integration_correction: its conjugate-gradient solve reduces over all "
+                                  "particles inside the step; not yet distributed")
+    motion = subset(template.motion, local["motion"], device)
+    stress = subset(template.stress, local["stress"], device)
+    scene = _local_scene(template.scene, local["stress"], template.stress.ranges)
+    kwargs = dict(device=device, capture=False, cadence=template.cadence, neighbor_search=template.neighbor_search,
+                  neighbor_capacity=neighbor_capacity)
+    if "particles" in inspect.signature(simmod.Simulation.__init__).parameters:
+        sim = simmod.Simulation(scene, particles=(motion, stress), **kwargs)
+    else:  # until Simulation takes particle sets: hand them to its constructor through the module
+        saved = simmod.MotionParticles, simmod.StressParticles
+        simmod.MotionParticles = lambda scene_, device_: motion
+        simmod.StressParticles = lambda scene_, device_: stress
+        try:
+            sim = simmod.Simulation(scene, **kwargs)
+        finally:
+            simmod.MotionParticles, simmod.StressParticles = saved
+    sim.scene = template.scene  # reports and file attributes name the real scene
+    keep_out = getattr(sim, "body_keep_out", None)
+    if keep_out is not None:  # its radius is set from the largest spacing: the global one
+        keep_out.radius = template.body_keep_out.radius
+    copy_in(sim, template, local, template_catalogue(template), include_static=True)
+    wp.copy(sim.clock, template.clock)
+    wp.copy(sim.steps, template.steps)
+    sim.fault.assign(template.fault.numpy())
+    sim.fault_time.zero_()
+    sim.overflow.zero_()
+    sim._rebuild_lists()
+    return sim
+
+
+_CATALOGUES = {}
+
+
+def template_catalogue(template):
+    key = id(template)
+    if key not in _CATALOGUES:
+        _CATALOGUES.clear()
+        _CATALOGUES[key] = catalogue(template)
+    return _CATALOGUES[key]
+
+
+def copy_in(sim, template, local: dict, entries, include_static: bool = False):
+    """Template values -> the local run's arrays, for the paths ``entries``."""
+    local_of = {}
+    for s in ("motion", "stress"):
+        n = template.motion.count if s == "motion" else template.stress.count
+        local_of[s] = np.full(n, -1, dtype=np.int64)
+        local_of[s][local[s]] = np.arange(len(local[s]))
+    for path, s in entries:
+        name = path[-1] if isinstance(path[-1], str) else path[-2]
+        if not include_static and name in STATIC:
+            continue
+        source = resolve(template, path).numpy()[local[s]]
+        if name in INDEX_VALUED:
+            source = renumber(source, name, local_of[s])
+        resolve(sim, path).assign(source)
