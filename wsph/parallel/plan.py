@@ -41,6 +41,27 @@ def nearest_foreign_distance(owned_points: np.ndarray, foreign_points: np.ndarra
     return float(distance.min())
 
 
+def _hold_every_body(held, mine, points, body: dict, offset: dict):
+    """Give a rank at least one particle of each set of every body (the nearest to its own),
+    so a body's particle range is never empty there: stages take views of each body's range.
+    Such a far ghost is refreshed like any other and no owned particle reads it."""
+    owned_points = points[mine]
+    for s in SETS:
+        ids = body[s]
+        start = offset[s]
+        for b in np.unique(ids):
+            members = start + np.flatnonzero(ids == b)
+            if held[members].any():
+                continue
+            if len(owned_points):
+                from scipy.spatial import cKDTree
+
+                distance, _ = cKDTree(owned_points).query(points[members], k=1)
+                held[members[int(np.argmin(distance))]] = True
+            else:
+                held[members[0]] = True
+
+
 @dataclass
 class RankSets:
     """One rank's particles: ``local[s]`` global indices (sorted) of set ``s`` held here,
@@ -69,7 +90,7 @@ class Plan:
     / come from rank ``q``, both in global-index order, so the two sides match element by element.
     """
 
-    def __init__(self, positions: dict, owner: dict, n_ranks: int, rank: int, halo: float):
+    def __init__(self, positions: dict, owner: dict, n_ranks: int, rank: int, halo: float, body: dict | None = None):
         self.n_ranks, self.rank, self.halo = int(n_ranks), int(rank), float(halo)
         points = np.concatenate([positions[s] for s in SETS])
         owners = np.concatenate([owner[s] for s in SETS])
@@ -78,6 +99,8 @@ class Plan:
         for r in range(self.n_ranks):
             mine = owners == r
             held = mine | _near(points[mine], points, self.halo)
+            if body is not None:
+                _hold_every_body(held, mine, points, body, offset)
             sets = RankSets()
             for s in SETS:
                 n = len(positions[s])

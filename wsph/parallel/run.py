@@ -163,7 +163,8 @@ class DistributedRun:
 
     def _build(self, reason: str):
         start = time.perf_counter()
-        self.plan = Plan(self._positions(), self.owner, self.size, self.rank, self.halo)
+        body = {s: getattr(self.template, s).body.numpy() for s in SETS}
+        self.plan = Plan(self._positions(), self.owner, self.size, self.rank, self.halo, body)
         local = {s: self.plan.ranks[self.rank].local[s] for s in SETS}
         self.local_index = local
         self.local = self._collective(lambda: build_local(self.template, local, self.local_device, self.capacity))
