@@ -40,6 +40,27 @@ def relative_differences(a: dict, b: dict) -> dict:
     return out
 
 
+def _poison(sim, index: int):
+    velocity = sim.motion.velocity.numpy().copy()
+    velocity[index] = np.nan
+    sim.motion.velocity.assign(velocity)
+
+
+def single_steps(sim, steps: int):
+    """One rank: ``steps`` steps with a fault check every ``cadence`` (as Simulation.run does)."""
+    done = 0
+    while done < steps:
+        n = min(sim.cadence, steps - done)
+        sim.advance(n)
+        done += n
+        fault = sim.fault.numpy()
+        if fault[0]:
+            sim._fail(fault)
+        if sim.overflow.numpy().any():
+            raise RuntimeError("a neighbour list overflowed: give the reference run a larger capacity")
+        sim._keep_good_state()
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     scene_argv = []
@@ -54,6 +75,10 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default=None)
     parser.add_argument("--restart", default=None, help="continue from this state file")
     parser.add_argument("--checkpoint", default=None, help="write a state file here at the end")
+    parser.add_argument("--poison", type=int, default=None, metavar="I",
+                        help="set motion particle I's velocity to NaN first (a fault on one rank)")
+    parser.add_argument("--fail-rank", type=int, default=None, metavar="R",
+                        help="rank R raises at its first host check (an error on one rank)")
     parser.add_argument("--diff", nargs=2, default=None, metavar=("REFERENCE", "OTHER"))
     args = parser.parse_args(argv)
     if args.diff:
@@ -64,26 +89,38 @@ def main(argv=None) -> int:
             print(f"  {key:32s} {'EQUAL' if equal else f'{value:.3e}'}")
         return 0
     from ..runner import make_parser, scene_module
-    from ..simulation import Simulation
-    from .run import DistributedRun, world
+    from ..simulation import Simulation, SimulationFault
+    from .run import DistributedRun, RankError, world
 
     module = scene_module(args.scene)
     scene = module.build(make_parser(module).parse_args(scene_argv))
     scene.validate()
     comm = world()
     start = time.perf_counter()
-    if comm is None:
-        sim = Simulation(scene, device="cpu", cadence=args.cadence)
-        if args.restart:
-            sim.restore(args.restart)
-        sim.advance(args.steps)
-        rank = 0
-    else:
-        sim = DistributedRun(scene, comm, device="cpu", depth=args.depth, cadence=args.cadence)
-        if args.restart:
-            sim.restore(args.restart)
-        sim.run_steps(args.steps)
-        rank = comm.Get_rank()
+    rank = 0 if comm is None else comm.Get_rank()
+    try:
+        if comm is None:
+            sim = Simulation(scene, device="cpu", cadence=args.cadence)
+            if args.restart:
+                sim.restore(args.restart)
+            if args.poison is not None:
+                _poison(sim, args.poison)
+            single_steps(sim, args.steps)
+        else:
+            sim = DistributedRun(scene, comm, device="cpu", depth=args.depth, cadence=args.cadence)
+            if args.restart:
+                sim.restore(args.restart)
+            if args.poison is not None:
+                _poison(sim.template, args.poison)
+                sim._build(reason="poison")
+            if args.fail_rank is not None and rank == args.fail_rank:
+                def fail(run):
+                    raise RuntimeError(f"injected failure on rank {run.rank}")
+                sim.check_hook = fail
+            sim.run_steps(args.steps)
+    except (SimulationFault, RankError) as exc:
+        print(f"rank {rank} stopped: {type(exc).__name__}: {exc}", flush=True)
+        return 3
     wall = time.perf_counter() - start
     rep = sim.report() if comm is not None else None  # collective: every rank
     if rank == 0:
@@ -94,7 +131,7 @@ def main(argv=None) -> int:
         extra = ""
         if comm is not None:
             extra = f", ranks {rep['ranks']}, rebuilds {rep['rebuilds']}, migrated {rep['migrated']}, " + ", ".join(
-                f"r{e['rank']}: {e['owned']}+{e['ghosts']} ghosts, exch {e['seconds']['exchange']:.2f} s"
+                f"r{e['rank']}: {e['owned']}+{e['ghosts']} ghosts, " + " ".join(f"{k} {v:.2f}" for k, v in e['seconds'].items())
                 for e in rep["per_rank"])
         print(f"{args.scene}: {sim.step_count()} steps, t = {sim.time_now():.6g} us, wall {wall:.1f} s{extra}",
               flush=True)

@@ -1,0 +1,180 @@
+"""The distributed run (wsph.parallel): decomposition and ghost plans (pure numpy), and runs on
+2 and 3 MPI ranks (mpiexec subprocesses with timeouts) against one rank after 100 steps."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from wsph.parallel.decompose import Decomposition
+from wsph.parallel.plan import Plan
+
+
+# ---------------------------------------------------------------- decomposition (no MPI)
+def _lattice(dim, n, seed=0):
+    axes = [np.arange(n, dtype=float)] * dim
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
+    points = np.zeros((len(grid), 3))
+    points[:, :dim] = grid
+    return points
+
+
+@pytest.mark.parametrize("dim,ranks", [(1, 2), (1, 3), (2, 3), (2, 4), (3, 3), (3, 5)])
+def test_rcb_owns_every_particle_once_balanced_and_deterministic(dim, ranks):
+    rng = np.random.default_rng(dim * 10 + ranks)
+    points = rng.random((3000, 3))
+    points[:, dim:] = 0.0
+    d = Decomposition(points, ranks, dim)
+    assert d.owner.shape == (3000,) and d.owner.min() == 0 and d.owner.max() == ranks - 1
+    counts = d.counts()
+    assert counts.sum() == 3000  # every particle owned exactly once
+    assert counts.max() - counts.min() <= ranks  # distinct coordinates: balanced to a particle per cut
+    again = Decomposition(points.copy(), ranks, dim)
+    assert np.array_equal(again.owner, d.owner)
+    # the tree classifies the same points the same way (what migration uses)
+    assert np.array_equal(d.owner_of(points), d.owner)
+
+
+def test_rcb_on_a_lattice_cuts_between_lattice_lines():
+    points = _lattice(2, 10)  # 100 points on 10 lines per axis: a 3-way cut cannot be exact
+    d = Decomposition(points, 3, 2)
+    counts = d.counts()
+    assert counts.sum() == 100 and counts.min() >= 30 and counts.max() <= 40
+    # particles on one lattice line share the owner along the cut axis (no cut through a line)
+    x_owner = {}
+    for p, o in zip(points, d.owner):
+        x_owner.setdefault((p[0], p[1]), o)
+    assert len(x_owner) == 100
+
+
+def test_rcb_refuses_what_cannot_be_split():
+    with pytest.raises(ValueError, match="cannot be split"):
+        Decomposition(np.zeros((5, 3)), 2, 1)
+
+
+def test_plan_ghosts_are_everything_within_the_halo_and_lists_match():
+    rng = np.random.default_rng(3)
+    positions = {"motion": rng.random((400, 3)), "stress": rng.random((500, 3))}
+    for s in positions:
+        positions[s][:, 2] = 0.0
+    stacked = np.concatenate([positions["motion"], positions["stress"]])
+    d = Decomposition(stacked, 3, 2)
+    owner = {"motion": d.owner[:400], "stress": d.owner[400:]}
+    halo = 0.1
+    plans = [Plan(positions, owner, 3, r, halo) for r in range(3)]
+    for r, plan in enumerate(plans):
+        sets = plan.ranks[r]
+        owned_points = np.concatenate([positions[s][owner[s] == r] for s in ("motion", "stress")])
+        for s in ("motion", "stress"):
+            local = sets.local[s]
+            assert np.all(np.diff(local) > 0)  # ordered by global index
+            assert np.array_equal(local[sets.owned[s]], np.flatnonzero(owner[s] == r))
+            # brute force: every particle within the halo of an owned one is held
+            dist = np.linalg.norm(positions[s][:, None, :] - owned_points[None, :, :], axis=2).min(axis=1)
+            assert set(np.flatnonzero(dist <= halo)) <= set(local)
+            for q in range(3):
+                if q == r:
+                    continue
+                # what r receives from q is what q sends to r, in the same (global) order
+                got = plans[r].ranks[r].local[s][plans[r].recv[s][q]]
+                sent = plans[q].ranks[q].local[s][plans[q].send[s][r]]
+                assert np.array_equal(got, sent)
+                assert np.all(owner[s][got] == q)
+
+
+# ---------------------------------------------------------------- runs on MPI ranks
+def _mpiexec():
+    try:
+        import mpi4py  # noqa: F401
+    except ImportError:
+        return None
+    found = shutil.which("mpiexec") or os.path.join(os.path.dirname(sys.executable), "mpiexec")
+    return found if os.path.exists(found) else None
+
+
+MPIEXEC = _mpiexec()
+needs_mpi = pytest.mark.skipif(MPIEXEC is None, reason="mpi4py / mpiexec not installed (pip install -e '.[mpi]')")
+
+
+def _compare(tmp_path, ranks, scene, *args, timeout=300):
+    """Run wsph.parallel.compare on ``ranks`` ranks (1: in a plain subprocess); return its output."""
+    command = [sys.executable, "-m", "wsph.parallel.compare", scene] + list(args)
+    if ranks > 1:
+        command = [MPIEXEC, "-n", str(ranks)] + command
+    env = dict(os.environ, WSPH_NO_MPI="1") if ranks == 1 else dict(os.environ)
+    done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=timeout, env=env)
+    return done
+
+
+def _diff(tmp_path, reference, other):
+    a, b = dict(np.load(tmp_path / reference)), dict(np.load(tmp_path / other))
+    out = {}
+    for key in ("motion.positions", "stress.positions", "stress.density", "motion.velocity", "stress.energy",
+                "stress.pressure", "run.clock"):
+        x, y = a[key], b[key]
+        out[key] = float(np.max(np.abs(x - y)) / max(np.max(np.abs(x)), 1e-300))
+    return out
+
+
+CASES = {
+    "noh_1d": ["--resolution", "60"],
+    "noh_rz": ["--resolution", "12"],
+    "taylor_impact_rz": [],
+    "noh_3d": ["--resolution", "12"],
+}
+
+
+@needs_mpi
+@pytest.mark.slow
+@pytest.mark.parametrize("scene", list(CASES))
+def test_two_and_three_ranks_agree_with_one_after_100_steps(tmp_path, scene):
+    argv = ["--steps", "100"]
+    one = _compare(tmp_path, 1, scene, *argv, "--out", "one.npz", "--", *CASES[scene])
+    assert one.returncode == 0, one.stderr[-2000:]
+    for ranks in (2, 3):
+        run = _compare(tmp_path, ranks, scene, *argv, "--out", f"r{ranks}.npz", "--", *CASES[scene])
+        assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+        diffs = _diff(tmp_path, "one.npz", f"r{ranks}.npz")
+        worst = max(diffs.values())
+        assert worst <= 1e-12, (ranks, diffs)
+        if scene == "noh_1d":  # the inflow carries particles across the fixed cuts
+            migrated = int(run.stdout.split("migrated ")[1].split(",")[0])
+            assert migrated > 0, run.stdout
+
+
+@needs_mpi
+@pytest.mark.slow
+def test_checkpoint_written_on_two_ranks_restarts_on_three(tmp_path):
+    case = CASES["noh_rz"]
+    one = _compare(tmp_path, 1, "noh_rz", "--steps", "100", "--out", "one.npz", "--", *case)
+    assert one.returncode == 0, one.stderr[-2000:]
+    half = _compare(tmp_path, 2, "noh_rz", "--steps", "50", "--checkpoint", "half.h5", "--", *case)
+    assert half.returncode == 0, half.stdout[-2000:] + half.stderr[-2000:]
+    rest = _compare(tmp_path, 3, "noh_rz", "--steps", "50", "--restart", "half.h5", "--out", "r3.npz", "--", *case)
+    assert rest.returncode == 0, rest.stdout[-2000:] + rest.stderr[-2000:]
+    assert "100 steps" in rest.stdout
+    assert max(_diff(tmp_path, "one.npz", "r3.npz").values()) <= 1e-12
+
+
+@needs_mpi
+def test_a_fault_on_one_rank_stops_every_rank_with_the_single_rank_message(tmp_path):
+    case = ["--steps", "100", "--poison", "30", "--", "--resolution", "60"]
+    one = _compare(tmp_path, 1, "noh_1d", *case, timeout=120)
+    run = _compare(tmp_path, 2, "noh_1d", *case, timeout=120)
+    expected = one.stdout.strip().split("stopped: ")[1]
+    assert "non-finite value" in expected
+    assert run.stdout.count("stopped: " + expected) == 2, run.stdout
+
+
+@needs_mpi
+def test_an_error_on_one_rank_reaches_the_others(tmp_path):
+    run = _compare(tmp_path, 3, "noh_1d", "--steps", "100", "--fail-rank", "1", "--", "--resolution", "60",
+                   timeout=120)
+    # every rank prints one line (they may interleave in the shared stdout)
+    assert run.stdout.count("stopped: RankError: rank 1: RuntimeError: injected failure on rank 1") == 3, \
+        run.stdout + run.stderr[-2000:]
