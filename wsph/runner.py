@@ -298,12 +298,20 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
     for t in args.snapshots:
         if not t < scene.t_end:
             raise UsageError("--snapshots", f"snapshot time {t:g} us is not before the end time {scene.t_end:g} us")
+    from functools import partial
+
+    from .parallel import DistributedRun, world
+
+    comm = world()  # several ranks under mpiexec: the distributed run (docs/parallel.md)
+    if comm is not None and comm.Get_rank() > 0:  # rank 0 alone prints and writes
+        args.quiet, write_outputs, say = True, False, (lambda *a, **k: None)
     progress = Progress(name, enabled=not args.quiet)
-    sim = Simulation(scene, device=args.device, capture=not args.no_capture, cadence=args.cadence,
-                     progress=not args.quiet, neighbor_search=getattr(args, "neighbor_search", None),
-                     failure_path=os.path.join(out, f"{name}_last_good.h5"),
-                     on_compile=None if args.quiet else _compile_notice(lambda text: print(text, file=sys.stderr,
-                                                                                           flush=True)))
+    make = Simulation if comm is None else partial(DistributedRun, comm=comm)
+    sim = make(scene, device=args.device, capture=not args.no_capture, cadence=args.cadence,
+               progress=not args.quiet, neighbor_search=getattr(args, "neighbor_search", None),
+               failure_path=os.path.join(out, f"{name}_last_good.h5"),
+               on_compile=None if args.quiet else _compile_notice(lambda text: print(text, file=sys.stderr,
+                                                                                     flush=True)))
     sim.on_progress = progress
     signals = _Signals(sim).__enter__()  # from here on a signal stops the run at a host check
     try:
@@ -356,6 +364,10 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
     progress.close()
     say(f"  {result.steps} steps to t = {result.time:.6g} us in {result.wall_run:.2f} s "
         f"({result.particle_steps_per_second:.3g} particle-steps/s)")
+    if getattr(result, "parallel", None):  # a distributed run: per-rank counts and exchange time
+        report_parallel = result.parallel
+        say("  ranks: " + "; ".join(f"{r['rank']}: {r['owned']} owned + {r['ghosts']} ghosts, exchange "
+                                    f"{r['seconds']['exchange']:.2f} s" for r in report_parallel["per_rank"]))
     budget = result.energy
     if "residual" in budget:
         say(f"  energy budget [Mbar cc]: total {energy0['total']:.10g} -> {budget['total']:.10g}; "
@@ -376,6 +388,8 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
         "neighbor_regrows": result.regrows, "energy_initial": energy0, "energy_final": result.energy,
         "parameters": {k: v for k, v in vars(args).items() if not callable(v)},
     }
+    if getattr(result, "parallel", None):
+        report["parallel"] = result.parallel
     failure = None
     try:
         metrics = module.analyse(sim, args)

@@ -75,6 +75,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default=None)
     parser.add_argument("--restart", default=None, help="continue from this state file")
     parser.add_argument("--checkpoint", default=None, help="write a state file here at the end")
+    parser.add_argument("--eager", action="store_true", help="one rank: launch the stages eagerly (no graph)")
     parser.add_argument("--poison", type=int, default=None, metavar="I",
                         help="set motion particle I's velocity to NaN first (a fault on one rank)")
     parser.add_argument("--fail-rank", type=int, default=None, metavar="R",
@@ -100,12 +101,14 @@ def main(argv=None) -> int:
     rank = 0 if comm is None else comm.Get_rank()
     try:
         if comm is None:
-            sim = Simulation(scene, device="cpu", cadence=args.cadence)
+            sim = Simulation(scene, device="cpu", cadence=args.cadence, capture=not args.eager)
             if args.restart:
                 sim.restore(args.restart)
             if args.poison is not None:
                 _poison(sim, args.poison)
+            stepping = time.perf_counter()
             single_steps(sim, args.steps)
+            stepping = time.perf_counter() - stepping
         else:
             sim = DistributedRun(scene, comm, device="cpu", depth=args.depth, cadence=args.cadence)
             if args.restart:
@@ -117,7 +120,9 @@ def main(argv=None) -> int:
                 def fail(run):
                     raise RuntimeError(f"injected failure on rank {run.rank}")
                 sim.check_hook = fail
+            stepping = time.perf_counter()
             sim.run_steps(args.steps)
+            stepping = time.perf_counter() - stepping
     except (SimulationFault, RankError) as exc:
         print(f"rank {rank} stopped: {type(exc).__name__}: {exc}", flush=True)
         return 3
@@ -133,7 +138,8 @@ def main(argv=None) -> int:
             extra = f", ranks {rep['ranks']}, rebuilds {rep['rebuilds']}, migrated {rep['migrated']}, " + ", ".join(
                 f"r{e['rank']}: {e['owned']}+{e['ghosts']} ghosts, " + " ".join(f"{k} {v:.2f}" for k, v in e['seconds'].items())
                 for e in rep["per_rank"])
-        print(f"{args.scene}: {sim.step_count()} steps, t = {sim.time_now():.6g} us, wall {wall:.1f} s{extra}",
+        print(f"{args.scene}: {sim.step_count()} steps, t = {sim.time_now():.6g} us, wall {wall:.1f} s, steps {stepping:.2f} s, "
+              f"particles {sim.motion.count + sim.stress.count}{extra}",
               flush=True)
     elif args.checkpoint:
         sim.write_checkpoint(args.checkpoint)

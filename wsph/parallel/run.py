@@ -74,8 +74,9 @@ class DistributedRun:
         device: the local run's Warp device (None: ``cuda:{local rank}`` or the CPU).
         depth: ghost halo in units of the largest search radius of the scene.
         cadence: steps between host checks (faults, overflow, gather, migration).
-        rebalance: re-cut the decomposition at every ``rebalance``-th host check (0: never;
-            particles still migrate across the fixed cuts at every check).
+        imbalance: re-cut the decomposition at a host check where the largest rank owns more
+            than ``1 + imbalance`` times the mean (between re-cuts particles migrate across
+            the fixed cuts). The answer does not depend on the cuts.
 
     It answers the Simulation's interface the runner uses (``run``, ``restore``,
     ``fields``, ``energy_budget``, ``write_checkpoint``, ``motion``, ``stress``, ``clock``, ...)
@@ -88,7 +89,7 @@ class DistributedRun:
 
     def __init__(self, scene, comm, device=None, depth: float = 3.0, cadence: int = 50, progress: bool = False,
                  progress_seconds: float = 5.0, failure_path: str | None = None, neighbor_search=None,
-                 rebalance: int = 0, on_compile=None, capture=None):
+                 imbalance: float = 0.1, on_compile=None, capture=None):
         from ..simulation import Simulation, resolve_device
 
         self.comm = comm
@@ -96,7 +97,8 @@ class DistributedRun:
         self.local_device = str(resolve_device(rank_device(comm, device)))
         self.depth = float(depth)
         self.progress, self.progress_seconds = progress, progress_seconds
-        self.rebalance = int(rebalance)
+        self.imbalance = float(imbalance)
+        self.rebalances = 0
         t0 = time.perf_counter()
         self.template = self._collective(lambda: Simulation(
             scene, device="cpu", capture=False, cadence=cadence, failure_path=failure_path,
@@ -358,14 +360,18 @@ class DistributedRun:
         return self.result()
 
     def _migrate(self):
-        """Owners from the current positions; rebuild the local runs when one changed or the halo
-        left less than 2 search radii between an owned particle and a particle not held here."""
+        """Owners from the current positions under the decomposition's cuts; the cuts are redone
+        when the largest rank owns more than ``1 + imbalance`` times the mean. The local runs
+        are rebuilt when a particle changed owner or the halo left less than 2 search radii
+        between an owned particle and a particle not held here."""
         previous = self.owner
-        rebalance = self.rebalance > 0 and self.checks % self.rebalance == 0
-        self._collective(lambda: self._decompose(rebalance))
+        self._collective(lambda: self._decompose(False))
+        counts = sum(np.bincount(self.owner[s], minlength=self.size) for s in SETS)
+        if counts.max() > (1.0 + self.imbalance) * counts.mean():
+            self._collective(lambda: self._decompose(True))
+            self.rebalances += 1
         moved = int(sum(int(np.count_nonzero(previous[s] != self.owner[s])) for s in SETS))
-        positions = self._positions()
-        margin = self._halo_margin(positions)
+        margin = self._halo_margin(self._positions())
         margins = self.comm.allgather(margin)
         if moved or min(margins) < 2.0 * self.reach:
             self.migrated += moved
@@ -444,7 +450,7 @@ class DistributedRun:
         everyone = self.comm.allgather(mine)
         for entry, counts in zip(everyone, self.plan.summary()):
             entry.update(counts)
-        return {"ranks": self.size, "depth": self.depth, "halo_cm": self.halo, "rebuilds": self.rebuilds,
+        return {"ranks": self.size, "depth": self.depth, "halo_cm": self.halo, "rebuilds": self.rebuilds, "rebalances": self.rebalances,
                 "migrated": self.migrated, "per_rank": everyone}
 
 
