@@ -214,7 +214,7 @@ class DistributedRun:
 
         ctx, s = stage.ctx, stage.ctx.stress
         wp.launch(stage.k.stable_step_partial, dim=stage.partial.shape[0], device=ctx.device,
-                  inputs=[ctx.fit.min_spacing, s.sound_speed, s.velocity, s.velocity_gradient, ctx.scene.dim,
+                  inputs=[stage.fit.min_spacing, s.sound_speed, s.velocity, s.velocity_gradient, ctx.scene.dim,
                           float(ctx.scene.cfl), stage.c1, stage.c2, float(ctx.scene.max_volume_change), stage.partial])
         if stage.acceleration_cfl > 0.0:
             m = ctx.motion
