@@ -61,3 +61,52 @@ def touched_by_stage(stages) -> list[set]:
             stage.launch()
         out.append(found)
     return out
+
+
+def _named_arrays(sim) -> dict:
+    """Field name -> ids of the arrays behind it (particle sets, energy budget, and what each
+    stage publishes through ``fields()``)."""
+    names = {}
+    for group in ("motion", "stress", "budget"):
+        for attr, value in vars(getattr(sim, group)).items():
+            if isinstance(value, wp.array):
+                names[f"{group}.{attr}"] = {id(value)}
+    for stage in sim.graph.stages:
+        published = getattr(stage, "fields", None)
+        if published is None:
+            continue
+        for name, value in published().items():
+            found = set()
+            _arrays_in([value], found)
+            names.setdefault(name, set()).update(found)
+    return names
+
+
+def _own_arrays(stage) -> set:
+    found = set()
+    _arrays_in([v for v in vars(stage).values() if isinstance(v, (wp.array, list, tuple))], found)
+    return found
+
+
+def stage_access(sim, tracked_ids: set) -> tuple[list[set], list[set], int]:
+    """Per stage of ``sim``: (ids read, ids written) among ``tracked_ids``, from the declared
+    ``reads`` / ``writes`` (wsph.stages.base.Stage). A stage that passes Warp a tracked array
+    its declarations do not name (the dry run of :func:`touched_by_stage` says), other than
+    its own unpublished scratch arrays, counts every array it touches as read and written.
+    Returns (reads, writes, number of stages that fell back)."""
+    names = _named_arrays(sim)
+    published = set().union(*names.values()) if names else set()
+    touched = touched_by_stage(sim.graph.stages)
+    reads, writes, fallbacks = [], [], 0
+    for stage, found in zip(sim.graph.stages, touched):
+        declared_r = set().union(*(names.get(n, set()) for n in getattr(stage, "reads", ()))) & tracked_ids
+        declared_w = set().union(*(names.get(n, set()) for n in getattr(stage, "writes", ()))) & tracked_ids
+        # a stage's own arrays that no field name publishes are its scratch (written before
+        # they are read within its launch); nobody else reads them
+        used = (found - (_own_arrays(stage) - published)) & tracked_ids
+        if used - (declared_r | declared_w):
+            fallbacks += 1
+            declared_r = declared_w = used
+        reads.append(declared_r)
+        writes.append(declared_w)
+    return reads, writes, fallbacks

@@ -30,7 +30,7 @@ import numpy as np
 import warp as wp
 
 from .decompose import Decomposition
-from .access import touched_by_stage
+from .access import stage_access
 from .exchange import Exchanger
 from .local import INDEX_VALUED, STATIC, build_local, catalogue, resolve, template_catalogue
 from .plan import SETS, Plan, nearest_foreign_distance
@@ -178,15 +178,17 @@ class DistributedRun:
             self.seconds["exchange"] += old.seconds
             self.bytes_sent = getattr(self, "bytes_sent", 0) + old.bytes_sent
         self.exchanger = Exchanger(self.comm, self.plan, arrays)
-        # which of those arrays each stage touches (a dry run, wsph.parallel.access); all ghost
-        # values are exact copies right after a build
+        # which of those arrays each stage reads and writes (declared, checked against a dry
+        # run of its launches: wsph.parallel.access); all ghost values are exact copies right
+        # after a build
         position = {id(a): k for k, (a, _) in enumerate(arrays)}
-        needs = [sorted(position[i] for i in found if i in position)
-                 for found in touched_by_stage(self.local.graph.stages)]
+        reads, writes, self.access_fallbacks = stage_access(self.local, set(position))
+        mine = ([sorted(position[i] for i in r) for r in reads], [sorted(position[i] for i in w) for w in writes])
         # the union over ranks: a rank whose local set skips a launch (no particles of a kind)
         # must still take part in the same refreshes as its neighbours
-        everyone = self.comm.allgather(needs)
-        self.stage_needs = [sorted(set().union(*(n[k] for n in everyone))) for k in range(len(needs))]
+        everyone = self.comm.allgather(mine)
+        self.stage_reads = [sorted(set().union(*(e[0][k] for e in everyone))) for k in range(len(reads))]
+        self.stage_writes = [sorted(set().union(*(e[1][k] for e in everyone))) for k in range(len(writes))]
         self.dirty = set()
         self.owned_local = {s: np.flatnonzero(self.plan.ranks[self.rank].owned[s]) for s in SETS}
         self.owned_global = {s: local[s][self.owned_local[s]] for s in SETS}
@@ -197,12 +199,12 @@ class DistributedRun:
     def _step(self):
         from .. import stages as st
 
-        for stage, needs in zip(self.local.graph.stages, self.stage_needs):
-            stale = [k for k in needs if k in self.dirty]
+        for stage, reads, writes in zip(self.local.graph.stages, self.stage_reads, self.stage_writes):
+            stale = [k for k in reads if k in self.dirty]
             if stale:
                 self.exchanger.refresh(stale)
                 self.dirty.difference_update(stale)
-            self.dirty.update(needs)
+            self.dirty.update(writes)
             if isinstance(stage, st.TimeStep):
                 self._timestep(stage)
             else:
