@@ -136,7 +136,7 @@ def main(argv=None) -> int:
         extra = ""
         if comm is not None:
             extra = f", ranks {rep['ranks']}, rebuilds {rep['rebuilds']}, migrated {rep['migrated']}, " + ", ".join(
-                f"r{e['rank']}: {e['owned']}+{e['ghosts']} ghosts, " + " ".join(f"{k} {v:.2f}" for k, v in e['seconds'].items())
+                f"r{e['rank']}: {e['owned']}+{e['ghosts']} ghosts, sent {e['bytes_sent'] / 1e6:.2f} MB, " + " ".join(f"{k} {v:.2f}" for k, v in e['seconds'].items())
                 for e in rep["per_rank"])
         print(f"{args.scene}: {sim.step_count()} steps, t = {sim.time_now():.6g} us, wall {wall:.1f} s, steps {stepping:.2f} s, "
               f"particles {sim.motion.count + sim.stress.count}{extra}",
