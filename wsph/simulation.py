@@ -21,12 +21,10 @@ import numpy as np
 import warp as wp
 
 from . import stages as st
-from .context import StepContext, conditions_of, staggered_energy
+from .context import FAULT_START, DeviceError, StepContext, resolve_device, staggered_energy  # noqa: F401
 from .graph import StepGraph
 from .kernels import timestep as clock_slots
-from .materials import Solid
-from .scene import IdealGas, ScalarViscosity, Scene, SwitchedTensorViscosity, TensorViscosity
-from .state import MotionParticles, StressParticles
+from .scene import Scene
 
 FAULT_REASONS = {4: "non-finite value", 5: "non-positive density", 6: "time-step collapse",
                  7: "particle left the neighbour-search domain"}
@@ -42,10 +40,6 @@ class RunInterrupted(RuntimeError):
         self.reason, self.time, self.step = reason, time, step
 
 
-class DeviceError(RuntimeError):
-    """The requested Warp device does not exist here."""
-
-
 class SimulationFault(RuntimeError):
     """A run stopped on a guard; ``info`` holds particle, position, step, time, and the
     path of the last good state written to HDF5."""
@@ -53,54 +47,6 @@ class SimulationFault(RuntimeError):
     def __init__(self, message: str, info: dict):
         super().__init__(message)
         self.info = info
-
-
-def resolve_device(device: str | None) -> wp.context.Device:
-    """The Warp device for ``device`` ("cpu", "cuda", "cuda:0", None = Warp's default).
-
-    An absent CUDA device is a clear :class:`DeviceError`, never a crash inside Warp.
-    Warp's own start-up and per-module load messages are silenced (set
-    ``WSPH_WARP_VERBOSE=1`` to see them); wsph reports compilation time itself.
-    """
-    import os
-
-    if not os.environ.get("WSPH_WARP_VERBOSE"):
-        wp.config.quiet = True
-        wp.config.log_level = max(wp.config.log_level, wp.LOG_WARNING)
-    wp.init()
-    if device is None:
-        return wp.get_device()
-    name = str(device)
-    if name.startswith("cuda"):
-        if not wp.is_cuda_available():
-            raise DeviceError(f"device: {name!r} was requested but no CUDA device is available "
-                              f"(available: {[d.alias for d in wp.get_devices()]}); use --device cpu")
-        if name == "cuda":
-            name = "cuda:0"
-    if name not in [d.alias for d in wp.get_devices()]:
-        raise DeviceError(f"device: unknown device {name!r} (available: {[d.alias for d in wp.get_devices()]})")
-    return wp.get_device(name)
-
-
-def material_stages(ctx, body: int) -> list:
-    """The EOS / strength stages of body ``body``: its material's ``stages(ctx, body)`` hook,
-    or (a material without the hook) the stages of the built-in ideal gas and solid."""
-    material = ctx.scene.bodies[body].material
-    hook = getattr(material, "stages", None)
-    if callable(hook):
-        return list(hook(ctx, body))
-    if isinstance(material, IdealGas):
-        return [st.IdealGasStage(ctx, body)]
-    if isinstance(material, Solid):  # strength (if any), then EOS
-        return st.solid_stages(ctx, body)
-    raise TypeError(f"bodies[{body}].material: unsupported material {type(material).__name__}")
-
-
-def condition_stages(ctx, condition) -> list:
-    """The stages a boundary condition adds at the boundary-stress point of the step (after
-    the surface stress, before the drift): its ``stages(ctx)`` hook, none without one."""
-    hook = getattr(condition, "stages", None)
-    return list(hook(ctx)) if callable(hook) else []
 
 
 @dataclass
@@ -123,26 +69,6 @@ class RunResult:
     @property
     def particle_steps_per_second(self) -> float:
         return (self.n_motion + self.n_stress) * self.steps / max(self.wall_run, 1e-12)
-
-
-class EnergyBudgetArrays:
-    """Cumulative per-particle terms of the energy budget [Mbar cc] (device arrays, summed on
-    the host by :meth:`Simulation.energy_budget`): ``force_work`` (motion: the work of all
-    forces with the time-centred velocity of each kick), ``constraint_work`` (motion: the rest
-    of the kinetic-energy change, done by prescribed velocities), ``stress_heat`` (stress: the
-    stress work put into the internal energy by the compatible energy scheme)."""
-
-    def __init__(self, n_motion: int, n_stress: int, device):
-        self.force_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
-        self.constraint_work = wp.zeros(n_motion, dtype=wp.float64, device=device)
-        self.stress_heat = wp.zeros(n_stress, dtype=wp.float64, device=device)
-
-    def arrays(self) -> list:
-        return [self.force_work, self.constraint_work, self.stress_heat]
-
-    def checkpoint_arrays(self) -> dict:
-        return {"force_work": self.force_work, "constraint_work": self.constraint_work,
-                "stress_heat": self.stress_heat}
 
 
 class Simulation:
@@ -195,31 +121,11 @@ class Simulation:
         self.failure_path = failure_path or f"{scene.name}_failure.h5"
         self.regrows = 0
         t0 = time.perf_counter()
-        d = self.device
-        self.domain = scene.search_domain()
-        from .kernels.mirror import MirrorPlanes
-
-        lo, hi, flags = scene.mirror_planes()
-        self.planes = MirrorPlanes()
-        self.planes.lo = wp.vec3d(*lo)
-        self.planes.hi = wp.vec3d(*hi)
-        self.planes.flags = int(flags)
-        if particles is None:
-            self.motion, self.stress = MotionParticles(scene, d), StressParticles(scene, d)
-        else:  # particle sets built by the caller (e.g. one rank's owned and ghost particles)
-            self.motion, self.stress = particles
-        self.budget = EnergyBudgetArrays(self.motion.count, self.stress.count, d)
-        clock = np.zeros(clock_slots.CLOCK_SIZE)
-        clock[clock_slots.T_END] = scene.t_end
-        self.clock = wp.array(clock, dtype=wp.float64, device=d)
-        self.steps = wp.zeros(1, dtype=wp.int32, device=d)
-        self.fault = wp.array(np.array([0, 2**31 - 1, 2**31 - 1, 2**31 - 1, 0, 0, 0, 0], dtype=np.int32),
-                              dtype=wp.int32, device=d)
-        self.fault_time = wp.zeros(1, dtype=wp.float64, device=d)
-        self.overflow = wp.zeros(4, dtype=wp.int32, device=d)
-        #: what the stages receive (wsph.context)
-        self.ctx = StepContext(d, scene, self.motion, self.stress, self.clock, self.steps, self.fault,
-                               self.fault_time, self.overflow, self.planes, self.domain, self.budget)
+        #: what the stages receive (wsph.context); its parts are this run's attributes too
+        self.ctx = StepContext.build(scene, self.device, particles)
+        for name in ("motion", "stress", "clock", "steps", "fault", "fault_time", "overflow", "planes", "domain",
+                     "budget"):
+            setattr(self, name, getattr(self.ctx, name))
         self._build_stages(neighbor_capacity)
         if on_compile is not None:  # tell people before a (possibly long) first compilation
             on_compile(self.graph.modules(), self.device)
@@ -235,96 +141,27 @@ class Simulation:
 
     # ------------------------------------------------------------------ graph assembly
     def _build_stages(self, capacity):
-        scene, ctx = self.scene, self.ctx
-        guess = capacity or 32
-        search = st.NEIGHBOR_SEARCHES[self.neighbor_search]
-        self.support_tracker = None
-        if scene.support in ("stretch", "metric"):  # the support follows the deformation (wsph/stages/support.py)
-            from .stages.support import StretchedNeighborSearch
+        """The scene's step (wsph/step.py), checked, and the fields it carries from step to step."""
+        from .step import build_step
 
-            if self.neighbor_search != "hash_grid":
-                raise ValueError(f"support: {scene.support!r} needs the hash_grid neighbour search")
-            if scene.support == "metric" and scene.integration_correction:
-                raise ValueError("support: 'metric' (deformed-metric weights) is not implemented with "
-                                 "integration_correction (its fits keep the isotropic weight)")
-            self.stress_lists = StretchedNeighborSearch(ctx, "neighbors[stress->motion]", self.stress, self.motion,
-                                                        guess, 1)
-            self.support_tracker = self.stress_lists.tracker
-        else:
-            self.stress_lists = search(ctx, "neighbors[stress->motion]", self.stress, self.motion, guess, 1)
-        self.fit = st.FitGeometry(ctx, self.stress_lists)
-        self.timestep = st.TimeStep(ctx, self.fit)
-        self.motion_lists = self.transpose = self.pair_lists = None
-        pairs, walls = conditions_of(scene, "contact"), conditions_of(scene, "rigid_wall")
-        self.contact = st.ContactStage(ctx, self.fit, pairs, walls) if pairs or walls else None
-        stages = [self.timestep]
-        # both momentum forms gather over the transpose of the stress->motion lists
-        self.transpose = st.TransposeLists(ctx, "transpose[stress->motion]", self.stress_lists, self.motion.count)
-        # the stress work equals minus the force's work only with the compatible force
-        self.staggered_energy = staggered_energy(scene)
-        self.correction = None
-        if scene.momentum == "compatible":
-            stages += [self.stress_lists, self.transpose, self.fit]
-            if scene.integration_correction:
-                self.correction = st.IntegrationCorrection(ctx, self.stress_lists, self.transpose, self.fit,
-                                                           scene.integration_correction, self.contact)
-                stages.append(self.correction)
-            stages.append(st.CompatibleMomentum(ctx, self.transpose, self.fit,
-                                                self.contact.normal if self.contact else None,
-                                                self.contact.face_e if self.contact else None,
-                                                self.correction))
-        else:
-            stages += [self.stress_lists, self.transpose, self.fit, st.DirectMomentum(ctx, self.transpose)]
-        if scene.hourglass is not None:
-            query = st.PairQuery(self.motion, scene.hourglass.support_scale, self.device)
-            self.pair_lists = search(ctx, "neighbors[motion->motion]", query, self.motion, guess, 2)
-            hourglass = st.Hourglass(ctx, self.transpose, self.pair_lists, self.stress_lists)
-            stages += [self.pair_lists, hourglass]
-        self.stress_stress_lists = None
-        if scene.density_update == "stress_lattice":
-            self.stress_stress_lists = search(ctx, "neighbors[stress->stress]", self.stress, self.stress, guess, 3)
-            stages.append(self.stress_stress_lists)
-        if self.staggered_energy:
-            stages.append(st.StressPowerHeating(ctx, self.stress_lists, self.fit, self.correction, old=True))
-        stages.append(st.Kick(ctx))
-        if self.staggered_energy and scene.hourglass is not None:
-            stages.append(st.HourglassHeating(ctx, hourglass))
-        stages.append(st.Deformation(ctx, self.stress_lists, self.fit, self.correction))
-        if self.contact is not None:
-            stages.append(self.contact)
-        if self.staggered_energy:
-            stages.append(st.StressPowerHeating(ctx, self.stress_lists, self.fit, self.correction))
-        if isinstance(scene.viscosity, ScalarViscosity):
-            stages.append(st.ScalarViscosityStage(ctx))
-        elif isinstance(scene.viscosity, TensorViscosity):
-            stages.append(st.TensorViscosityStage(ctx))
-        elif isinstance(scene.viscosity, SwitchedTensorViscosity):
-            stages.append(st.SwitchedTensorViscosityStage(ctx, self.contact))
-        stages.append(st.Continuity(ctx, self.stress_stress_lists))
-        if self.support_tracker is not None:
-            stages.append(self.support_tracker)
-        self.eos_stages = [stage for b in range(len(scene.bodies)) for stage in material_stages(ctx, b)]
-        stages += self.eos_stages
-        if self.stress.has_surface_constraints:
-            self.surface_stage = st.SurfaceStress(ctx, self.fit, self.contact)
-            stages.append(self.surface_stage)
-            if self.contact is not None:
-                self.contact.surface_stage = self.surface_stage
-        else:
-            self.surface_stage = None
-        for bc in scene.boundary_conditions:  # the conditions' own stages ("boundary stress")
-            stages += condition_stages(ctx, bc)
-        stages.append(st.Drift(ctx))
-        self.body_keep_out = None
-        if self.contact is not None and pairs:
-            self.body_keep_out = st.BodyKeepOut(ctx, self.contact)
-            stages.append(self.body_keep_out)
-        self.wall_keep_out = st.WallKeepOut(ctx, walls) if walls else None
-        if self.wall_keep_out is not None:
-            stages.append(self.wall_keep_out)
-        stages.append(st.Guards(ctx))
-        st.link_refresh_partners(self)
+        builder, stages, plan = build_step(self.ctx, self.neighbor_search, capacity or 32)
+        self.staggered_energy = staggered_energy(self.scene)
+        for key in ("timestep", "stress_lists", "transpose", "fit", "contact", "correction", "pair_lists",
+                    "stress_stress_lists", "body_keep_out", "wall_keep_out"):
+            setattr(self, key, builder.get(key))
+        self.motion_lists = None
+        self.support_tracker = builder.get("support")
+        self.surface_stage = builder.get("surface")
+        self.eos_stages = builder.get("materials")
         self.graph = StepGraph(stages, self.device)
+        #: the step's carried and constant fields (wsph.step.check_step)
+        self.step_plan = plan
+
+    def named_arrays(self) -> dict:
+        """Every registered field this run holds, ``{name: array}`` (:func:`wsph.step.named_arrays`)."""
+        from .step import named_arrays
+
+        return named_arrays(self.ctx, self.graph.stages)
 
     def _all_lists(self):
         return [l for l in (self.motion_lists, self.stress_lists, self.pair_lists, self.stress_stress_lists)
@@ -366,17 +203,10 @@ class Simulation:
                     stage.launch()
 
     def _state_arrays(self) -> list:
-        m, s = self.motion, self.stress
-        return ([getattr(m, f) for f in m.state_fields] + [getattr(s, f) for f in s.state_fields]
-                + [self.fit.min_spacing, self.clock, self.steps]
-                + (list(self.surface_stage.checkpoint_arrays().values()) if self.surface_stage is not None else [])
-                + (list(self.contact.checkpoint_arrays().values()) if self.contact is not None else [])
-                + (list(self.support_tracker.checkpoint_arrays().values()) if self.support_tracker is not None
-                   else [])
-                + (self.correction.state_arrays() if self.correction is not None else [])
-                + self.budget.arrays()
-                + ([self.wall_keep_out.absorbed] if self.wall_keep_out is not None else [])
-                + ([self.body_keep_out.absorbed] if self.body_keep_out is not None else []))
+        """The arrays of the last good state: the step's carried fields (but the lists, which
+        are rebuilt from the positions)."""
+        named = self.named_arrays()
+        return [named[name] for name in self.step_plan.kept()]
 
     # ------------------------------------------------------------------ running
     def _keep_good_state(self):
@@ -509,24 +339,13 @@ class Simulation:
 
     # ------------------------------------------------------------------ checkpoint / restart
     def checkpoint_arrays(self) -> dict:
-        """Every device array that carries information from one step to the next.
+        """Every device array that carries information from one step to the next:
+        ``{"motion": {name: array}, "stress": {name: array}, "stages": {group: {name: array}}}``,
+        the step's carried fields (:func:`wsph.step.checkpoint_groups`). Clock, step counter
+        and neighbour capacities are written beside these (:func:`wsph.io.hdf5.write_state`)."""
+        from .step import checkpoint_groups
 
-        ``{"motion": {name: array}, "stress": {name: array}, "stages": {stage: {name: array}}}``.
-        The particle sets' ``state_fields`` plus the arrays a step overwrites before reading
-        (kept so a state file is a complete picture); a stage that keeps arrays between steps
-        lists them in a ``checkpoint_arrays()`` method of its own. Clock, step counter and
-        neighbour capacities are written beside these (:func:`wsph.io.hdf5.write_state`).
-        """
-        m, s = self.motion, self.stress
-        motion = dict.fromkeys(tuple(m.state_fields) + ("acceleration", "density"))
-        stress = dict.fromkeys(tuple(s.state_fields) + ("density_old",))
-        stages = {"energy budget": self.budget.checkpoint_arrays()}
-        for stage in self.graph.stages:
-            kept = getattr(stage, "checkpoint_arrays", None)
-            if kept is not None:
-                stages[stage.name] = dict(kept())
-        return {"motion": {f: getattr(m, f) for f in motion}, "stress": {f: getattr(s, f) for f in stress},
-                "stages": stages}
+        return checkpoint_groups(self.graph.stages, self.step_plan, self.named_arrays())
 
     def neighbor_capacities(self) -> dict:
         return {lists.name: lists.capacity for lists in self._all_lists()}
@@ -565,7 +384,7 @@ class Simulation:
                 arr.assign(data["stages"][stage_name][name])
         self.clock.assign(data["clock"])
         self.steps.assign(data["steps"])
-        self.fault.assign(np.array([0, 2**31 - 1, 2**31 - 1, 2**31 - 1, 0, 0, 0, 0], dtype=np.int32))
+        self.fault.assign(np.array(FAULT_START, dtype=np.int32))
         self.fault_time.zero_()
         self.overflow.zero_()
         attrs = data["attrs"]
@@ -590,15 +409,13 @@ class Simulation:
 
     # ------------------------------------------------------------------ diagnostics
     def fields(self) -> dict:
-        """Host copies of the state, ``{"motion": {...}, "stress": {...}}`` (numpy arrays)."""
-        m, s = self.motion, self.stress
-        motion = {f: getattr(m, f).numpy() for f in ("positions", "velocity", "acceleration", "mass", "spacing",
-                                                     "density")}
-        stress = {f: getattr(s, f).numpy() for f in ("positions", "velocity", "velocity_gradient", "density",
-                                                     "energy", "pressure", "sound_speed", "stress",
-                                                     "viscous_stress", "mass", "spacing", "boundary")}
-        stress.update({f: getattr(s, f).numpy() for f in s.solid_fields})
-        return {"motion": motion, "stress": stress}
+        """Host copies of the state, ``{"motion": {...}, "stress": {...}}`` (numpy arrays): the
+        registry's output fields (wsph/fields.py) the run allocates."""
+        from .fields import set_fields
+
+        return {name: {f.attribute: getattr(particles, f.attribute).numpy()
+                       for f in set_fields(name, self.scene) if f.output}
+                for name, particles in (("motion", self.motion), ("stress", self.stress))}
 
     def energy_budget(self) -> dict:
         """Kinetic, internal and total energy [Mbar cc] (geometry-weighted, see wsph.lattice),
