@@ -137,7 +137,11 @@ def subset(particles, indices: np.ndarray, device):
     set's, so every rank builds the same stages."""
     own = getattr(type(particles), "subset", None)
     if own is not None:  # the particle sets' own subset (wsph.state), when it exists
-        return own(particles, indices, device)
+        out = own(particles, indices, device)
+        for name, value in vars(particles).items():
+            if isinstance(value, bool):  # the global flags: the same stages on every rank
+                setattr(out, name, value)
+        return out
     indices = np.asarray(indices, dtype=np.int64)
     local_of = np.full(particles.count, -1, dtype=np.int64)
     local_of[indices] = np.arange(len(indices))
