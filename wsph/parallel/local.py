@@ -44,7 +44,8 @@ def _walk(obj, path, counts, out, seen, depth=0):
 
 def _visit(value, path, counts, out, seen, depth):
     if _is_array(value):
-        if id(value) in seen or value.ndim < 1 or path[-1] in INDEX_VALUED and path[-1] == "partner":
+        # contact partners are rewritten every step, in local numbering: never moved between runs
+        if id(value) in seen or value.ndim < 1 or path[-1] == "partner":
             return
         n = value.shape[0]
         sets = [s for s, c in counts.items() if c == n]

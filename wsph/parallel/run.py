@@ -77,6 +77,8 @@ class DistributedRun:
         imbalance: re-cut the decomposition at a host check where the largest rank owns more
             than ``1 + imbalance`` times the mean (between re-cuts particles migrate across
             the fixed cuts). The answer does not depend on the cuts.
+        capture: accepted for the runner's sake and ignored: the local steps launch eagerly
+            (a ghost refresh sits between stages).
 
     It answers the Simulation's interface the runner uses (``run``, ``restore``,
     ``fields``, ``energy_budget``, ``write_checkpoint``, ``motion``, ``stress``, ``clock``, ...)
