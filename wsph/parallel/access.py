@@ -17,12 +17,14 @@ import contextlib
 import warp as wp
 
 
-def _arrays_in(values, found: set):
+def _arrays_in(values, found: set, depth: int = 0):
     for value in values:
         if isinstance(value, wp.array):
             found.add(id(value))
         elif isinstance(value, (list, tuple)):
-            _arrays_in(value, found)
+            _arrays_in(value, found, depth)
+        elif depth < 3 and hasattr(getattr(value, "_cls", None), "vars"):  # a Warp struct instance
+            _arrays_in([getattr(value, name, None) for name in value._cls.vars], found, depth + 1)
 
 
 @contextlib.contextmanager

@@ -213,29 +213,32 @@ class DistributedRun:
                 stage.launch()
 
     def _timestep(self, stage):
-        """The time-step stage with the partial minima reduced over all ranks in between."""
+        """The time-step stage, with its partial minima reduced over all ranks just before its
+        ``choose_step`` launch (the stage's own launch code runs unchanged; only that one
+        launch is preceded by the reduction)."""
+        choose, launch = stage.k.choose_step, wp.launch
+
+        def reducing_launch(kernel, *args, **kwargs):
+            if kernel is choose:
+                self._reduce_partials(stage)
+            return launch(kernel, *args, **kwargs)
+
+        wp.launch = reducing_launch
+        try:
+            stage.launch()
+        finally:
+            wp.launch = launch
+
+    def _reduce_partials(self, stage):
         from mpi4py import MPI
 
-        ctx, s = stage.ctx, stage.ctx.stress
-        wp.launch(stage.k.stable_step_partial, dim=stage.partial.shape[0], device=ctx.device,
-                  inputs=[stage.fit.min_spacing, s.sound_speed, s.velocity, s.velocity_gradient, ctx.scene.dim,
-                          float(ctx.scene.cfl), stage.c1, stage.c2, float(ctx.scene.max_volume_change), stage.partial])
-        if stage.acceleration_cfl > 0.0:
-            m = ctx.motion
-            wp.launch(stage.k.acceleration_step_partial, dim=stage.partial_motion.shape[0], device=ctx.device,
-                      inputs=[m.spacing, m.acceleration, m.fixed_mask, ctx.scene.dim, stage.acceleration_cfl,
-                              stage.partial_motion])
         start = time.perf_counter()
         mins = np.array([stage.partial.numpy().min(), stage.partial_motion.numpy().min()])
         self.comm.Allreduce(MPI.IN_PLACE, mins, op=MPI.MIN)
+        # choose_step takes the minimum over the partials: every entry the global minimum
         stage.partial.fill_(float(mins[0]))
         stage.partial_motion.fill_(float(mins[1]))
         self.seconds["reduce"] += time.perf_counter() - start
-        fixed = float(ctx.scene.fixed_dt) if ctx.scene.fixed_dt is not None else 0.0
-        wp.launch(stage.k.choose_step, dim=1, device=ctx.device,
-                  inputs=[stage.partial, stage.partial_motion, fixed, float(ctx.scene.dt_growth),
-                          float(ctx.scene.dt_max), float(ctx.scene.dt_collapse), ctx.clock, ctx.fault, ctx.overflow,
-                          ctx.steps, ctx.fault_time])
 
     def advance(self, steps: int):
         """``steps`` steps without host checks (tests, benchmarks); the template is not updated."""
