@@ -33,15 +33,27 @@ stretches, and so the selection, unchanged (``B = R U^2 R^T``).
 
 import warp as wp
 
-from .cell_grid import CellGrid, query_high, query_low, row_base, row_key
-from .mirror import MirrorPlanes, is_own_image, make_entry, mirror_option, reflect_point, reflect_vector
+from .cell_grid import CellGrid, query_cell_count, query_cell_key, query_high, query_low
+from .mirror import MirrorPlanes, is_own_image, make_entry, mirror_code, reflect_point, reflect_vector
 from .mls import symmetric_eigen
+from .neighbors import close_row, insert_sorted
+from .views import Points, Rows
+
+
+@wp.func
+def scaled_block(m: wp.mat33d, scale: wp.float64, dim: int) -> wp.mat33d:
+    """The identity with its used block (rows and columns ``< dim``) replaced by ``scale m``."""
+    out = wp.identity(n=3, dtype=wp.float64)
+    for k in range(3):
+        for l in range(3):
+            if k < dim and l < dim:
+                out[k, l] = scale * m[k, l]
+    return out
 
 
 @wp.func
 def unit_stretch(b: wp.mat33d, dim: int) -> wp.mat33d:
     """``B / det(B)^(1/dim)`` on the used block (identity elsewhere); identity if det <= 0."""
-    out = wp.identity(n=3, dtype=wp.float64)
     det = wp.float64(1.0)
     if dim == 1:
         det = b[0, 0]
@@ -50,12 +62,8 @@ def unit_stretch(b: wp.mat33d, dim: int) -> wp.mat33d:
     else:
         det = wp.determinant(b)
     if det > wp.float64(1.0e-300):
-        scale = wp.float64(1.0) / wp.pow(det, wp.float64(1.0) / wp.float64(dim))
-        for k in range(3):
-            for l in range(3):
-                if k < dim and l < dim:
-                    out[k, l] = scale * b[k, l]
-    return out
+        return scaled_block(b, wp.float64(1.0) / wp.pow(det, wp.float64(1.0) / wp.float64(dim)), dim)
+    return wp.identity(n=3, dtype=wp.float64)
 
 
 @wp.func
@@ -83,12 +91,7 @@ def reference_offset_map(bhat: wp.mat33d, dim: int) -> wp.mat33d:
     1/r^3 weight across the stretched direction falls 20^3 times against the compressed one).
     A uniform scale of the map leaves the MLS coefficients unchanged; the unit determinant
     keeps the weight's distance floor (a fraction of the spacing) comparable."""
-    padded = wp.identity(n=3, dtype=wp.float64)
-    for k in range(3):
-        for l in range(3):
-            if k < dim and l < dim:
-                padded[k, l] = bhat[k, l]
-    values, vectors = symmetric_eigen(padded)
+    values, vectors = symmetric_eigen(scaled_block(bhat, wp.float64(1.0), dim))
     inv_sqrt = wp.mat33d(0.0)
     log_sum = wp.float64(0.0)
     for k in range(3):
@@ -97,13 +100,7 @@ def reference_offset_map(bhat: wp.mat33d, dim: int) -> wp.mat33d:
         log_sum += wp.log(lam)
     out = vectors * inv_sqrt * wp.transpose(vectors)
     # unit determinant over the used block (the unused directions have eigenvalue 1)
-    scale = wp.exp(wp.float64(0.5) * log_sum / wp.float64(dim))
-    result = wp.identity(n=3, dtype=wp.float64)
-    for k in range(3):
-        for l in range(3):
-            if k < dim and l < dim:
-                result[k, l] = scale * out[k, l]
-    return result
+    return scaled_block(out, wp.exp(wp.float64(0.5) * log_sum / wp.float64(dim)), dim)
 
 
 @wp.kernel
@@ -157,69 +154,41 @@ def follow_stretch(
 
 
 @wp.kernel
-def build_neighbor_lists_stretched(
-    grid: CellGrid,
-    query_positions: wp.array(dtype=wp.vec3d),
-    query_spacing: wp.array(dtype=wp.float64),
-    query_radius_scale: wp.array(dtype=wp.float64),
-    query_metric: wp.array(dtype=wp.mat33d),
-    query_reach: wp.array(dtype=wp.float64),
-    query_body: wp.array(dtype=wp.int32),
-    source_positions: wp.array(dtype=wp.vec3d),
-    source_spacing: wp.array(dtype=wp.float64),
-    planes: MirrorPlanes,
-    neighbors: wp.array2d(dtype=wp.int32),
-    count: wp.array(dtype=wp.int32),
-    overflow: wp.array(dtype=wp.int32),
-    overflow_slot: int,
-):
+def build_neighbor_lists_stretched(grid: CellGrid, query: Points, query_metric: wp.array(dtype=wp.mat33d),
+                                   query_reach: wp.array(dtype=wp.float64), source: Points, planes: MirrorPlanes,
+                                   out: Rows, overflow: wp.array(dtype=wp.int32), overflow_slot: int):
     """:func:`wsph.kernels.neighbors.build_neighbor_lists` with the support of this module:
     ``j`` is listed when ``|d| <= R`` or ``d^T Bhat^-1 d <= R^2`` (``d`` reflected back into
     the query's frame for a mirror image). Sorted rows, true counts, overflow as there."""
     i = wp.tid()
-    capacity = neighbors.shape[1]
-    p = query_positions[i]
-    radius = query_radius_scale[i] * query_spacing[i]
+    capacity = out.neighbors.shape[1]
+    p = query.positions[i]
+    radius = query.radius_scale[i] * query.spacing[i]
     r2 = radius * radius
     metric = query_metric[i]
     bound = radius * query_reach[i]  # the ellipse lies inside this circle
     b2 = bound * bound
     n = int(0)
     for option in range(27):
-        c0 = mirror_option(p, bound, 0, option % 3, planes)
-        c1 = mirror_option(p, bound, 1, (option // 3) % 3, planes)
-        c2 = mirror_option(p, bound, 2, option // 9, planes)
-        if c0 >= 0 and c1 >= 0 and c2 >= 0:
-            code = c0 | c1 | c2
+        code = mirror_code(p, bound, option, planes)
+        if code >= 0:
             image = reflect_point(p, code, planes)
-            group = query_body[i]
+            group = query.body[i]
             lo = query_low(grid, image, bound)
             hi = query_high(grid, image, bound, lo)
-            for cz in range(lo[2], hi[2] + 1):
-                for cy in range(lo[1], hi[1] + 1):
-                    base = row_base(grid, cy, cz)
-                    for cx in range(lo[0], hi[0] + 1):
-                        key = row_key(grid, base, cx, group)
-                        for slot in range(grid.cell_start[key], grid.cell_end[key]):
-                            j = grid.sorted_ids[slot]
-                            xj = source_positions[j]
-                            d = xj - image
-                            dd = wp.dot(d, d)
-                            inside = dd <= r2
-                            if not inside and dd <= b2:
-                                e = reflect_vector(d, code)  # the query's own frame
-                                inside = wp.dot(e, metric * e) <= r2
-                            if inside:
-                                if code == 0 or not is_own_image(xj, code, planes,
-                                                                 wp.float64(1.0e-9) * source_spacing[j]):
-                                    entry = make_entry(j, code)
-                                    if n < capacity:
-                                        k = n
-                                        while k > 0 and neighbors[i, k - 1] > entry:
-                                            neighbors[i, k] = neighbors[i, k - 1]
-                                            k -= 1
-                                        neighbors[i, k] = entry
-                                    n += 1
-    count[i] = n
-    if n > capacity:
-        wp.atomic_max(overflow, overflow_slot, n)
+            for c in range(query_cell_count(lo, hi)):
+                key = query_cell_key(grid, lo, hi, c, group)
+                for slot in range(grid.cell_start[key], grid.cell_end[key]):
+                    j = grid.sorted_ids[slot]
+                    xj = source.positions[j]
+                    d = xj - image
+                    dd = wp.dot(d, d)
+                    inside = dd <= r2
+                    if not inside and dd <= b2:
+                        e = reflect_vector(d, code)  # the query's own frame
+                        inside = wp.dot(e, metric * e) <= r2
+                    if inside:
+                        if code == 0 or not is_own_image(xj, code, planes, wp.float64(1.0e-9) * source.spacing[j]):
+                            insert_sorted(out.neighbors, i, n, make_entry(j, code))
+                            n += 1
+    close_row(out.count, overflow, overflow_slot, i, n, capacity)

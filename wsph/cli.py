@@ -13,7 +13,7 @@ import sys
 
 from . import scenes_available
 from .params import Int, Parser, Real, UsageError
-from .runner import execute, make_parser, scene_module, validate
+from .runner import execute, parse_flags, scene_module
 
 
 def study(name: str, resolutions: list[int], output: str, passthrough: list[str]) -> dict:
@@ -22,14 +22,12 @@ def study(name: str, resolutions: list[int], output: str, passthrough: list[str]
     from .io.report import write_report
 
     module = scene_module(name)
-    parser = make_parser(module)
-    if not any(a.dest == "resolution" for a in parser._actions):
+    if "resolution" not in {f.name for f in module.Params.declared()}:
         raise UsageError("study", f"scene {name} has no --resolution flag to vary")
     ladder = []
     for n in resolutions:  # every rung checked before the first one runs
-        args = parser.parse_args(["--resolution", str(n), "--quiet", "--no-plot",
-                                  "--output", os.path.join(output, f"n{n}")] + passthrough)
-        ladder.append(validate(module, args))
+        ladder.append(parse_flags(module, ["--resolution", str(n), "--quiet", "--no-plot",
+                                           "--output", os.path.join(output, f"n{n}")] + passthrough))
     rows = []
     print(f"study {name}: resolutions {resolutions}")
     columns = tuple(getattr(module, "STUDY_COLUMNS", ()))
@@ -113,7 +111,8 @@ def device_check(args, rest) -> int:
     from .simulation import DeviceError
 
     try:
-        result = check(scene_module(args.scene), rest, devices=args.devices, steps=args.steps,
+        module = scene_module(args.scene)
+        result = check(module, parse_flags(module, rest), devices=args.devices, steps=args.steps,
                        agree_steps=args.agree_steps, tolerance=args.tolerance, reference=args.reference,
                        write_reference=args.write_reference)
     except (DeviceError, ValueError, OSError) as exc:
@@ -134,8 +133,8 @@ def run_help(scene: str | None) -> str:
     return common.format_help()
 
 
-def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+def command_parser():
+    """The ``wsph`` parser with every subcommand; returns ``(parser, subparsers by name)``."""
     parser = Parser(prog="wsph", description="staggered meshless particle hydrocode (Warp)")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     sub.add_parser("list", help="list the bundled scenes")
@@ -207,6 +206,12 @@ def main(argv=None) -> int:
     pc = sub.add_parser("precompile", help="compile every kernel module for CUDA ahead of time (no GPU needed)")
     pc.add_argument("--arch", type=int, nargs="+", default=[90], help="CUDA architectures (default 90: H100/H200)")
     pc.add_argument("--cache", default=None, help="kernel-cache folder to fill (default: Warp's current one)")
+    return parser, sub.choices
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser, commands = command_parser()
     args, rest = parser.parse_known_args(argv)
     if args.command == "graph":
         from .step import graph_main
@@ -232,7 +237,7 @@ def main(argv=None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return 2
     if args.command == "bench":
-        return bench(args, rest, bn)
+        return bench(args, rest, commands["bench"])
     if args.command == "stress-test":
         return stress_test(args, rest, parser)
     if args.command == "list":

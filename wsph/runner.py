@@ -1,20 +1,24 @@
-"""The common part of every scene script: flags, the run, the printout and the outputs.
+"""The common part of every scene script: parameters, the run, the printout and the outputs.
 
 A scene module (``scenes/NAME.py``) provides:
 
-* ``DESCRIPTION`` (one line) and ``add_arguments(parser)`` for its own flags, each declared
-  once with its type and range (:mod:`wsph.params`: ``type=Int(min=3)``, ``Real(gt=0)``,
-  ``choices=...``, mutually exclusive groups);
-* optionally ``check(args)``: conditions between flags (raise :class:`wsph.params.UsageError`);
-* ``particle_counts(args) -> (n_motion, n_stress)`` (optional): the counts without building,
+* ``DESCRIPTION`` (one line) and ``Params``, a dataclass of :class:`wsph.params.Params` that
+  declares the scene's parameters once (type, default, range or choices, unit, help; see
+  :mod:`wsph.params`) with its end time ``T_END`` and, in ``Params.check``, the conditions
+  between fields; the same declaration gives the flags of ``wsph run NAME`` and the Python
+  API (``noh_1d.build(noh_1d.Params(resolution=100))``);
+* ``particle_counts(params) -> (n_motion, n_stress)`` (optional): the counts without building,
   for the memory estimate;
-* ``build(args) -> Scene``;
-* ``analyse(sim, args) -> dict``: errors against the exact solution, as ``{name: value}``,
+* ``build(params) -> Scene``;
+* ``analyse(sim, params) -> dict``: errors against the exact solution, as ``{name: value}``,
   with ``"error"`` the headline number used by ``wsph study``; a value that cannot be
   measured is NaN with its reason in ``metrics["notes"][name]``;
-* ``plot(sim, args, path)``: a PNG of the result beside the exact solution;
-* ``checks(metrics, args) -> list[(name, passed, text)]`` (optional): acceptance checks.
+* ``plot(sim, params, path)``: a PNG of the result beside the exact solution;
+* ``checks(metrics, params) -> list[(name, passed, text)]`` (optional): acceptance checks.
 
+The options every run takes (device, output, end time, snapshots, ...) are
+:class:`RunOptions`; :func:`arguments` gives one object holding both (``arguments(noh_1d,
+resolution=100, t_end=0.2)``), which is what the analysis and the checks receive from a run.
 :func:`execute` checks every flag (before anything is allocated), the memory estimate and
 the output folder, runs the scene and writes ``OUT/NAME.h5`` (final state, written before
 the analysis), ``OUT/NAME.json`` (everything printed) and ``OUT/NAME.png``.
@@ -33,9 +37,11 @@ import os
 import signal
 import sys
 import time
+from dataclasses import dataclass
 
 from .io.report import write_report
-from .params import Int, Parser, Real, UsageError, check_namespace
+from .options import RunOptions, add_common_arguments, checkpoint_cadence  # noqa: F401 (re-exported)
+from .params import Params, Parser, UsageError
 
 #: exit status of a run stopped by a signal (the shell's 128 + signal number)
 EXIT_SIGNAL = {"SIGINT": 130, "SIGTERM": 143}
@@ -65,97 +71,52 @@ def scene_module(name: str):
         raise UsageError("scene", f"unknown scene {name!r}; available: {', '.join(scenes_available())}") from None
 
 
-def checkpoint_cadence(text: str) -> tuple[str, float]:
-    """``"0.5"`` -> ("time", 0.5) [us]; ``"200steps"`` -> ("steps", 200)."""
-    value = str(text).strip()
-    try:
-        if value.endswith("steps"):
-            n = int(value[:-5])
-            if n < 1:
-                raise ValueError
-            return ("steps", n)
-        t = float(value)
-        if not (t > 0 and t < float("inf")):
-            raise ValueError
-        return ("time", t)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"checkpoint-every: expected a time > 0 in us (0.5) or a step count "
-                                         f"(200steps), got {text!r}") from None
+_ARGUMENT_CLASSES: dict = {}
 
 
-def add_common_arguments(parser: argparse.ArgumentParser):
-    parser = parser.add_argument_group("common flags (every scene)")
-    parser.add_argument("--device", default="cpu", help="Warp device: cpu (default), cuda, cuda:0, ...")
-    parser.add_argument("--output", default=None, help="output folder (default: runs/<scene>)")
-    parser.add_argument("--t-end", type=Real(gt=0.0), default=None, help="end time [us] (default: the scene's)")
-    parser.add_argument("--snapshots", type=Real(gt=0.0), nargs="*", default=(),
-                        help="extra HDF5 snapshot times [us], each before the end time")
-    parser.add_argument("--no-capture", action="store_true", help="launch stages eagerly instead of a graph")
-    parser.add_argument("--cadence", type=Int(min=1), default=50, help="steps between host checks (default 50)")
-    parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
-    parser.add_argument("--quiet", action="store_true", help="no progress lines or bar")
-    parser.add_argument("--strict", action="store_true", help="exit with status 1 when an acceptance check fails")
-    parser.add_argument("--checkpoint-every", type=checkpoint_cadence, default=None, metavar="T|Nsteps",
-                        help="write a restart file every T us (e.g. 0.1) or every N steps (e.g. 500steps)")
-    parser.add_argument("--checkpoint-keep", type=Int(min=1), default=3, help="checkpoints kept (the last N; default 3)")
-    parser.add_argument("--restart", default=None, metavar="FILE", help="continue from this state file")
-    parser.add_argument("--dry-run", action="store_true",
-                        help="print particle counts, stages, memory and an estimated run time; run nothing")
-    parser.add_argument("--debug", action="store_true", help="show the traceback of an error")
-    from .methods import METHODS
+def arguments_class(module) -> type:
+    """The dataclass of a scene run: the scene's ``Params`` and the :class:`RunOptions` in one
+    (an instance is a ``module.Params``, so ``module.build`` takes it)."""
+    scene_params = module.Params
+    if scene_params not in _ARGUMENT_CLASSES:
+        def check(self):
+            scene_params.check(self)
+            RunOptions.check(self)
 
-    parser.add_argument("--method", default="default", choices=sorted(METHODS),
-                        help="method preset (wsph.methods): default (this project's) | seed (the seed paper's "
-                             "choices, docs/seed_method.md); overrides the scene flags it sets")
-    parser.add_argument("--energy-scheme", default=None, choices=["centred", "compatible"],
-                        help="internal-energy update: centred (default) or compatible (kinetic + internal "
-                             "energy conserved to round-off at any CFL; docs/exactness.md)")
-    parser.add_argument("--integration-correction", type=Int(min=0), default=None, metavar="N",
-                        help="integration-constraint correction of the gradient, N conjugate-gradient iterations "
-                             "per step (uniform stress stays at rest on any arrangement; docs/exactness.md; 0: off)")
-    parser.add_argument("--neighbor-search", default=None, choices=["hash_grid", "refresh"],
-                        help="neighbour lists: hash_grid (cell grid) | refresh (the seed's neighbours of neighbours "
-                             "of neighbours); both give the same lists; default: the method's (seed: refresh)")
+        name = module.__name__.rsplit(".", 1)[-1]
+        cls = type(f"{name}_arguments", (scene_params, RunOptions), {"check": check, "__module__": module.__name__})
+        _ARGUMENT_CLASSES[scene_params] = dataclass(cls)
+    return _ARGUMENT_CLASSES[scene_params]
 
 
 def make_parser(module) -> argparse.ArgumentParser:
-    parser = Parser(prog=module.__name__.rsplit(".", 1)[-1], description=module.DESCRIPTION)
-    module.add_arguments(parser)
+    """The command line of a scene: its own flags, then the common ones; ``parse_args``
+    returns the checked :func:`arguments_class` instance."""
+    parser = Parser(prog=module.__name__.rsplit(".", 1)[-1], description=module.DESCRIPTION,
+                    params_class=arguments_class(module))
+    module.Params.add_arguments(parser)
     add_common_arguments(parser)
     return parser
 
 
-def arguments(module, **values) -> argparse.Namespace:
-    """The Python API's way to a scene's arguments: the defaults with ``values`` (flag names
-    with underscores: ``arguments(noh_1d, resolution=100, t_end=0.2)``), checked against the
-    same declarations as the command line (:class:`wsph.params.UsageError` on a bad one)."""
-    from .params import defaults
-
-    args = defaults(make_parser(module), **values)
-    validate(module, args)
-    return args
+def parse_flags(module, argv) -> Params:
+    """A scene's arguments from command-line words (``["--resolution", "100"]``), for the tools
+    that pass a command line through to a scene (ablate, device-check)."""
+    return make_parser(module).parse_args(list(argv))
 
 
-def scene_end_time(args) -> float | None:
-    """The end time [us] the run will have, when it is known without building the scene."""
-    if getattr(args, "t_end", None) is not None:
-        return float(args.t_end)
-    return getattr(args, "scene_t_end", None)
+def arguments(module, **values) -> Params:
+    """The Python API's way to a scene's arguments: the defaults with ``values`` (field names:
+    ``arguments(noh_1d, resolution=100, t_end=0.2)``), scene parameters and run options in one
+    object, checked against the same declarations as the command line
+    (:class:`wsph.params.UsageError` on a bad one)."""
+    return arguments_class(module).with_values(**values)
 
 
-def validate(module, args, parser=None) -> argparse.Namespace:
-    """Every flag of ``args`` against its declaration, then the conditions between flags
-    (the common ones and the scene's ``check(args)``). Raises :class:`UsageError`."""
-    check_namespace(parser or make_parser(module), args)
-    t_end = scene_end_time(args)
-    for t in getattr(args, "snapshots", ()) or ():
-        if t_end is not None and not t < t_end:
-            raise UsageError("--snapshots", f"snapshot time {t:g} us is not before the end time {t_end:g} us")
-    restart = getattr(args, "restart", None)
-    if restart and not os.path.isfile(restart):
-        raise UsageError("--restart", f"{restart!r} is not a file")
-    if hasattr(module, "check"):
-        module.check(args)
+def validate(module, args) -> Params:
+    """Check ``args`` again (after fields were changed in place): every field, then the
+    conditions between them. Returns ``args``."""
+    args.__post_init__()
     return args
 
 
@@ -266,6 +227,8 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
     from .memory import check_fits
     from .simulation import Simulation, resolve_device
 
+    if not isinstance(args, RunOptions):  # a scene's own Params: with the default run options
+        args = arguments(module, **args.values())
     validate(module, args)
     say = print if echo else (lambda *a, **k: None)
     resolve_device(args.device)  # an absent device is one line before anything is built
@@ -321,14 +284,64 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
 
 
 def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say) -> dict:
-    from .io.hdf5 import CheckpointWriter, write_state
-    from .simulation import RunInterrupted
+    from .io.hdf5 import write_state
 
     name = scene.name
     say(f"{name}: {sim.motion.count} motion + {sim.stress.count} stress particles, {scene.geometry} "
         f"{scene.dim}D, device {sim.device}, t_end = {scene.t_end:g} us", flush=True)
     say(f"  kernel compilation/load {sim.wall_compile:.2f} s ({len(sim.graph.modules())} modules), "
         f"setup {sim.wall_setup:.2f} s", flush=True)
+    restart = _restart_and_checkpoints(args, sim, out, name, say)
+    energy0 = sim.initial_energy
+    result = _advance(args, sim, scene, progress, out, scene_name, write_outputs)
+    say(f"  {result.steps} steps to t = {result.time:.6g} us in {result.wall_run:.2f} s "
+        f"({result.particle_steps_per_second:.3g} particle-steps/s)")
+    if getattr(result, "parallel", None):  # a distributed run: per-rank counts and exchange time
+        say("  ranks: " + "; ".join(f"{r['rank']}: {r['owned']} owned + {r['ghosts']} ghosts, exchange "
+                                    f"{r['seconds']['exchange']:.2f} s" for r in result.parallel["per_rank"]))
+    _say_energy(say, scene, energy0, result.energy)
+    final = os.path.join(out, f"{name}.h5")
+    if write_outputs:  # the state first: a failing analysis or plot never loses the run
+        write_state(final, sim)
+    report = {
+        "scene": name, "device": result.device, "n_motion": result.n_motion, "n_stress": result.n_stress,
+        "steps": result.steps, "time_us": result.time, "wall_run_s": result.wall_run,
+        "wall_compile_s": result.wall_compile, "wall_setup_s": result.wall_setup,
+        "particle_steps_per_s": result.particle_steps_per_second, "neighbor_capacity": result.neighbor_capacity,
+        "neighbor_regrows": result.regrows, "energy_initial": energy0, "energy_final": result.energy,
+        "parameters": {k: v for k, v in vars(args).items() if not callable(v)},
+    }
+    if getattr(result, "parallel", None):
+        report["parallel"] = result.parallel
+    metrics, notes, checks, failure = _analyse(module, args, sim)
+    report["metrics"] = metrics
+    report["metric_notes"] = notes
+    for key, value in metrics.items():
+        say(f"  {key} = {_format(value, key, notes)}")
+    report["checks"] = [{"name": n, "passed": bool(p), "detail": d} for n, p, d in checks]
+    for n, p, d in checks:
+        say(f"  [{'PASS' if p else 'FAIL'}] {n}: {d}")
+    if sim.checkpoints is not None:
+        report["checkpoints"] = sim.checkpoints.existing()
+    if restart:
+        report["restarted_from"] = restart
+    if write_outputs:
+        failure = _write_pictures(module, args, sim, out, name, failure, say)
+        if failure is not None:
+            report["failure"] = failure
+        write_report(os.path.join(out, f"{name}.json"), report)
+        wrote = [f"{name}.h5", f"{name}.json"] + ([] if args.no_plot or failure else [f"{name}.png"])
+        say(f"  wrote {out}/{', '.join(wrote)}")
+    if failure is not None:
+        raise AnalysisFailed(f"{failure} (the final state is in {final})" if write_outputs else failure)
+    return report
+
+
+def _restart_and_checkpoints(args, sim, out, name, say) -> str | None:
+    """``--restart``: continue from the file (and say which scene controls changed);
+    ``--checkpoint-every``: attach the checkpoint writer. Returns the restart file or None."""
+    from .io.hdf5 import CheckpointWriter
+
     restart = getattr(args, "restart", None)
     if restart:
         changed = sim.restore(restart)
@@ -343,7 +356,16 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
                                            every_time=value if kind == "time" else None,
                                            every_steps=value if kind == "steps" else None,
                                            keep=getattr(args, "checkpoint_keep", 3))
-    energy0 = sim.initial_energy
+    return restart
+
+
+def _advance(args, sim, scene, progress, out, scene_name, write_outputs):
+    """Run to the end, writing the snapshots on the way; a signal writes the state and raises
+    :class:`RunStopped`. Returns the run's result."""
+    from .io.hdf5 import write_state
+    from .simulation import RunInterrupted
+
+    name = scene.name
     t_start = sim.time_now()
     try:
         for t_snap in sorted(t for t in args.snapshots if t_start < t < scene.t_end):
@@ -362,13 +384,10 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
         progress.close()
         raise RunStopped("aborted (second interrupt); nothing written", 130) from None
     progress.close()
-    say(f"  {result.steps} steps to t = {result.time:.6g} us in {result.wall_run:.2f} s "
-        f"({result.particle_steps_per_second:.3g} particle-steps/s)")
-    if getattr(result, "parallel", None):  # a distributed run: per-rank counts and exchange time
-        report_parallel = result.parallel
-        say("  ranks: " + "; ".join(f"{r['rank']}: {r['owned']} owned + {r['ghosts']} ghosts, exchange "
-                                    f"{r['seconds']['exchange']:.2f} s" for r in report_parallel["per_rank"]))
-    budget = result.energy
+    return result
+
+
+def _say_energy(say, scene, energy0, budget):
     if "residual" in budget:
         say(f"  energy budget [Mbar cc]: total {energy0['total']:.10g} -> {budget['total']:.10g}; "
             f"prescribed velocities (motion) {budget['work_prescribed_motion']:.4g}, "
@@ -377,19 +396,11 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
             f"{'(with the centred update: + its time-centring error) ' if scene.energy_scheme == 'centred' else ''}"
             f"{budget['other_internal']:.4g}, "
             f"residual {budget['residual']:.3g} ({budget['relative_residual']:.2g} of the total)")
-    final = os.path.join(out, f"{name}.h5")
-    if write_outputs:  # the state first: a failing analysis or plot never loses the run
-        write_state(final, sim)
-    report = {
-        "scene": name, "device": result.device, "n_motion": result.n_motion, "n_stress": result.n_stress,
-        "steps": result.steps, "time_us": result.time, "wall_run_s": result.wall_run,
-        "wall_compile_s": result.wall_compile, "wall_setup_s": result.wall_setup,
-        "particle_steps_per_s": result.particle_steps_per_second, "neighbor_capacity": result.neighbor_capacity,
-        "neighbor_regrows": result.regrows, "energy_initial": energy0, "energy_final": result.energy,
-        "parameters": {k: v for k, v in vars(args).items() if not callable(v)},
-    }
-    if getattr(result, "parallel", None):
-        report["parallel"] = result.parallel
+
+
+def _analyse(module, args, sim):
+    """(metrics, notes, checks, failure): the scene's analysis and checks; a raising analysis
+    is ``failure`` (one line) unless ``--debug``."""
     failure = None
     try:
         metrics = module.analyse(sim, args)
@@ -400,44 +411,30 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
         failure = f"analysis failed: {type(exc).__name__}: {exc}"
         metrics, checks = {}, []
     notes = metrics.pop("notes", {}) if isinstance(metrics.get("notes"), dict) else {}
-    report["metrics"] = metrics
-    report["metric_notes"] = notes
-    for key, value in metrics.items():
-        say(f"  {key} = {_format(value, key, notes)}")
-    report["checks"] = [{"name": n, "passed": bool(p), "detail": d} for n, p, d in checks]
-    for n, p, d in checks:
-        say(f"  [{'PASS' if p else 'FAIL'}] {n}: {d}")
-    if sim.checkpoints is not None:
-        report["checkpoints"] = sim.checkpoints.existing()
-    if restart:
-        report["restarted_from"] = restart
-    if write_outputs:
-        if scene.dim > 1:
-            try:
-                from .io.vtk import write_vtk
+    return metrics, notes, checks, failure
 
-                write_vtk(os.path.join(out, name), sim)
-                say(f"  wrote VTK point clouds {out}/{name}_motion.vtp, {name}_stress.vtp")
-            except ImportError as exc:  # pyvista is optional on headless GPU nodes
-                say(f"  VTK skipped: {exc}")
-        if not args.no_plot and failure is None:
-            try:
-                module.plot(sim, args, os.path.join(out, f"{name}.png"))
-            except ImportError as exc:  # matplotlib is optional on headless GPU nodes
-                say(f"  PNG skipped: {exc}")
-                args.no_plot = True
-            except Exception as exc:  # noqa: BLE001 - one line; the state is on disk
-                if getattr(args, "debug", False):
-                    raise
-                failure = f"plot failed: {type(exc).__name__}: {exc}"
-        if failure is not None:
-            report["failure"] = failure
-        write_report(os.path.join(out, f"{name}.json"), report)
-        wrote = [f"{name}.h5", f"{name}.json"] + ([] if args.no_plot or failure else [f"{name}.png"])
-        say(f"  wrote {out}/{', '.join(wrote)}")
-    if failure is not None:
-        raise AnalysisFailed(f"{failure} (the final state is in {final})" if write_outputs else failure)
-    return report
+
+def _write_pictures(module, args, sim, out, name, failure, say):
+    """The VTK point clouds (multi-D) and the PNG; returns ``failure`` (a failed plot's line)."""
+    if sim.scene.dim > 1:
+        try:
+            from .io.vtk import write_vtk
+
+            write_vtk(os.path.join(out, name), sim)
+            say(f"  wrote VTK point clouds {out}/{name}_motion.vtp, {name}_stress.vtp")
+        except ImportError as exc:  # pyvista is optional on headless GPU nodes
+            say(f"  VTK skipped: {exc}")
+    if not args.no_plot and failure is None:
+        try:
+            module.plot(sim, args, os.path.join(out, f"{name}.png"))
+        except ImportError as exc:  # matplotlib is optional on headless GPU nodes
+            say(f"  PNG skipped: {exc}")
+            args.no_plot = True
+        except Exception as exc:  # noqa: BLE001 - one line; the state is on disk
+            if getattr(args, "debug", False):
+                raise
+            failure = f"plot failed: {type(exc).__name__}: {exc}"
+    return failure
 
 
 def error_exit(exc, debug: bool, prefix: str = "error") -> None:
@@ -487,3 +484,11 @@ def main(module, argv=None) -> int:
     if args.strict and not all(c["passed"] for c in report["checks"]):
         return 1
     return 0
+
+
+def main_script() -> int:
+    """``python scenes/NAME.py [flags]``: :func:`main` on the scene imported by its package name
+    (``wsph.scenes.NAME``), so the outputs and messages carry the scene's name, as with
+    ``wsph run NAME``."""
+    path = getattr(sys.modules["__main__"], "__file__", None) or "__main__"
+    return main(scene_module(os.path.splitext(os.path.basename(path))[0]))

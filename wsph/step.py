@@ -114,11 +114,15 @@ def material_stages(ctx, body: int) -> list:
     raise TypeError(f"bodies[{body}].material: unsupported material {type(material).__name__}")
 
 
-def condition_stages(ctx, condition) -> list:
+def condition_stages(ctx, condition, builder=None) -> list:
     """The stages a boundary condition adds at the boundary-stress point of the step (after
-    the surface stress, before the drift): its ``stages(ctx)`` hook, none without one."""
+    the surface stress, before the drift): its ``stages(ctx)`` hook, none without one. The
+    step's stages that the condition names in ``stage_links`` (entry keys, e.g. ``"fit"``) are
+    passed to it as keywords, from ``builder``."""
     hook = getattr(condition, "stages", None)
-    return list(hook(ctx)) if callable(hook) else []
+    if not callable(hook):
+        return []
+    return list(hook(ctx, **{key: builder[key] for key in getattr(condition, "stage_links", ())}))
 
 
 def _surface(b):
@@ -165,7 +169,7 @@ STEP = (
     Entry("materials", lambda b: [s for i in range(len(b.scene.bodies)) for s in material_stages(b.ctx, i)],
           doc="EOS and strength of each body (material hooks)"),
     Entry("surface", _surface, lambda b: b.ctx.stress.has_surface_constraints),
-    Entry("conditions", lambda b: [s for bc in b.scene.boundary_conditions for s in condition_stages(b.ctx, bc)],
+    Entry("conditions", lambda b: [s for bc in b.scene.boundary_conditions for s in condition_stages(b.ctx, bc, b)],
           doc="the boundary conditions' own stages (condition hooks)"),
     Entry("drift", lambda b: st.Drift(b.ctx)),
     Entry("body_keep_out", lambda b: st.BodyKeepOut(b.ctx, b["contact"]),

@@ -23,8 +23,8 @@ def _arrays_in(values, found: set, depth: int = 0):
             found.add(id(value))
         elif isinstance(value, (list, tuple)):
             _arrays_in(value, found, depth)
-        elif depth < 3 and hasattr(getattr(value, "_cls", None), "vars"):  # a Warp struct instance
-            _arrays_in([getattr(value, name, None) for name in value._cls.vars], found, depth + 1)
+        # Warp struct instances are not entered: a struct view of a particle set carries all of
+        # its arrays whatever the kernel reads, so there the declarations alone decide
 
 
 @contextlib.contextmanager

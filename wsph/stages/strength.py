@@ -16,7 +16,6 @@ class StrengthStage(Stage):
 
     def __init__(self, ctx, body: int):
         from ..kernels import strength as k
-        from ..materials import ElasticPerfectlyPlastic, JohnsonCook, LinearHardening, PowerLawHardening
 
         self.k = k
         self.kernels = (k.strength_update,)
@@ -28,22 +27,8 @@ class StrengthStage(Stage):
         a, b = ctx.stress.ranges[body]
         self.n = b - a
         model = ctx.scene.bodies[body].material.strength
-        if isinstance(model, JohnsonCook):
-            self.params = [model.A, model.B, model.n, model.C, model.m, model.T_room, model.T_melt,
-                           model.eps_dot_ref, model.taylor_quinney / model.specific_heat]
-        elif isinstance(model, ElasticPerfectlyPlastic):
-            # perfect plasticity: Y = A, no hardening, no rate or temperature dependence
-            self.params = [model.yield_stress, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
-        elif isinstance(model, LinearHardening):
-            # Y0 + H eps_p: Johnson-Cook with n = 1 and no rate or temperature terms; exact return
-            h = model.hardening_modulus
-            self.params = [model.yield_stress, h, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, h]
-        elif isinstance(model, PowerLawHardening):
-            self.params = [model.yield_stress, model.B, model.n, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
-        else:  # pragma: no cover - validated earlier
-            raise TypeError(f"unsupported strength model {type(model).__name__}")
-        if len(self.params) == 9:
-            self.params.append(0.0)  # hardening modulus: explicit return in the hardening
+        # the kernel's A, B, n, C, m, T_room, T_melt, rate0, beta/c_v, H of the model (wsph.materials)
+        self.params = list(model.kernel_parameters())
         self.params = [float(model.shear_modulus)] + [float(p) for p in self.params]
         self.reads = ("run.clock", "stress.velocity_gradient", "stress.density", "stress.density_old",
                       "stress.deviatoric_stress", "stress.plastic_strain", "stress.plastic_work")
