@@ -22,9 +22,11 @@ from .views import ContactState, StressSet, UnprojectedStress
 WALL_PARTNER = wp.constant(-2)
 
 #: bound on a 2D face particle's face vector ``|e'| = A / V`` in units of the undeformed half
-#: cell's ``2 / h`` (:func:`face_gradient_vector`): twice it, so that the bound holds a stretched
-#: rim and leaves ``e'`` a smooth function of the configuration near the undeformed state
-FACE_VECTOR_LIMIT = wp.constant(wp.float64(2.0))
+#: cell's ``2 / h`` (:func:`face_gradient_vector`): a quarter above it, so that the bound still
+#: holds a stretched rim and leaves ``e'`` a smooth function of the configuration near the
+#: undeformed state (measured with 1, 1.25, 1.5, 2 on the 3-cell copper bar on a rigid wall to
+#: 20 us, tests/test_metric_support.py: energy -0.473%, -0.470%, -0.503%, -0.520%)
+FACE_VECTOR_LIMIT = wp.constant(wp.float64(1.25))
 
 @wp.func
 def closest_on_segment(y: wp.vec3d, a: wp.vec3d, b: wp.vec3d) -> wp.float64:

@@ -48,7 +48,7 @@ def rigid_wall_detect(
     ``2 / h`` for every node of an undeformed face (a face, edge or corner node owns
     ``h^2 (h/2)``, ``h^2/2 (h/2)``, ``h^2/4 (h/2)`` and ``h^2``, ``h^2/2``, ``h^2/4`` of it), and
     ``2 / h`` is also the undeformed value of the 2D ``A / V`` (which
-    :func:`.contact_face.face_gradient_vector` bounds at twice it).
+    :func:`.contact_face.face_gradient_vector` bounds at 1.25 times it).
     """
     i = wp.tid()
     if after_pairs == 0:
