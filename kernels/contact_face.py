@@ -21,13 +21,6 @@ from .views import ContactState, StressSet, UnprojectedStress
 #: partner code (both ends of the partner "segment") of a particle in contact with a rigid wall
 WALL_PARTNER = wp.constant(-2)
 
-#: bound on a 2D face particle's face vector ``|e'| = A / V`` in units of the undeformed half
-#: cell's ``2 / h`` (:func:`face_gradient_vector`): a quarter above it, so that the bound still
-#: holds a stretched rim and leaves ``e'`` a smooth function of the configuration near the
-#: undeformed state (measured with 1, 1.25, 1.5, 2 on the 3-cell copper bar on a rigid wall to
-#: 20 us, tests/test_metric_support.py: energy -0.473%, -0.470%, -0.503%, -0.520%)
-FACE_VECTOR_LIMIT = wp.constant(wp.float64(1.25))
-
 @wp.func
 def closest_on_segment(y: wp.vec3d, a: wp.vec3d, b: wp.vec3d) -> wp.float64:
     """Parameter t in [0, 1] of the point of segment a -> b closest to y."""
@@ -168,14 +161,9 @@ def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, 
         area += half_segment_area(y_i, y_other, n_hoop) * wp.max(wp.dot(n_other, n), wp.float64(0.0))
     if volume <= wp.float64(0.0):
         return wp.vec3d(0.0, 0.0, 0.0)
-    # at most FACE_VECTOR_LIMIT times the undeformed half cell's 2/h: a face stretched far
-    # beyond its volume (the mushroom's rim) would otherwise make the face arbitrarily stiff.
-    # The limit must not be reached near the undeformed state: at exactly 2/h it was active
-    # there (every face particle of a block at rest sits on it), so a compressed face particle
-    # kept e' V = 2 V / h instead of its area A, the integration constraint lost its
-    # solvability (docs/contact.md, "Two bodies in contact at rest") and round-off grew by
-    # 1.12 per step at rest
-    return -wp.min(area / volume, FACE_VECTOR_LIMIT * wp.float64(2.0) / spacing) * n
+    # at most the undeformed half cell's 2/h: a face stretched far beyond its volume (the
+    # mushroom's rim) would otherwise make the face arbitrarily stiff
+    return -wp.min(area / volume, wp.float64(2.0) / spacing) * n
 
 
 

@@ -47,8 +47,7 @@ def rigid_wall_detect(
     ``e' = -(2 / h) n``: the particle's share of the face over its volume, ``A / V``, is
     ``2 / h`` for every node of an undeformed face (a face, edge or corner node owns
     ``h^2 (h/2)``, ``h^2/2 (h/2)``, ``h^2/4 (h/2)`` and ``h^2``, ``h^2/2``, ``h^2/4`` of it), and
-    ``2 / h`` is also the undeformed value of the 2D ``A / V`` (which
-    :func:`.contact_face.face_gradient_vector` bounds at 1.25 times it).
+    ``2 / h`` is the bound :func:`.contact_face.face_gradient_vector` holds a stretched face to in 2D.
     """
     i = wp.tid()
     if after_pairs == 0:

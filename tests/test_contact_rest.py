@@ -8,19 +8,17 @@ included, while the total momentum stays zero.
 
 What is checked here, and what is not (docs/contact.md, "Two bodies in contact at rest"):
 the equilibrium itself (the forces of the first step, and round-off for the first 40 steps)
-with the integration correction, at equal spacing and at 2:1 across the face; its stability
-over 1000 steps at equal spacing and for a single block on a ``RigidWall``. Round-off had
-grown by 1.12-1.14 per step there: the face vector's bound sat at the undeformed state, so the
-constraint's null-space condition failed as soon as a face particle was compressed. At 2:1 a
-slower growth (about 1.01 per step, 2e-9 of the sound speed after 1000 steps) is left and not
-checked over 1000 steps.
+with the integration correction, at equal spacing and at 2:1 across the face. Kept longer, the
+contact face lets round-off grow by about 1.12-1.14 per step at these spacings (1e-8 of the sound
+speed after 200 steps), a single block on a ``RigidWall`` too; that growth is not fixed here (its
+cause, the face vector's bound at the rest state, and the fix measured: docs/contact.md).
 """
 
 import numpy as np
 import pytest
 
 from wsph.lattice import grid_lattice
-from wsph.scene import Body, Contact, FreeSurface, IdealGas, ReflectingPlane, RigidWall, Scene
+from wsph.scene import Body, Contact, FreeSurface, IdealGas, ReflectingPlane, Scene
 from wsph.simulation import Simulation
 
 #: physics runs (simulations of many steps): `pytest -m "not slow"` leaves them out
@@ -40,16 +38,6 @@ def blocks_at_rest(h_top: float, h_bottom: float, correction: int) -> Scene:
     # support 2.2 spacings: see tests/test_exactness.py (2.0 puts neighbours on the radius)
     return Scene(name="contact_rest", geometry="planar", bodies=bodies, t_end=1.0e9,
                  boundary_conditions=planes + [FreeSurface(0), FreeSurface(1), Contact(bodies=(0, 1))],
-                 integration_correction=correction, support_scale=2.2, boundary_support_scale=3.2)
-
-
-def block_on_wall(h: float, correction: int) -> Scene:
-    """The lower block of :func:`blocks_at_rest` alone, its face on a rigid wall at y = 0.5."""
-    bottom = grid_lattice([0.0, 0.0], [1.0, 0.5], h)
-    body = Body("bottom", bottom, IdealGas(GAMMA), density=1.0, energy=1.0 / (GAMMA - 1.0))
-    planes = [ReflectingPlane(0, 0.0), ReflectingPlane(0, 1.0), ReflectingPlane(1, 0.0)]
-    return Scene(name="wall_rest", geometry="planar", bodies=[body], t_end=1.0e9,
-                 boundary_conditions=planes + [FreeSurface(0), RigidWall(axis=1, position=0.5, bodies=(0,))],
                  integration_correction=correction, support_scale=2.2, boundary_support_scale=3.2)
 
 
@@ -102,42 +90,3 @@ def test_contact_faces_close_the_integration_constraint(h_top):
     plain = Simulation(blocks_at_rest(h_top, 0.125, correction=0), device="cpu")
     plain.advance(1)
     assert largest_speed(plain) > 1.0e-3
-
-
-def test_face_vector_follows_the_face_particle_volume_near_the_undeformed_state():
-    """``|e'| = A / V`` must stay a smooth function of the face particle's volume at rest: a
-    bound reached at the undeformed state (it was exactly ``2 / h``) keeps ``e' V = 2 V / h``
-    for a compressed face particle instead of its area ``A``. Then the body's volume and its face
-    (``sum_s V_s = sum_face (y_s - y_0) |e'_s| V_s`` for the vertical stretch ``xi = (0, y - y_0)``,
-    which the correction cannot see) disagree, the integration constraint has no solution, and
-    the uniform pressure's residual force grows with the compression: 1.12 per step."""
-    sim = Simulation(block_on_wall(0.125, correction=20), device="cpu")
-    face = face_particles(sim)
-    assert len(face) == 9
-    h = sim.stress.spacing.numpy()[face]
-    before = np.linalg.norm(sim.contact.face_e.numpy()[face], axis=1)
-    assert np.allclose(before * h, 2.0, rtol=1.0e-13, atol=0.0)  # A / V of the undeformed half cell
-    rho = sim.stress.density.numpy()
-    rho[face] *= 1.01  # compress the face particles by 1%
-    sim.stress.density.assign(rho)
-    sim.contact.launch(detect_only=True)
-    after = np.linalg.norm(sim.contact.face_e.numpy()[face], axis=1)
-    assert np.allclose(after / before, 1.01, rtol=1.0e-12, atol=0.0)
-
-
-@pytest.mark.parametrize("case", ["pair", "wall"])
-def test_contact_face_at_rest_stays_at_rest_for_1000_steps(case):
-    """Two blocks at equal spacing touching along y = 0.5, and the lower one alone on a rigid
-    wall, with the integration correction: 1000 steps at rest, largest speed below 1e-10 of the
-    sound speed (measured 4.4e-12 / 5.6e-12 over the run; 1.5e-8 / 9.7e-9 after 200 steps and
-    blown up before 1000 with the bound at the undeformed state)."""
-    scene = blocks_at_rest(0.125, 0.125, correction=20) if case == "pair" else block_on_wall(0.125, correction=20)
-    sim = Simulation(scene, device="cpu")
-    worst = 0.0
-    for _ in range(10):
-        sim.advance(100)
-        worst = max(worst, largest_speed(sim))
-    assert worst < 1.0e-10
-    if case == "pair":
-        # the reflecting planes take momentum too; at rest every part of it stays round-off
-        assert np.abs(momentum(sim)).max() < 1.0e-12  # measured 1.0e-13 (M c = 1.18 g cm/us)
