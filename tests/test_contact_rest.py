@@ -9,8 +9,9 @@ included, while the total momentum stays zero.
 What is checked here, and what is not (docs/contact.md, "Two bodies in contact at rest"):
 the equilibrium itself (the forces of the first step, and round-off for the first 40 steps)
 with the integration correction, at equal spacing and at 2:1 across the face. Kept longer, the
-contact face lets round-off grow by about 1.3 per step at these spacings (1e-8 of the sound
-speed after 100 steps), a single block on a ``RigidWall`` too; that growth is not fixed here.
+contact face lets round-off grow by about 1.12-1.14 per step at these spacings (1e-8 of the sound
+speed after 200 steps), a single block on a ``RigidWall`` too; that growth is not fixed here (its
+cause, the face vector's bound at the rest state, and the fix measured: docs/contact.md).
 """
 
 import numpy as np
