@@ -12,6 +12,44 @@ has ``a = 0``, ``b = (gamma - 1) rho``; Mie-Grueneisen ``a = A(eta)``, ``b = Gam
 
 import warp as wp
 
+from .views import MaterialState
+
+
+@wp.struct
+class EnergyControls:
+    """The scene's controls of an energy update: the floor of the specific energy [Mbar cc/g]
+    (gases; a solid's tension branch has none), the floor of the sound speed [cm/us], and
+    ``staggered`` (1: the compatible energy scheme, ``energy`` is the conserved half-step one and
+    only the pressure's whole-step energy is predicted)."""
+
+    energy_floor: wp.float64
+    sound_speed_floor: wp.float64
+    staggered: int
+
+
+def energy_controls(scene, staggered: int) -> EnergyControls:
+    """:class:`EnergyControls` of a scene's floors and the energy scheme flag ``staggered``."""
+    out = EnergyControls()
+    out.energy_floor = float(scene.energy_floor)
+    out.sound_speed_floor = float(scene.sound_speed_floor)
+    out.staggered = int(staggered)
+    return out
+
+
+@wp.func
+def store_hydrostatic(body: MaterialState, s: int, p: wp.float64, c: wp.float64):
+    """Pressure ``p`` [Mbar], sound speed ``c`` [cm/us] and the stress ``-p I`` [Mbar] of particle ``s``."""
+    body.pressure[s] = p
+    body.sound_speed[s] = c
+    body.stress[s] = wp.mat33d(-p, 0.0, 0.0, 0.0, -p, 0.0, 0.0, 0.0, -p)
+
+
+@wp.func
+def step_viscous_heating(dt: wp.float64, body: MaterialState, s: int) -> wp.float64:
+    """:func:`viscous_heating` of particle ``s`` of ``body`` over a step ``dt`` [us]."""
+    return viscous_heating(dt, body.velocity_gradient[s], body.viscous_stress[s], body.density_old[s],
+                           body.density[s])
+
 
 @wp.func
 def viscous_power(velocity_gradient: wp.mat33d, viscous_stress: wp.mat33d) -> wp.float64:

@@ -12,51 +12,27 @@ stress_power_heating`), and these kernels only predict the whole-step energy the
 
 import warp as wp
 
-from .eos_energy import centred_energy_step, viscous_heating, viscous_power
+from .eos_energy import EnergyControls, centred_energy_step, step_viscous_heating, store_hydrostatic, viscous_power
+from .views import MaterialState
 
 
 @wp.func
-def store_state(
-    s: int,
-    e: wp.float64,
-    rho: wp.float64,
-    gamma: wp.float64,
-    sound_speed_floor: wp.float64,
-    energy: wp.array(dtype=wp.float64),
-    pressure: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    stress: wp.array(dtype=wp.mat33d),
-    write_energy: int,
-):
+def store_state(body: MaterialState, s: int, e: wp.float64, rho: wp.float64, gamma: wp.float64,
+                sound_speed_floor: wp.float64, write_energy: int):
     """Energy ``e`` [Mbar cc/g] at density ``rho`` [g/cc]: p = (gamma - 1) rho e [Mbar], sound
     speed [cm/us] (floored), stress -p I [Mbar]; ``e`` is stored when ``write_energy`` is 1."""
     p = (gamma - wp.float64(1.0)) * rho * e
     if write_energy != 0:
-        energy[s] = e
-    pressure[s] = p
-    sound_speed[s] = wp.max(wp.sqrt(gamma * p / rho), sound_speed_floor)
-    stress[s] = wp.mat33d(-p, 0.0, 0.0, 0.0, -p, 0.0, 0.0, 0.0, -p)
+        body.energy[s] = e
+    store_hydrostatic(body, s, p, wp.max(wp.sqrt(gamma * p / rho), sound_speed_floor))
 
 
 @wp.kernel
-def ideal_gas_update(
-    clock: wp.array(dtype=wp.float64),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
-    gamma: wp.float64,
-    energy_floor: wp.float64,
-    sound_speed_floor: wp.float64,
-    staggered: int,
-    gradient_volume: int,
-    energy: wp.array(dtype=wp.float64),
-    pressure: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    stress: wp.array(dtype=wp.mat33d),
-):
+def ideal_gas_update(clock: wp.array(dtype=wp.float64), body: MaterialState, gamma: wp.float64,
+                     controls: EnergyControls, gradient_volume: int):
     """Updates specific energy [Mbar cc/g], pressure [Mbar], sound speed [cm/us], stress [Mbar]
-    (``staggered`` 1: the energy is the conserved one and only the pressure's is predicted).
+    of ``body`` (``controls.staggered`` 1: the energy is the conserved one and only the
+    pressure's is predicted).
 
     ``gradient_volume`` 0: the volume change of the step is the density ratio's
     (:func:`.eos_energy.centred_energy_step`). 1: it is taken from the velocity gradient,
@@ -66,47 +42,41 @@ def ideal_gas_update(
     ``Q : D / rho_mid`` scales out of ``rho``; ``viscous_stress`` is rescaled (below)."""
     s = wp.tid()
     dt = clock[1]
-    rho1 = density[s]
-    rho0 = density_old[s]
+    rho1 = body.density[s]
+    rho0 = body.density_old[s]
+    staggered = controls.staggered
     if gradient_volume == 0:
-        extra = viscous_heating(dt, velocity_gradient[s], viscous_stress[s], rho0, rho1)
-        e1 = centred_energy_step(energy[s], pressure[s], rho0, rho1, wp.float64(0.0),
+        extra = step_viscous_heating(dt, body, s)
+        e1 = centred_energy_step(body.energy[s], body.pressure[s], rho0, rho1, wp.float64(0.0),
                                  (gamma - wp.float64(1.0)) * rho1, extra, staggered)
-        store_state(s, wp.max(e1, energy_floor), rho1, gamma, sound_speed_floor, energy, pressure, sound_speed,
-                    stress, 1 - staggered)
+        store_state(body, s, wp.max(e1, controls.energy_floor), rho1, gamma, controls.sound_speed_floor,
+                    1 - staggered)
     else:
-        jac = wp.determinant(wp.identity(n=3, dtype=wp.float64) + dt * velocity_gradient[s])
-        q = viscous_stress[s]
-        viscous_work = viscous_power(velocity_gradient[s], q)
+        lg = body.velocity_gradient[s]
+        jac = wp.determinant(wp.identity(n=3, dtype=wp.float64) + dt * lg)
+        q = body.viscous_stress[s]
+        viscous_work = viscous_power(lg, q)
         gm1 = gamma - wp.float64(1.0)
         # per unit mass, in units of 1/rho0: dV = (J - 1)/rho0, rho1 dV = (J - 1)/J, rho_mid = rho0 (1 + 1/J)/2;
         # p^n dV with the pressure the force used (stored before this step's hourglass heating)
         half = wp.float64(1.0)
         if staggered != 0:
             half = wp.float64(0.5)
-        e1 = (energy[s] - half * wp.float64(0.5) * pressure[s] / rho0 * (jac - wp.float64(1.0))
+        e1 = (body.energy[s] - half * wp.float64(0.5) * body.pressure[s] / rho0 * (jac - wp.float64(1.0))
               + half * dt * viscous_work / (rho0 * wp.float64(0.5) * (wp.float64(1.0) + wp.float64(1.0) / jac))) / (
             wp.float64(1.0) + half * wp.float64(0.5) * gm1 * (jac - wp.float64(1.0)) / jac
         )
-        store_state(s, wp.max(e1, energy_floor), rho1, gamma, sound_speed_floor, energy, pressure, sound_speed,
-                    stress, 1 - staggered)
+        store_state(body, s, wp.max(e1, controls.energy_floor), rho1, gamma, controls.sound_speed_floor,
+                    1 - staggered)
         # Q was computed with rho^n; the next force multiplies it by V^{n+1} = m / rho^{n+1}. Scale it
         # by this step's gradient volume ratio over its density ratio, so that V Q = m h eps (...)
         # J, exactly as when the density follows L: the motion then does not depend on the density
         # field at all (p V = (gamma - 1) m e), only the reported density and pressure do.
-        viscous_stress[s] = q * (jac * rho1 / rho0)
+        body.viscous_stress[s] = q * (jac * rho1 / rho0)
 
 
 @wp.kernel
-def ideal_gas_state(
-    density: wp.array(dtype=wp.float64),
-    energy: wp.array(dtype=wp.float64),
-    gamma: wp.float64,
-    sound_speed_floor: wp.float64,
-    pressure: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    stress: wp.array(dtype=wp.mat33d),
-):
-    """Pressure, sound speed and stress from density and energy (initialisation)."""
+def ideal_gas_state(body: MaterialState, gamma: wp.float64, sound_speed_floor: wp.float64):
+    """Pressure, sound speed and stress of ``body`` from its density and energy (initialisation)."""
     s = wp.tid()
-    store_state(s, energy[s], density[s], gamma, sound_speed_floor, energy, pressure, sound_speed, stress, 1)
+    store_state(body, s, body.energy[s], body.density[s], gamma, sound_speed_floor, 1)

@@ -23,9 +23,36 @@ the viscosity and the contact impedance need.
 
 import warp as wp
 
-from .eos_energy import centred_energy_step, viscous_heating
+from .eos_energy import centred_energy_step, step_viscous_heating
+from .views import MaterialState
 
 ETA_LIMIT = wp.constant(wp.float64(0.95))
+
+
+@wp.struct
+class SolidEos:
+    """A solid body's Mie-Grueneisen constants as its kernels take them: ``rho0`` [g/cc], ``c0``
+    [cm/us], ``slope`` (s), ``gamma0``, the shear modulus [Mbar] of the signal speed (0: the bulk
+    speed), the sound-speed floor [cm/us], and ``has_deviator`` (1: a solid with strength, whose
+    deviatoric stress and work the kernels read; 0: they are not read)."""
+
+    rho0: wp.float64
+    c0: wp.float64
+    slope: wp.float64
+    gamma0: wp.float64
+    shear_modulus: wp.float64
+    sound_speed_floor: wp.float64
+    has_deviator: int
+
+
+def solid_eos(eos, shear_modulus: float, sound_speed_floor: float, has_deviator: bool) -> SolidEos:
+    """:class:`SolidEos` of a :class:`wsph.materials.MieGruneisen` ``eos`` (``rho0, c0, s, gamma0``)."""
+    out = SolidEos()
+    out.rho0, out.c0, out.slope, out.gamma0 = float(eos.rho0), float(eos.c0), float(eos.s), float(eos.gamma0)
+    out.shear_modulus = float(shear_modulus)
+    out.sound_speed_floor = float(sound_speed_floor)
+    out.has_deviator = int(has_deviator)
+    return out
 
 
 @wp.func
@@ -64,85 +91,60 @@ def signal_speed(c2: wp.float64, shear_modulus: wp.float64, rho: wp.float64, flo
     return wp.sqrt(wp.max(c2, floor * floor) + wp.float64(4.0) * shear_modulus / (wp.float64(3.0) * rho))
 
 
+@wp.func
+def mg_store(body: MaterialState, s: int, rho: wp.float64, e: wp.float64, ref: wp.vec2d, m: SolidEos) -> wp.float64:
+    """Stores the pressure ``A + Gamma0 rho0 e`` [Mbar] and the signal speed [cm/us] of particle ``s``
+    at density ``rho`` [g/cc] and energy ``e`` [Mbar cc/g], ``ref`` = (A, dA/deta) of ``rho``; returns p."""
+    p = ref[0] + m.gamma0 * m.rho0 * e
+    body.pressure[s] = p
+    c2 = mg_sound_speed_squared(rho, p, ref[1], m.rho0, m.gamma0)
+    body.sound_speed[s] = signal_speed(c2, m.shear_modulus, rho, m.sound_speed_floor)
+    return p
+
+
+@wp.func
+def mg_reference_of(rho: wp.float64, m: SolidEos) -> wp.vec2d:
+    """:func:`mg_reference` at density ``rho`` [g/cc] (``eta`` clamped, :func:`mg_eta`)."""
+    return mg_reference(mg_eta(rho, m.rho0, m.slope), m.rho0, m.c0, m.slope, m.gamma0)
+
+
 @wp.kernel
-def mie_gruneisen_update(
-    clock: wp.array(dtype=wp.float64),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
-    deviatoric_stress: wp.array(dtype=wp.mat33d),
-    deviatoric_work: wp.array(dtype=wp.float64),
-    has_deviator: int,
-    rho0: wp.float64,
-    c0: wp.float64,
-    slope: wp.float64,
-    gamma0: wp.float64,
-    shear_modulus: wp.float64,
-    sound_speed_floor: wp.float64,
-    staggered: int,
-    energy: wp.array(dtype=wp.float64),
-    pressure: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    stress: wp.array(dtype=wp.mat33d),
-):
+def mie_gruneisen_update(clock: wp.array(dtype=wp.float64), body: MaterialState, m: SolidEos, staggered: int):
     """Energy [Mbar cc/g], pressure [Mbar], signal speed [cm/us] and stress [Mbar] of a solid.
 
-    ``has_deviator`` 1 (a solid with strength): the deviatoric work [Mbar cc/g] of the step is
+    ``m.has_deviator`` 1 (a solid with strength): the deviatoric work [Mbar cc/g] of the step is
     added to the energy, ``sigma = -p I + S`` and ``sound_speed`` is the longitudinal speed with
-    ``shear_modulus`` [Mbar]; 0 (strengthless): ``deviatoric_stress``/``deviatoric_work`` are not
-    read, ``sigma = -p I`` and the speed is the bulk one (pass ``shear_modulus`` 0)."""
+    ``m.shear_modulus`` [Mbar]; 0 (strengthless): the deviatoric stress and work are not read,
+    ``sigma = -p I`` and the speed is the bulk one (``shear_modulus`` 0)."""
     s = wp.tid()
-    rho1 = density[s]
-    extra = viscous_heating(clock[1], velocity_gradient[s], viscous_stress[s], density_old[s], rho1)
-    if has_deviator == 1:
-        extra = extra + deviatoric_work[s]
-    eta = mg_eta(rho1, rho0, slope)
-    ref = mg_reference(eta, rho0, c0, slope, gamma0)
-    e1 = centred_energy_step(energy[s], pressure[s], density_old[s], rho1, ref[0], gamma0 * rho0, extra, staggered)
-    p1 = ref[0] + gamma0 * rho0 * e1
+    rho1 = body.density[s]
+    extra = step_viscous_heating(clock[1], body, s)
+    if m.has_deviator == 1:
+        extra = extra + body.deviatoric_work[s]
+    ref = mg_reference_of(rho1, m)
+    e1 = centred_energy_step(body.energy[s], body.pressure[s], body.density_old[s], rho1, ref[0], m.gamma0 * m.rho0,
+                             extra, staggered)
     if staggered == 0:
-        energy[s] = e1
-    pressure[s] = p1
-    c2 = mg_sound_speed_squared(rho1, p1, ref[1], rho0, gamma0)
-    sound_speed[s] = signal_speed(c2, shear_modulus, rho1, sound_speed_floor)
-    if has_deviator == 1:
-        stress[s] = deviatoric_stress[s] - wp.mat33d(p1, 0.0, 0.0, 0.0, p1, 0.0, 0.0, 0.0, p1)
+        body.energy[s] = e1
+    p1 = mg_store(body, s, rho1, e1, ref, m)
+    if m.has_deviator == 1:
+        body.stress[s] = body.deviatoric_stress[s] - wp.mat33d(p1, 0.0, 0.0, 0.0, p1, 0.0, 0.0, 0.0, p1)
     else:
-        stress[s] = wp.mat33d(-p1, 0.0, 0.0, 0.0, -p1, 0.0, 0.0, 0.0, -p1)
+        body.stress[s] = wp.mat33d(-p1, 0.0, 0.0, 0.0, -p1, 0.0, 0.0, 0.0, -p1)
 
 
 @wp.kernel
-def mie_gruneisen_state(
-    density: wp.array(dtype=wp.float64),
-    energy: wp.array(dtype=wp.float64),
-    deviatoric_stress: wp.array(dtype=wp.mat33d),
-    has_deviator: int,
-    rho0: wp.float64,
-    c0: wp.float64,
-    slope: wp.float64,
-    gamma0: wp.float64,
-    shear_modulus: wp.float64,
-    sound_speed_floor: wp.float64,
-    pressure: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    stress: wp.array(dtype=wp.mat33d),
-):
-    """Pressure [Mbar], signal speed [cm/us] and stress [Mbar] from density and energy
-    (initialisation, and the reference the tests compare with). ``deviatoric_stress`` is
-    read only when ``has_deviator`` is 1."""
+def mie_gruneisen_state(body: MaterialState, m: SolidEos):
+    """Pressure [Mbar], signal speed [cm/us] and stress [Mbar] of ``body`` from its density and
+    energy (initialisation, and the reference the tests compare with). The deviatoric stress is
+    read only when ``m.has_deviator`` is 1."""
     s = wp.tid()
-    rho = density[s]
-    eta = mg_eta(rho, rho0, slope)
-    ref = mg_reference(eta, rho0, c0, slope, gamma0)
-    p = ref[0] + gamma0 * rho0 * energy[s]
-    pressure[s] = p
-    c2 = mg_sound_speed_squared(rho, p, ref[1], rho0, gamma0)
-    sound_speed[s] = signal_speed(c2, shear_modulus, rho, sound_speed_floor)
+    rho = body.density[s]
+    p = mg_store(body, s, rho, body.energy[s], mg_reference_of(rho, m), m)
     sigma = wp.mat33d(-p, 0.0, 0.0, 0.0, -p, 0.0, 0.0, 0.0, -p)
-    if has_deviator == 1:
-        sigma = sigma + deviatoric_stress[s]
-    stress[s] = sigma
+    if m.has_deviator == 1:
+        sigma = sigma + body.deviatoric_stress[s]
+    body.stress[s] = sigma
 
 
 @wp.kernel

@@ -36,6 +36,42 @@ heat_per_work = 0``.
 
 import warp as wp
 
+from .views import MaterialState
+
+
+@wp.struct
+class FlowModel:
+    """A strength model as :func:`strength_update` takes it: the shear modulus [Mbar], the
+    Johnson-Cook ``a, b`` [Mbar], ``n, c, m``, ``t_room, t_melt`` [K], ``rate_ref`` [1/us],
+    ``heat_per_work`` [K g/(Mbar cc)] and ``hardening_modulus`` [Mbar] (H of a linear-hardening
+    model, else 0)."""
+
+    shear_modulus: wp.float64
+    a: wp.float64
+    b: wp.float64
+    n: wp.float64
+    c: wp.float64
+    m: wp.float64
+    t_room: wp.float64
+    t_melt: wp.float64
+    rate_ref: wp.float64
+    heat_per_work: wp.float64
+    hardening_modulus: wp.float64
+
+
+def flow_model(shear_modulus: float, kernel_parameters) -> FlowModel:
+    """:class:`FlowModel` of ``G`` and a model's ``kernel_parameters()`` (``A, B, n, C, m, T_room,
+    T_melt, rate0, beta/c_v, H``, :mod:`wsph.materials`)."""
+    out = FlowModel()
+    out.shear_modulus = float(shear_modulus)
+    names = ("a", "b", "n", "c", "m", "t_room", "t_melt", "rate_ref", "heat_per_work", "hardening_modulus")
+    values = [float(v) for v in kernel_parameters]
+    if len(values) != len(names):
+        raise ValueError(f"kernel_parameters: expected {len(names)} values ({', '.join(names)}), got {len(values)}")
+    for name, value in zip(names, values):
+        setattr(out, name, value)
+    return out
+
 
 @wp.func
 def johnson_cook_flow_stress(eps_p: wp.float64, rate: wp.float64, temperature: wp.float64, a: wp.float64,
@@ -74,47 +110,27 @@ def rotate_objectively(dev: wp.mat33d, spin: wp.mat33d, dt: wp.float64) -> wp.ma
 
 
 @wp.kernel
-def strength_update(
-    clock: wp.array(dtype=wp.float64),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
-    shear_modulus: wp.float64,
-    a: wp.float64,
-    b: wp.float64,
-    n: wp.float64,
-    c: wp.float64,
-    m: wp.float64,
-    t_room: wp.float64,
-    t_melt: wp.float64,
-    rate_ref: wp.float64,
-    heat_per_work: wp.float64,
-    hardening_modulus: wp.float64,
-    deviatoric_stress: wp.array(dtype=wp.mat33d),
-    plastic_strain: wp.array(dtype=wp.float64),
-    plastic_work: wp.array(dtype=wp.float64),
-    deviatoric_work: wp.array(dtype=wp.float64),
-):
-    """Updates S [Mbar], eps_p [-], W_p [Mbar cc/g]; writes this step's deviatoric work [Mbar cc/g].
-
-    Moduli and stresses in Mbar, ``rate_ref`` in 1/us, ``heat_per_work`` in K g/(Mbar cc),
-    ``hardening_modulus`` (H of a linear-hardening model, else 0) in Mbar.
-    """
+def strength_update(clock: wp.array(dtype=wp.float64), body: MaterialState, model: FlowModel):
+    """Updates S [Mbar], eps_p [-], W_p [Mbar cc/g] of ``body``; writes this step's deviatoric work
+    [Mbar cc/g] (``model``: :class:`FlowModel`)."""
     s = wp.tid()
     dt = clock[1]
-    lg = velocity_gradient[s]
+    shear_modulus = model.shear_modulus
+    hardening_modulus = model.hardening_modulus
+    lg = body.velocity_gradient[s]
     dsym = wp.float64(0.5) * (lg + wp.transpose(lg))
     spin = wp.float64(0.5) * (lg - wp.transpose(lg))
     dprime = deviator(dsym)
-    s_old = deviatoric_stress[s]
+    s_old = body.deviatoric_stress[s]
     # deviator() strips round-off trace so S stays exactly deviatoric over many steps
     trial = deviator(rotate_objectively(s_old, spin, dt) + (wp.float64(2.0) * shear_modulus * dt) * dprime)
     q_trial = wp.sqrt(wp.float64(1.5) * wp.ddot(trial, trial))
     rate = wp.sqrt(wp.float64(2.0) / wp.float64(3.0) * wp.ddot(dprime, dprime))
-    eps_p = plastic_strain[s]
-    w_p = plastic_work[s]
-    temperature = t_room + heat_per_work * w_p
-    y = johnson_cook_flow_stress(eps_p, rate, temperature, a, b, n, c, m, t_room, t_melt, rate_ref)
+    eps_p = body.plastic_strain[s]
+    w_p = body.plastic_work[s]
+    temperature = model.t_room + model.heat_per_work * w_p
+    y = johnson_cook_flow_stress(eps_p, rate, temperature, model.a, model.b, model.n, model.c, model.m,
+                                 model.t_room, model.t_melt, model.rate_ref)
     s_new = trial
     d_eps = wp.float64(0.0)
     y_end = y
@@ -123,9 +139,9 @@ def strength_update(
         y_end = y + hardening_modulus * d_eps  # = y exactly when H = 0
         if q_trial > wp.float64(0.0):
             s_new = (y_end / q_trial) * trial
-    rho1 = density[s]
-    rho_mid = wp.float64(0.5) * (density_old[s] + rho1)
-    plastic_strain[s] = eps_p + d_eps
-    plastic_work[s] = w_p + wp.float64(0.5) * (y + y_end) * d_eps / rho1
-    deviatoric_work[s] = dt * wp.float64(0.5) * wp.ddot(s_old + s_new, dsym) / rho_mid
-    deviatoric_stress[s] = s_new
+    rho1 = body.density[s]
+    rho_mid = wp.float64(0.5) * (body.density_old[s] + rho1)
+    body.plastic_strain[s] = eps_p + d_eps
+    body.plastic_work[s] = w_p + wp.float64(0.5) * (y + y_end) * d_eps / rho1
+    body.deviatoric_work[s] = dt * wp.float64(0.5) * wp.ddot(s_old + s_new, dsym) / rho_mid
+    body.deviatoric_stress[s] = s_new

@@ -224,6 +224,29 @@ class KeepOutState:
     absorbed: wp.array(dtype=wp.float64)
 
 
+@wp.struct
+class MaterialState:
+    """One body's slice of the stress particles' arrays that its material stages (equation of
+    state, strength) read and write: velocity gradient [1/us], viscous stress [Mbar], density and
+    the previous step's [g/cc], specific energy [Mbar cc/g], pressure [Mbar], sound speed [cm/us],
+    stress [Mbar]; for a solid with strength also the deviatoric stress [Mbar], the equivalent
+    plastic strain [-], the plastic work and this step's deviatoric work [Mbar cc/g] (empty
+    otherwise). Built by :func:`material_view`."""
+
+    velocity_gradient: wp.array(dtype=wp.mat33d)
+    viscous_stress: wp.array(dtype=wp.mat33d)
+    density: wp.array(dtype=wp.float64)
+    density_old: wp.array(dtype=wp.float64)
+    energy: wp.array(dtype=wp.float64)
+    pressure: wp.array(dtype=wp.float64)
+    sound_speed: wp.array(dtype=wp.float64)
+    stress: wp.array(dtype=wp.mat33d)
+    deviatoric_stress: wp.array(dtype=wp.mat33d)
+    deviatoric_work: wp.array(dtype=wp.float64)
+    plastic_strain: wp.array(dtype=wp.float64)
+    plastic_work: wp.array(dtype=wp.float64)
+
+
 _views = weakref.WeakKeyDictionary()
 
 
@@ -283,3 +306,15 @@ def view_of_arrays(struct, **fields):
         if value is not None:
             setattr(out, name, value)
     return out
+
+
+def material_view(stress, body: int) -> MaterialState:
+    """:class:`MaterialState` of body ``body``'s slice of the stress particles ``stress`` (each
+    body may have its own material); arrays the particles do not have stay empty. The slices
+    share the particles' memory; the stage that builds it keeps it (the arrays are never replaced)."""
+    a, b = stress.ranges[body]
+    fields = {}
+    for name in MaterialState.vars:
+        array = getattr(stress, name, None)
+        fields[name] = None if array is None else array[a:b]
+    return view_of_arrays(MaterialState, **fields)

@@ -18,6 +18,7 @@ import warp as wp
 
 from wsph.kernels import eos_mie_gruneisen as mgk
 from wsph.kernels import strength as sk
+from wsph.kernels.views import MaterialState, view_of_arrays
 from wsph.materials import (MATERIALS, LinearEOS, LinearHardening, PowerLawHardening, Solid, elastic_moduli,
                             elastic_solid)
 from wsph.scene import SceneError
@@ -28,12 +29,12 @@ class Particle:
     that a simulation runs (the stage's parameters, :class:`wsph.stages.StrengthStage`)."""
 
     def __init__(self, solid: Solid, dt: float, device: str = "cpu"):
-        from wsph.stages import StrengthStage, mie_gruneisen_params
+        from wsph.stages import StrengthStage
 
         self.solid, self.dt, self.device = solid, dt, device
         stage = StrengthStage(_FakeSim(solid, device), 0)  # the parameters exactly as a run has them
-        self.strength_params = stage.params
-        self.eos_params = mie_gruneisen_params(solid.eos)
+        self.strength_model = stage.model
+        self.eos = mgk.solid_eos(solid.eos, solid.shear_modulus, 1.0e-12, True)
         self.rho = float(solid.eos.rho0)
         self.dev = np.zeros((3, 3))
         self.eps_p = 0.0
@@ -51,15 +52,16 @@ class Particle:
         dev, eps, work = self._a(self.dev, wp.mat33d), self._a(self.eps_p, wp.float64), self._a(self.w_p, wp.float64)
         dwork = wp.zeros(1, dtype=wp.float64, device=self.device)
         rho_new, rho_old = self._a(rho1, wp.float64), self._a(self.rho, wp.float64)
-        wp.launch(sk.strength_update, dim=1, device=self.device,
-                  inputs=[clock, self._a(lg, wp.mat33d), rho_new, rho_old] + self.strength_params
-                  + [dev, eps, work, dwork])
+        body = view_of_arrays(MaterialState, velocity_gradient=self._a(lg, wp.mat33d), density=rho_new,
+                              density_old=rho_old, deviatoric_stress=dev, plastic_strain=eps, plastic_work=work,
+                              deviatoric_work=dwork)
+        wp.launch(sk.strength_update, dim=1, device=self.device, inputs=[clock, body, self.strength_model])
         p = wp.zeros(1, dtype=wp.float64, device=self.device)
         c = wp.zeros(1, dtype=wp.float64, device=self.device)
         sigma = wp.zeros(1, dtype=wp.mat33d, device=self.device)
-        wp.launch(mgk.mie_gruneisen_state, dim=1, device=self.device,
-                  inputs=[rho_new, self._a(0.0, wp.float64), dev, 1] + self.eos_params
-                  + [float(self.solid.shear_modulus), 1.0e-12, p, c, sigma])
+        state = view_of_arrays(MaterialState, density=rho_new, energy=self._a(0.0, wp.float64), deviatoric_stress=dev,
+                               pressure=p, sound_speed=c, stress=sigma)
+        wp.launch(mgk.mie_gruneisen_state, dim=1, device=self.device, inputs=[state, self.eos])
         return dev.numpy()[0], float(eps.numpy()[0]), float(work.numpy()[0]), rho1, float(p.numpy()[0])
 
     def step(self, lg):
@@ -75,10 +77,7 @@ class _FakeSim:
 
         self.scene = SimpleNamespace(bodies=[SimpleNamespace(material=solid, name="particle")])
         self.device = device
-        self.stress = SimpleNamespace(ranges=[(0, 1)])
-        for f in ("velocity_gradient", "density", "density_old", "deviatoric_stress", "plastic_strain",
-                  "plastic_work", "deviatoric_work"):
-            setattr(self.stress, f, [None])
+        self.stress = SimpleNamespace(ranges=[(0, 1)])  # no arrays: the stage's view of them stays empty
 
 
 def von_mises(dev):

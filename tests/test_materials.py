@@ -12,6 +12,7 @@ import warp as wp
 from helpers import scene_args
 from wsph.kernels import eos_mie_gruneisen as mgk
 from wsph.kernels import strength as sk
+from wsph.kernels.views import MaterialState, view_of_arrays
 from wsph.lattice import line_lattice
 from wsph.materials import MATERIALS, ElasticPerfectlyPlastic, JohnsonCook, MieGruneisen, Solid
 from wsph.scene import Body, IdealGas, Scene, SceneError
@@ -28,9 +29,10 @@ def mg_state(eos, rho, e, device, shear_modulus=0.0):
     p = wp.zeros(n, dtype=wp.float64, device=device)
     c = wp.zeros(n, dtype=wp.float64, device=device)
     sigma = wp.zeros(n, dtype=wp.mat33d, device=device)
+    body = view_of_arrays(MaterialState, density=wp.array(rho, dtype=wp.float64, device=device),
+                          energy=wp.array(e, dtype=wp.float64, device=device), pressure=p, sound_speed=c, stress=sigma)
     wp.launch(mgk.mie_gruneisen_state, dim=n, device=device,
-              inputs=[wp.array(rho, dtype=wp.float64, device=device), wp.array(e, dtype=wp.float64, device=device),
-                      sigma, 0, eos.rho0, eos.c0, eos.s, eos.gamma0, shear_modulus, 1.0e-12, p, c, sigma])
+              inputs=[body, mgk.solid_eos(eos, shear_modulus, 1.0e-12, False)])
     return p.numpy(), c.numpy(), sigma.numpy()
 
 
@@ -47,9 +49,11 @@ def strength_step(dev, lg, dt, device, model, plastic_strain=0.0, plastic_work=0
     eps = arr(plastic_strain, wp.float64)
     work = arr(plastic_work, wp.float64)
     dwork = wp.zeros(1, dtype=wp.float64, device=device)
+    body = view_of_arrays(MaterialState, velocity_gradient=arr(lg, wp.mat33d), density=arr(rho, wp.float64),
+                          density_old=arr(rho, wp.float64), deviatoric_stress=s_arr, plastic_strain=eps,
+                          plastic_work=work, deviatoric_work=dwork)
     wp.launch(sk.strength_update, dim=1, device=device,
-              inputs=[clock, arr(lg, wp.mat33d), arr(rho, wp.float64), arr(rho, wp.float64),
-                      float(model.shear_modulus)] + [float(p) for p in params] + [0.0, s_arr, eps, work, dwork])
+              inputs=[clock, body, sk.flow_model(model.shear_modulus, params + [0.0])])
     return s_arr.numpy()[0], eps.numpy()[0], work.numpy()[0], dwork.numpy()[0]
 
 

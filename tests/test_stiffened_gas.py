@@ -15,6 +15,7 @@ import warp as wp
 from wsph.analytic import l1_error, riemann_solution, riemann_star, shock_position
 from wsph.lattice import line_lattice
 from wsph.materials import StiffenedGas
+from wsph.kernels.views import MaterialState, view_of_arrays
 from wsph.materials.stiffened_gas import stiffened_gas_state
 from wsph.scene import Body, ReflectingPlane, ScalarViscosity, Scene, SceneError
 from wsph.simulation import Simulation
@@ -30,9 +31,9 @@ def test_state_kernel_matches_formulas():
     n = len(rho)
     p, c, sig = (wp.zeros(n, dtype=wp.float64, device="cpu"), wp.zeros(n, dtype=wp.float64, device="cpu"),
                  wp.zeros(n, dtype=wp.mat33d, device="cpu"))
-    wp.launch(stiffened_gas_state, dim=n, device="cpu",
-              inputs=[wp.array(rho, dtype=wp.float64, device="cpu"), wp.array(e, dtype=wp.float64, device="cpu"),
-                      water.gamma, water.p_inf, 1e-12, p, c, sig])
+    body = view_of_arrays(MaterialState, density=wp.array(rho, dtype=wp.float64, device="cpu"),
+                          energy=wp.array(e, dtype=wp.float64, device="cpu"), pressure=p, sound_speed=c, stress=sig)
+    wp.launch(stiffened_gas_state, dim=n, device="cpu", inputs=[body, water.gamma, water.p_inf, 1e-12])
     np.testing.assert_allclose(p.numpy(), water.pressure(rho, e), rtol=1e-14)
     np.testing.assert_allclose(c.numpy() ** 2, water.sound_speed_squared(rho, e), rtol=1e-13)
     np.testing.assert_allclose(sig.numpy()[:, 0, 0], -p.numpy(), rtol=0)

@@ -41,6 +41,7 @@ import warp as wp
 from ..kernels.deformation import intercept_weight
 from ..kernels.mirror import MirrorPlanes, entry_code, entry_index, image_position, reflect_vector
 from ..kernels.mls import mls_weight
+from ..kernels.views import MlsFit, MotionSet, Rows, StressSet, rows_view, view
 from ..stages import Stage
 from .base import Condition, SceneError, _positive, register
 
@@ -147,86 +148,59 @@ def half_segment(s: int, other: int, positions: wp.array(dtype=wp.vec3d), listed
 
 
 @wp.kernel
-def traction_stress(
-    clock: wp.array(dtype=wp.float64),
-    particles: wp.array(dtype=wp.int32),
-    normal: wp.array(dtype=wp.vec3d),
-    traction: wp.vec3d,
-    rise_time: wp.float64,
-    stress: wp.array(dtype=wp.mat33d),
-):
+def traction_stress(clock: wp.array(dtype=wp.float64), particles: wp.array(dtype=wp.int32), stress: StressSet,
+                    traction: wp.vec3d, rise_time: wp.float64):
     """``sigma n = t(t^{n+1})`` [Mbar] on each listed stress particle with a normal (a gather over the list)."""
     i = wp.tid()
     s = particles[i]
-    n = normal[s]
+    n = stress.normal[s]
     if wp.length(n) < wp.float64(0.5):
         return
     t = ramp(clock[0] + clock[1], rise_time) * traction
-    stress[s] = set_traction(stress[s], n, t)
+    stress.stress[s] = set_traction(stress.stress[s], n, t)
 
 
 @wp.kernel
-def traction_impulse(
-    clock: wp.array(dtype=wp.float64),
-    particles: wp.array(dtype=wp.int32),
-    stress_positions: wp.array(dtype=wp.vec3d),
-    stress_spacing: wp.array(dtype=wp.float64),
-    weight_map: wp.array(dtype=wp.mat33d),
-    neighbors: wp.array2d(dtype=wp.int32),
-    neighbor_count: wp.array(dtype=wp.int32),
-    fit_minv: wp.array(dtype=wp.mat33d),
-    fit_dbar: wp.array(dtype=wp.vec3d),
-    fit_wsum: wp.array(dtype=wp.float64),
-    motion_positions: wp.array(dtype=wp.vec3d),
-    planes: MirrorPlanes,
-    surface_prev: wp.array(dtype=wp.int32),
-    surface_next: wp.array(dtype=wp.int32),
-    listed: wp.array(dtype=wp.int32),
-    dim: int,
-    motion_mass: wp.array(dtype=wp.float64),
-    fixed_mask: wp.array(dtype=wp.int32),
-    traction: wp.vec3d,
-    rise_time: wp.float64,
-    area_constant: wp.float64,
-    area_power: int,
-    velocity: wp.array(dtype=wp.vec3d),
-    boundary_work: wp.array(dtype=wp.float64),
-):
-    """The traction's impulse ``dt_avg phi_sa A t / m_a`` [cm/us] on the motion neighbours of every
-    listed stress particle (prescribed velocity components untouched) and the kinetic energy it adds
-    [Mbar cc] to ``boundary_work``. One thread walks the short list in order: motion particles shared
-    by two listed particles get both impulses with no atomics, deterministically."""
+def traction_impulse(clock: wp.array(dtype=wp.float64), particles: wp.array(dtype=wp.int32),
+                     listed: wp.array(dtype=wp.int32), stress: StressSet, fit: MlsFit, rows: Rows, motion: MotionSet,
+                     planes: MirrorPlanes, dim: int, traction: wp.vec3d, rise_time: wp.float64,
+                     area_constant: wp.float64, area_power: int, boundary_work: wp.array(dtype=wp.float64)):
+    """The traction's impulse ``dt_avg phi_sa A t / m_a`` [cm/us] on the motion neighbours (``rows``,
+    the stress->motion lists; ``fit`` their MLS fit) of every listed stress particle (prescribed
+    velocity components untouched) and the kinetic energy it adds [Mbar cc] to ``boundary_work``.
+    One thread walks the short list in order: motion particles shared by two listed particles get
+    both impulses with no atomics, deterministically."""
     dt_avg = wp.float64(0.5) * (clock[1] + clock[2])
     t = ramp(clock[0], rise_time) * traction
     for i in range(particles.shape[0]):
         s = particles[i]
-        ys = stress_positions[s]
-        hs = stress_spacing[s]
+        ys = stress.positions[s]
+        hs = stress.spacing[s]
         area = wp.float64(0.0)
         if dim == 1:
             area = area_constant
             for _k in range(area_power):
                 area = area * wp.abs(ys[0])
         else:
-            area = half_segment(s, surface_prev[s], stress_positions, listed, area_power) + half_segment(
-                s, surface_next[s], stress_positions, listed, area_power)
+            area = half_segment(s, stress.surface_prev[s], stress.positions, listed, area_power) + half_segment(
+                s, stress.surface_next[s], stress.positions, listed, area_power)
         impulse = dt_avg * area * t
-        n = wp.min(neighbor_count[s], neighbors.shape[1])
+        n = wp.min(rows.count[s], rows.neighbors.shape[1])
         for k in range(n):
-            entry = neighbors[s, k]
-            d = image_position(entry, motion_positions, planes) - ys
-            w = mls_weight(weight_map[s] * d, hs)
-            phi = intercept_weight(d, w, fit_wsum[s], fit_dbar[s], fit_minv[s])
+            entry = rows.neighbors[s, k]
+            d = image_position(entry, motion.positions, planes) - ys
+            w = mls_weight(fit.weight_map[s] * d, hs)
+            phi = intercept_weight(d, w, fit.wsum[s], fit.dbar[s], fit.minv[s])
             a = entry_index(entry)
-            m = motion_mass[a]
+            m = motion.mass[a]
             dv = reflect_vector(phi * impulse, entry_code(entry)) / m
-            mask = fixed_mask[a]
+            mask = motion.fixed_mask[a]
             for c in range(3):
                 if (mask >> c) & 1 != 0:
                     dv[c] = wp.float64(0.0)
-            v_old = velocity[a]
+            v_old = motion.velocity[a]
             v_new = v_old + dv
-            velocity[a] = v_new
+            motion.velocity[a] = v_new
             boundary_work[a] = boundary_work[a] + wp.float64(0.5) * m * (wp.dot(v_new, v_new) - wp.dot(v_old, v_old))
 
 
@@ -261,11 +235,11 @@ class TractionStage(Stage):
         self.area_constant, self.area_power = _AREA[ctx.scene.geometry]
 
     def launch(self):
-        ctx, s, m = self.ctx, self.ctx.stress, self.ctx.motion
+        ctx = self.ctx
+        stress = view(ctx.stress, StressSet)
         wp.launch(traction_stress, dim=self.particles.shape[0], device=ctx.device,
-                  inputs=[ctx.clock, self.particles, s.normal, self.traction, self.rise_time, s.stress])
+                  inputs=[ctx.clock, self.particles, stress, self.traction, self.rise_time])
         wp.launch(traction_impulse, dim=1, device=ctx.device,
-                  inputs=[ctx.clock, self.particles, s.positions, s.spacing, self.fit.weight_map, self.lists.neighbors,
-                          self.lists.count, self.fit.minv, self.fit.dbar, self.fit.wsum, m.positions, ctx.planes,
-                          s.surface_prev, s.surface_next, self.listed, ctx.scene.dim, m.mass, m.fixed_mask, self.traction, self.rise_time, float(self.area_constant),
-                          int(self.area_power), m.velocity, ctx.budget.constraint_work])
+                  inputs=[ctx.clock, self.particles, self.listed, stress, view(self.fit, MlsFit), rows_view(self.lists),
+                          view(ctx.motion, MotionSet), ctx.planes, ctx.scene.dim, self.traction, self.rise_time,
+                          float(self.area_constant), int(self.area_power), ctx.budget.constraint_work])

@@ -24,7 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
-from ..kernels.eos_energy import centred_energy_step, viscous_heating
+from ..kernels.eos_energy import (EnergyControls, centred_energy_step, energy_controls, step_viscous_heating,
+                                  store_hydrostatic)
+from ..kernels.views import MaterialState, material_view
 from ..stages import Stage
 from .base import SceneError, _positive, register
 
@@ -93,66 +95,37 @@ def stiffened_gas_sound_speed(p: wp.float64, rho: wp.float64, gamma: wp.float64,
 
 
 @wp.func
-def stiffened_gas_store(s: int, e: wp.float64, rho: wp.float64, gamma: wp.float64, p_inf: wp.float64,
-                        sound_speed_floor: wp.float64, write_energy: int, energy: wp.array(dtype=wp.float64),
-                        pressure: wp.array(dtype=wp.float64), sound_speed: wp.array(dtype=wp.float64),
-                        stress: wp.array(dtype=wp.mat33d)):
+def stiffened_gas_store(body: MaterialState, s: int, e: wp.float64, rho: wp.float64, gamma: wp.float64,
+                        p_inf: wp.float64, sound_speed_floor: wp.float64, write_energy: int):
     """Pressure [Mbar], sound speed [cm/us] and stress ``-p I`` [Mbar] at energy ``e`` [Mbar cc/g] and
     density ``rho`` [g/cc]; ``e`` is stored when ``write_energy`` is 1."""
     p = stiffened_gas_a(gamma, p_inf) + stiffened_gas_b(rho, gamma) * e
     if write_energy != 0:
-        energy[s] = e
-    pressure[s] = p
-    sound_speed[s] = stiffened_gas_sound_speed(p, rho, gamma, p_inf, sound_speed_floor)
-    stress[s] = wp.mat33d(-p, 0.0, 0.0, 0.0, -p, 0.0, 0.0, 0.0, -p)
+        body.energy[s] = e
+    store_hydrostatic(body, s, p, stiffened_gas_sound_speed(p, rho, gamma, p_inf, sound_speed_floor))
 
 
 @wp.kernel
-def stiffened_gas_update(
-    clock: wp.array(dtype=wp.float64),
-    velocity_gradient: wp.array(dtype=wp.mat33d),
-    viscous_stress: wp.array(dtype=wp.mat33d),
-    density: wp.array(dtype=wp.float64),
-    density_old: wp.array(dtype=wp.float64),
-    gamma: wp.float64,
-    p_inf: wp.float64,
-    energy_floor: wp.float64,
-    sound_speed_floor: wp.float64,
-    staggered: int,
-    energy: wp.array(dtype=wp.float64),
-    pressure: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    stress: wp.array(dtype=wp.mat33d),
-):
+def stiffened_gas_update(clock: wp.array(dtype=wp.float64), body: MaterialState, gamma: wp.float64,
+                         p_inf: wp.float64, controls: EnergyControls):
     """Energy [Mbar cc/g] (time-centred, :func:`centred_energy_step` with the viscous work), then
-    pressure, sound speed and stress of one body's stress particles. ``staggered`` 1 (compatible
-    energy scheme): ``energy`` is the conserved half-step one and is left unchanged; only the
-    pressure's whole-step energy is predicted."""
+    pressure, sound speed and stress of one body's stress particles. ``controls.staggered`` 1
+    (compatible energy scheme): ``energy`` is the conserved half-step one and is left unchanged;
+    only the pressure's whole-step energy is predicted."""
     s = wp.tid()
-    rho1 = density[s]
-    rho0 = density_old[s]
-    extra = viscous_heating(clock[1], velocity_gradient[s], viscous_stress[s], rho0, rho1)
-    e1 = centred_energy_step(energy[s], pressure[s], rho0, rho1, stiffened_gas_a(gamma, p_inf),
-                             stiffened_gas_b(rho1, gamma), extra, staggered)
-    stiffened_gas_store(s, wp.max(e1, energy_floor), rho1, gamma, p_inf, sound_speed_floor, 1 - staggered, energy,
-                        pressure, sound_speed, stress)
+    rho1 = body.density[s]
+    e1 = centred_energy_step(body.energy[s], body.pressure[s], body.density_old[s], rho1,
+                             stiffened_gas_a(gamma, p_inf), stiffened_gas_b(rho1, gamma),
+                             step_viscous_heating(clock[1], body, s), controls.staggered)
+    stiffened_gas_store(body, s, wp.max(e1, controls.energy_floor), rho1, gamma, p_inf, controls.sound_speed_floor,
+                        1 - controls.staggered)
 
 
 @wp.kernel
-def stiffened_gas_state(
-    density: wp.array(dtype=wp.float64),
-    energy: wp.array(dtype=wp.float64),
-    gamma: wp.float64,
-    p_inf: wp.float64,
-    sound_speed_floor: wp.float64,
-    pressure: wp.array(dtype=wp.float64),
-    sound_speed: wp.array(dtype=wp.float64),
-    stress: wp.array(dtype=wp.mat33d),
-):
-    """Pressure, sound speed and stress from density and energy (initialisation)."""
+def stiffened_gas_state(body: MaterialState, gamma: wp.float64, p_inf: wp.float64, sound_speed_floor: wp.float64):
+    """Pressure, sound speed and stress of ``body`` from its density and energy (initialisation)."""
     s = wp.tid()
-    stiffened_gas_store(s, energy[s], density[s], gamma, p_inf, sound_speed_floor, 0, energy, pressure, sound_speed,
-                        stress)
+    stiffened_gas_store(body, s, body.energy[s], body.density[s], gamma, p_inf, sound_speed_floor, 0)
 
 
 # ---------------------------------------------------------------------------------------- stage
@@ -176,24 +149,16 @@ class StiffenedGasStage(Stage):
         self.name = f"eos[{scene.bodies[body].name}]"
         a, b = ctx.stress.ranges[body]
         self.n = b - a
-        # views of this body's slice: each body may have its own material
-        self.views = {f: getattr(ctx.stress, f)[a:b] for f in ("velocity_gradient", "viscous_stress", "density",
-                                                               "density_old", "energy", "pressure", "sound_speed",
-                                                               "stress")}
+        self.material = material_view(ctx.stress, body)  # this body's slice: each body has its own material
         self.gamma = float(material.gamma)
         self.p_inf = float(material.p_inf)
         # the compatible energy scheme carries the conserved energy (as wsph.simulation decides it)
-        self.staggered = int(scene.energy_scheme == "compatible" and scene.momentum == "compatible")
+        self.controls = energy_controls(scene, scene.energy_scheme == "compatible" and scene.momentum == "compatible")
 
     def initialise(self):
-        v, ctx = self.views, self.ctx
-        wp.launch(stiffened_gas_state, dim=self.n, device=ctx.device,
-                  inputs=[v["density"], v["energy"], self.gamma, self.p_inf, float(ctx.scene.sound_speed_floor),
-                          v["pressure"], v["sound_speed"], v["stress"]])
+        wp.launch(stiffened_gas_state, dim=self.n, device=self.ctx.device,
+                  inputs=[self.material, self.gamma, self.p_inf, self.controls.sound_speed_floor])
 
     def launch(self):
-        v, ctx = self.views, self.ctx
-        wp.launch(stiffened_gas_update, dim=self.n, device=ctx.device,
-                  inputs=[ctx.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"],
-                          self.gamma, self.p_inf, float(ctx.scene.energy_floor), float(ctx.scene.sound_speed_floor),
-                          self.staggered, v["energy"], v["pressure"], v["sound_speed"], v["stress"]])
+        wp.launch(stiffened_gas_update, dim=self.n, device=self.ctx.device,
+                  inputs=[self.ctx.clock, self.material, self.gamma, self.p_inf, self.controls])

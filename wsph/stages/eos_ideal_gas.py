@@ -12,6 +12,8 @@ class IdealGasStage(Stage):
 
     def __init__(self, ctx, body: int):
         from ..kernels import eos_ideal_gas as k
+        from ..kernels.eos_energy import energy_controls
+        from ..kernels.views import material_view
 
         self.k = k
         # the energy's volume change from the velocity gradient where the density is not L's
@@ -21,10 +23,8 @@ class IdealGasStage(Stage):
         self.body = body
         self.name = f"eos[{ctx.scene.bodies[body].name}]"
         a, b = ctx.stress.ranges[body]
-        s = ctx.stress
-        # views of this body's slice: each body may have its own material
-        self.views = {f: getattr(s, f)[a:b] for f in ("velocity_gradient", "viscous_stress", "density",
-                                                      "density_old", "energy", "pressure", "sound_speed", "stress")}
+        self.material = material_view(ctx.stress, body)  # this body's slice: each body has its own material
+        self.controls = energy_controls(ctx.scene, ctx.staggered_energy)
         self.n = b - a
         self.gamma = float(ctx.scene.bodies[body].material.gamma)
         self.reads = ("run.clock", "stress.velocity_gradient", "stress.viscous_stress", "stress.density",
@@ -33,15 +33,9 @@ class IdealGasStage(Stage):
                        "stress.viscous_stress")
 
     def initialise(self):
-        v, ctx = self.views, self.ctx
-        wp.launch(self.k.ideal_gas_state, dim=self.n, device=ctx.device,
-                  inputs=[v["density"], v["energy"], self.gamma, float(ctx.scene.sound_speed_floor),
-                          v["pressure"], v["sound_speed"], v["stress"]])
+        wp.launch(self.k.ideal_gas_state, dim=self.n, device=self.ctx.device,
+                  inputs=[self.material, self.gamma, self.controls.sound_speed_floor])
 
     def launch(self):
-        v, ctx = self.views, self.ctx
-        wp.launch(self.k.ideal_gas_update, dim=self.n, device=ctx.device,
-                  inputs=[ctx.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"],
-                          self.gamma, float(ctx.scene.energy_floor), float(ctx.scene.sound_speed_floor),
-                          int(ctx.staggered_energy), self.gradient_volume, v["energy"], v["pressure"],
-                          v["sound_speed"], v["stress"]])
+        wp.launch(self.k.ideal_gas_update, dim=self.n, device=self.ctx.device,
+                  inputs=[self.ctx.clock, self.material, self.gamma, self.controls, self.gradient_volume])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
-from .base import Stage, _body_views
+from .base import Stage
 from .strength import StrengthStage
 
 
@@ -18,6 +18,7 @@ class MieGruneisenStage(Stage):
 
     def __init__(self, ctx, body: int):
         from ..kernels import eos_mie_gruneisen as k
+        from ..kernels.views import material_view
 
         material = ctx.scene.bodies[body].material
         self.k = k
@@ -26,15 +27,11 @@ class MieGruneisenStage(Stage):
         self.ctx = ctx
         self.body = body
         self.name = f"eos[{ctx.scene.bodies[body].name}]"
-        names = ["velocity_gradient", "viscous_stress", "density", "density_old", "energy", "pressure",
-                 "sound_speed", "stress"]
-        if self.with_strength:
-            names += ["deviatoric_stress", "deviatoric_work"]
-        self.views = _body_views(ctx, body, names)
+        self.material = material_view(ctx.stress, body)  # this body's slice: each body has its own material
         a, b = ctx.stress.ranges[body]
         self.n = b - a
-        self.eos_params = mie_gruneisen_params(material.eos)
-        self.shear_modulus = float(material.shear_modulus)
+        # without strength the deviator is not read and the signal speed is the bulk one (G = 0)
+        self.eos = k.solid_eos(material.eos, material.shear_modulus, ctx.scene.sound_speed_floor, self.with_strength)
         self.reads = ("run.clock", "stress.velocity_gradient", "stress.viscous_stress", "stress.density",
                       "stress.density_old", "stress.energy", "stress.pressure")
         if self.with_strength:  # the strength stage's deviator and its work of this step
@@ -42,24 +39,11 @@ class MieGruneisenStage(Stage):
         self.writes = ("stress.energy", "stress.pressure", "stress.sound_speed", "stress.stress")
 
     def initialise(self):
-        v, ctx = self.views, self.ctx
-        dev = v["deviatoric_stress"] if self.with_strength else v["stress"]  # read only if has_deviator
-        wp.launch(self.k.mie_gruneisen_state, dim=self.n, device=ctx.device,
-                  inputs=[v["density"], v["energy"], dev, int(self.with_strength)] + self.eos_params
-                  + [self.shear_modulus, float(ctx.scene.sound_speed_floor), v["pressure"], v["sound_speed"],
-                     v["stress"]])
+        wp.launch(self.k.mie_gruneisen_state, dim=self.n, device=self.ctx.device, inputs=[self.material, self.eos])
 
     def launch(self):
-        v, ctx = self.views, self.ctx
-        head = [ctx.clock, v["velocity_gradient"], v["viscous_stress"], v["density"], v["density_old"]]
-        tail = [v["energy"], v["pressure"], v["sound_speed"], v["stress"]]
-        # without strength the deviator arrays are not read (stand-ins of the right types) and
-        # the signal speed is the bulk one
-        dev = [v["deviatoric_stress"], v["deviatoric_work"]] if self.with_strength else [v["stress"], v["energy"]]
-        shear = self.shear_modulus if self.with_strength else 0.0
-        wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=ctx.device,
-                  inputs=head + dev + [int(self.with_strength)] + self.eos_params
-                  + [shear, float(ctx.scene.sound_speed_floor), int(ctx.staggered_energy)] + tail)
+        wp.launch(self.k.mie_gruneisen_update, dim=self.n, device=self.ctx.device,
+                  inputs=[self.ctx.clock, self.material, self.eos, int(self.ctx.staggered_energy)])
 
 
 def solid_stages(ctx, body: int) -> list:

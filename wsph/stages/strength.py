@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import warp as wp
 
-from .base import Stage, _body_views
+from .base import Stage
 
 
 class StrengthStage(Stage):
@@ -16,20 +16,21 @@ class StrengthStage(Stage):
 
     def __init__(self, ctx, body: int):
         from ..kernels import strength as k
+        from ..kernels.views import material_view
 
         self.k = k
         self.kernels = (k.strength_update,)
         self.ctx = ctx
         self.body = body
         self.name = f"strength[{ctx.scene.bodies[body].name}]"
-        self.views = _body_views(ctx, body, ("velocity_gradient", "density", "density_old", "deviatoric_stress",
-                                             "plastic_strain", "plastic_work", "deviatoric_work"))
+        self.material = material_view(ctx.stress, body)  # this body's slice: each body has its own material
         a, b = ctx.stress.ranges[body]
         self.n = b - a
         model = ctx.scene.bodies[body].material.strength
         # the kernel's A, B, n, C, m, T_room, T_melt, rate0, beta/c_v, H of the model (wsph.materials)
         self.params = list(model.kernel_parameters())
         self.params = [float(model.shear_modulus)] + [float(p) for p in self.params]
+        self.model = k.flow_model(self.params[0], self.params[1:])
         self.reads = ("run.clock", "stress.velocity_gradient", "stress.density", "stress.density_old",
                       "stress.deviatoric_stress", "stress.plastic_strain", "stress.plastic_work")
         self.writes = ("stress.deviatoric_stress", "stress.plastic_strain", "stress.plastic_work",
@@ -39,7 +40,5 @@ class StrengthStage(Stage):
         pass  # S, eps_p and W_p start at zero (allocated so)
 
     def launch(self):
-        v, ctx = self.views, self.ctx
-        wp.launch(self.k.strength_update, dim=self.n, device=ctx.device,
-                  inputs=[ctx.clock, v["velocity_gradient"], v["density"], v["density_old"]] + self.params
-                  + [v["deviatoric_stress"], v["plastic_strain"], v["plastic_work"], v["deviatoric_work"]])
+        wp.launch(self.k.strength_update, dim=self.n, device=self.ctx.device,
+                  inputs=[self.ctx.clock, self.material, self.model])
