@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 import warp as wp
 
+from helpers import assert_captured_equals_eager
 from wsph.analytic import l1_error, riemann_solution, riemann_star, shock_position
 from wsph.lattice import line_lattice
-from wsph.materials import StiffenedGas
 from wsph.kernels.views import MaterialState, view_of_arrays
+from wsph.materials import StiffenedGas
 from wsph.materials.stiffened_gas import stiffened_gas_state
 from wsph.scene import Body, ReflectingPlane, ScalarViscosity, Scene, SceneError
 from wsph.simulation import Simulation
@@ -162,13 +163,4 @@ def test_water_shock_tube_against_exact_solution():
 
 
 def test_captured_step_equals_eager_bit_for_bit():
-    out = []
-    for capture in (True, False):
-        sim = Simulation(water_tube(100), device="cpu", capture=capture)
-        sim.advance(60)
-        out.append((sim.fields(), sim.clock.numpy()))
-    (a, clock_a), (b, clock_b) = out
-    assert clock_a[0] > 0 and np.array_equal(clock_a, clock_b)
-    for group in a:
-        for name in a[group]:
-            assert np.array_equal(a[group][name], b[group][name]), f"{group}.{name} differs"
+    assert_captured_equals_eager(lambda: water_tube(100), 60)

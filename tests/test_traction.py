@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 
+from helpers import assert_captured_equals_eager
 from wsph.conditions import Traction
 from wsph.lattice import grid_lattice, line_lattice
 from wsph.materials import ElasticPerfectlyPlastic, LinearEOS, Solid
@@ -104,16 +105,7 @@ def test_traction_validation_and_description():
 
 
 def test_captured_step_equals_eager_bit_for_bit():
-    out = []
-    for capture in (True, False):
-        sim = Simulation(bar(T), device="cpu", capture=capture)
-        sim.advance(60)
-        out.append((sim.fields(), sim.clock.numpy()))
-    (a, clock_a), (b, clock_b) = out
-    assert clock_a[0] > 0 and np.array_equal(clock_a, clock_b)
-    for group in a:
-        for name in a[group]:
-            assert np.array_equal(a[group][name], b[group][name]), f"{group}.{name} differs"
+    assert_captured_equals_eager(lambda: bar(T), 60)
 
 
 def test_pulled_plate_2d():

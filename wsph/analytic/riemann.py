@@ -147,6 +147,18 @@ def _newton_bisection(f, lo: float, hi: float, guess: float, tolerance: float, m
     return p, iterations
 
 
+def _sides(left, right, gamma, gamma_right, p_inf, p_inf_right) -> tuple[tuple, tuple]:
+    """The checked data of a Riemann problem, ``(rho, u, p, gamma, p_inf)`` of the left and of the
+    right side (the right one's gamma and p_inf default to the left's); errors name the argument."""
+    ql = _p_inf(p_inf, "p_inf")
+    qr = ql if p_inf_right is None else _p_inf(p_inf_right, "p_inf_right")
+    rl, ul, pl = _state(left, "left", ql)
+    rr, ur, pr = _state(right, "right", qr)
+    gl = _gamma(gamma, "gamma")
+    gr = gl if gamma_right is None else _gamma(gamma_right, "gamma_right")
+    return (rl, ul, pl, gl, ql), (rr, ur, pr, gr, qr)
+
+
 def riemann_star(left, right, gamma: float = 1.4, gamma_right: float | None = None,
                  tolerance: float = 1.0e-15, max_iterations: int = 400, p_inf: float = 0.0,
                  p_inf_right: float | None = None) -> RiemannStar:
@@ -160,12 +172,7 @@ def riemann_star(left, right, gamma: float = 1.4, gamma_right: float | None = No
         p_inf: stiffening pressure [Mbar] of the left stiffened gas (and of the right one unless
             ``p_inf_right`` is given); 0: ideal gases.
     """
-    ql = _p_inf(p_inf, "p_inf")
-    qr = ql if p_inf_right is None else _p_inf(p_inf_right, "p_inf_right")
-    rl, ul, pl = _state(left, "left", ql)
-    rr, ur, pr = _state(right, "right", qr)
-    gl = _gamma(gamma, "gamma")
-    gr = gl if gamma_right is None else _gamma(gamma_right, "gamma_right")
+    (rl, ul, pl, gl, ql), (rr, ur, pr, gr, qr) = _sides(left, right, gamma, gamma_right, p_inf, p_inf_right)
     # the iteration runs in x = p + q0, with each side's shifted pressure P_K = p + q_K = x + (q_K - q0)
     q0 = min(ql, qr)
     sl_, sr_ = ql - q0, qr - q0
@@ -239,12 +246,7 @@ def riemann_solution(x, t: float, left, right, gamma: float = 1.4, x0: float = 0
     ``p_inf`` / ``p_inf_right``: stiffened gases (:func:`riemann_star`).
     """
     star = riemann_star(left, right, gamma, gamma_right, p_inf=p_inf, p_inf_right=p_inf_right)
-    ql = _p_inf(p_inf, "p_inf")
-    qr = ql if p_inf_right is None else _p_inf(p_inf_right, "p_inf_right")
-    rl, ul, pl = _state(left, "left", ql)
-    rr, ur, pr = _state(right, "right", qr)
-    gl = _gamma(gamma, "gamma")
-    gr = gl if gamma_right is None else _gamma(gamma_right, "gamma_right")
+    (rl, ul, pl, gl, ql), (rr, ur, pr, gr, qr) = _sides(left, right, gamma, gamma_right, p_inf, p_inf_right)
     x = np.asarray(x, dtype=np.float64)
     t = float(t)
     if not (math.isfinite(t) and t >= 0.0):

@@ -53,3 +53,12 @@ def register(role: str, name: str):
 def registered(role: str) -> tuple:
     """The classes registered for ``role``, in registration order."""
     return tuple(REGISTRY[role].values())
+
+
+def _check_elastic_yield(model, where: str):
+    """Checks what every hardening model with a filled-in shear modulus needs: ``shear_modulus``
+    set (:func:`wsph.materials.elastic_solid` fills it in) and > 0, ``yield_stress`` > 0 [Mbar]."""
+    if model.shear_modulus is None:
+        raise SceneError(f"{where}.shear_modulus", "must be set (or build the solid with elastic_solid(E=, nu=))")
+    _positive(model.shear_modulus, f"{where}.shear_modulus")
+    _positive(model.yield_stress, f"{where}.yield_stress")

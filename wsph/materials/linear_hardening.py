@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import SceneError, _positive, register
+from .base import SceneError, _check_elastic_yield, _positive, register
 
 
 @register("strength", "linear_hardening")
@@ -45,10 +45,7 @@ class LinearHardening:
     name: str = "linear hardening"
 
     def validate(self, where: str):
-        if self.shear_modulus is None:
-            raise SceneError(f"{where}.shear_modulus", "must be set (or build the solid with elastic_solid(E=, nu=))")
-        _positive(self.shear_modulus, f"{where}.shear_modulus")
-        _positive(self.yield_stress, f"{where}.yield_stress")
+        _check_elastic_yield(self, where)
         if (self.tangent_modulus is None) == (self.plastic_modulus is None):
             raise SceneError(f"{where}.tangent_modulus", "give exactly one of tangent_modulus and plastic_modulus")
         if self.plastic_modulus is not None:

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import SceneError, _positive, register
+from .base import _check_elastic_yield, _positive, register
 
 
 @register("strength", "power_law_hardening")
@@ -33,10 +33,7 @@ class PowerLawHardening:
     name: str = "power-law hardening"
 
     def validate(self, where: str):
-        if self.shear_modulus is None:
-            raise SceneError(f"{where}.shear_modulus", "must be set (or build the solid with elastic_solid(E=, nu=))")
-        _positive(self.shear_modulus, f"{where}.shear_modulus")
-        _positive(self.yield_stress, f"{where}.yield_stress")
+        _check_elastic_yield(self, where)
         _positive(self.B, f"{where}.B", allow_zero=True)
         _positive(self.n, f"{where}.n")
 

@@ -26,8 +26,9 @@ import warp as wp
 
 from ..kernels.eos_energy import (EnergyControls, centred_energy_step, energy_controls, step_viscous_heating,
                                   store_hydrostatic)
-from ..kernels.views import MaterialState, material_view
+from ..kernels.views import MaterialState
 from ..stages import Stage
+from ..stages.strength import bind_material_stage
 from .base import SceneError, _positive, register
 
 
@@ -142,14 +143,9 @@ class StiffenedGasStage(Stage):
     kernels = (stiffened_gas_update, stiffened_gas_state)
 
     def __init__(self, ctx, body: int):
-        self.ctx = ctx
-        self.body = body
         scene = ctx.scene
         material = scene.bodies[body].material
-        self.name = f"eos[{scene.bodies[body].name}]"
-        a, b = ctx.stress.ranges[body]
-        self.n = b - a
-        self.material = material_view(ctx.stress, body)  # this body's slice: each body has its own material
+        bind_material_stage(self, ctx, body, "eos")
         self.gamma = float(material.gamma)
         self.p_inf = float(material.p_inf)
         # the compatible energy scheme carries the conserved energy (as wsph.simulation decides it)

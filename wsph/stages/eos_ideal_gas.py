@@ -5,6 +5,7 @@ from __future__ import annotations
 import warp as wp
 
 from .base import Stage
+from .strength import bind_material_stage
 
 
 class IdealGasStage(Stage):
@@ -13,19 +14,13 @@ class IdealGasStage(Stage):
     def __init__(self, ctx, body: int):
         from ..kernels import eos_ideal_gas as k
         from ..kernels.eos_energy import energy_controls
-        from ..kernels.views import material_view
 
         self.k = k
         # the energy's volume change from the velocity gradient where the density is not L's
         self.gradient_volume = int(ctx.scene.density_update == "stress_lattice")
         self.kernels = (k.ideal_gas_update, k.ideal_gas_state)
-        self.ctx = ctx
-        self.body = body
-        self.name = f"eos[{ctx.scene.bodies[body].name}]"
-        a, b = ctx.stress.ranges[body]
-        self.material = material_view(ctx.stress, body)  # this body's slice: each body has its own material
+        bind_material_stage(self, ctx, body, "eos")
         self.controls = energy_controls(ctx.scene, ctx.staggered_energy)
-        self.n = b - a
         self.gamma = float(ctx.scene.bodies[body].material.gamma)
         self.reads = ("run.clock", "stress.velocity_gradient", "stress.viscous_stress", "stress.density",
                       "stress.density_old", "stress.energy", "stress.pressure")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import warp as wp
 
 from .base import Stage
-from .strength import StrengthStage
+from .strength import StrengthStage, bind_material_stage
 
 
 def mie_gruneisen_params(eos) -> list:
@@ -18,18 +18,12 @@ class MieGruneisenStage(Stage):
 
     def __init__(self, ctx, body: int):
         from ..kernels import eos_mie_gruneisen as k
-        from ..kernels.views import material_view
 
         material = ctx.scene.bodies[body].material
         self.k = k
         self.with_strength = material.strength is not None
         self.kernels = (k.mie_gruneisen_update, k.mie_gruneisen_state)
-        self.ctx = ctx
-        self.body = body
-        self.name = f"eos[{ctx.scene.bodies[body].name}]"
-        self.material = material_view(ctx.stress, body)  # this body's slice: each body has its own material
-        a, b = ctx.stress.ranges[body]
-        self.n = b - a
+        bind_material_stage(self, ctx, body, "eos")
         # without strength the deviator is not read and the signal speed is the bulk one (G = 0)
         self.eos = k.solid_eos(material.eos, material.shear_modulus, ctx.scene.sound_speed_floor, self.with_strength)
         self.reads = ("run.clock", "stress.velocity_gradient", "stress.viscous_stress", "stress.density",

@@ -7,6 +7,20 @@ import warp as wp
 from .base import Stage
 
 
+def bind_material_stage(stage, ctx, body: int, label: str):
+    """Sets what every material stage of one body has: ``ctx``, ``body``, ``name``
+    (``label[body name]``), ``material`` (the body's :class:`wsph.kernels.views.MaterialState`: each
+    body may have its own material) and ``n``, its number of stress particles."""
+    from ..kernels.views import material_view
+
+    stage.ctx = ctx
+    stage.body = body
+    stage.name = f"{label}[{ctx.scene.bodies[body].name}]"
+    stage.material = material_view(ctx.stress, body)
+    a, b = ctx.stress.ranges[body]
+    stage.n = b - a
+
+
 class StrengthStage(Stage):
     """Deviatoric stress of one body: Jaumann-rate elasticity, radial return, flow stress.
 
@@ -16,16 +30,10 @@ class StrengthStage(Stage):
 
     def __init__(self, ctx, body: int):
         from ..kernels import strength as k
-        from ..kernels.views import material_view
 
         self.k = k
         self.kernels = (k.strength_update,)
-        self.ctx = ctx
-        self.body = body
-        self.name = f"strength[{ctx.scene.bodies[body].name}]"
-        self.material = material_view(ctx.stress, body)  # this body's slice: each body has its own material
-        a, b = ctx.stress.ranges[body]
-        self.n = b - a
+        bind_material_stage(self, ctx, body, "strength")
         model = ctx.scene.bodies[body].material.strength
         # the kernel's A, B, n, C, m, T_room, T_melt, rate0, beta/c_v, H of the model (wsph.materials)
         self.params = list(model.kernel_parameters())
