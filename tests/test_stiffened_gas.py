@@ -12,8 +12,10 @@ import numpy as np
 import pytest
 import warp as wp
 
+from helpers import assert_captured_equals_eager
 from wsph.analytic import l1_error, riemann_solution, riemann_star, shock_position
 from wsph.lattice import line_lattice
+from wsph.kernels.views import MaterialState, view_of_arrays
 from wsph.materials import StiffenedGas
 from wsph.materials.stiffened_gas import stiffened_gas_state
 from wsph.scene import Body, ReflectingPlane, ScalarViscosity, Scene, SceneError
@@ -30,9 +32,9 @@ def test_state_kernel_matches_formulas():
     n = len(rho)
     p, c, sig = (wp.zeros(n, dtype=wp.float64, device="cpu"), wp.zeros(n, dtype=wp.float64, device="cpu"),
                  wp.zeros(n, dtype=wp.mat33d, device="cpu"))
-    wp.launch(stiffened_gas_state, dim=n, device="cpu",
-              inputs=[wp.array(rho, dtype=wp.float64, device="cpu"), wp.array(e, dtype=wp.float64, device="cpu"),
-                      water.gamma, water.p_inf, 1e-12, p, c, sig])
+    body = view_of_arrays(MaterialState, density=wp.array(rho, dtype=wp.float64, device="cpu"),
+                          energy=wp.array(e, dtype=wp.float64, device="cpu"), pressure=p, sound_speed=c, stress=sig)
+    wp.launch(stiffened_gas_state, dim=n, device="cpu", inputs=[body, water.gamma, water.p_inf, 1e-12])
     np.testing.assert_allclose(p.numpy(), water.pressure(rho, e), rtol=1e-14)
     np.testing.assert_allclose(c.numpy() ** 2, water.sound_speed_squared(rho, e), rtol=1e-13)
     np.testing.assert_allclose(sig.numpy()[:, 0, 0], -p.numpy(), rtol=0)
@@ -161,13 +163,4 @@ def test_water_shock_tube_against_exact_solution():
 
 
 def test_captured_step_equals_eager_bit_for_bit():
-    out = []
-    for capture in (True, False):
-        sim = Simulation(water_tube(100), device="cpu", capture=capture)
-        sim.advance(60)
-        out.append((sim.fields(), sim.clock.numpy()))
-    (a, clock_a), (b, clock_b) = out
-    assert clock_a[0] > 0 and np.array_equal(clock_a, clock_b)
-    for group in a:
-        for name in a[group]:
-            assert np.array_equal(a[group][name], b[group][name]), f"{group}.{name} differs"
+    assert_captured_equals_eager(lambda: water_tube(100), 60)

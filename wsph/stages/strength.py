@@ -4,7 +4,21 @@ from __future__ import annotations
 
 import warp as wp
 
-from .base import Stage, _body_views
+from .base import Stage
+
+
+def bind_material_stage(stage, ctx, body: int, label: str):
+    """Sets what every material stage of one body has: ``ctx``, ``body``, ``name``
+    (``label[body name]``), ``material`` (the body's :class:`wsph.kernels.views.MaterialState`: each
+    body may have its own material) and ``n``, its number of stress particles."""
+    from ..kernels.views import material_view
+
+    stage.ctx = ctx
+    stage.body = body
+    stage.name = f"{label}[{ctx.scene.bodies[body].name}]"
+    stage.material = material_view(ctx.stress, body)
+    a, b = ctx.stress.ranges[body]
+    stage.n = b - a
 
 
 class StrengthStage(Stage):
@@ -19,17 +33,12 @@ class StrengthStage(Stage):
 
         self.k = k
         self.kernels = (k.strength_update,)
-        self.ctx = ctx
-        self.body = body
-        self.name = f"strength[{ctx.scene.bodies[body].name}]"
-        self.views = _body_views(ctx, body, ("velocity_gradient", "density", "density_old", "deviatoric_stress",
-                                             "plastic_strain", "plastic_work", "deviatoric_work"))
-        a, b = ctx.stress.ranges[body]
-        self.n = b - a
+        bind_material_stage(self, ctx, body, "strength")
         model = ctx.scene.bodies[body].material.strength
         # the kernel's A, B, n, C, m, T_room, T_melt, rate0, beta/c_v, H of the model (wsph.materials)
         self.params = list(model.kernel_parameters())
         self.params = [float(model.shear_modulus)] + [float(p) for p in self.params]
+        self.model = k.flow_model(self.params[0], self.params[1:])
         self.reads = ("run.clock", "stress.velocity_gradient", "stress.density", "stress.density_old",
                       "stress.deviatoric_stress", "stress.plastic_strain", "stress.plastic_work")
         self.writes = ("stress.deviatoric_stress", "stress.plastic_strain", "stress.plastic_work",
@@ -39,7 +48,5 @@ class StrengthStage(Stage):
         pass  # S, eps_p and W_p start at zero (allocated so)
 
     def launch(self):
-        v, ctx = self.views, self.ctx
-        wp.launch(self.k.strength_update, dim=self.n, device=ctx.device,
-                  inputs=[ctx.clock, v["velocity_gradient"], v["density"], v["density_old"]] + self.params
-                  + [v["deviatoric_stress"], v["plastic_strain"], v["plastic_work"], v["deviatoric_work"]])
+        wp.launch(self.k.strength_update, dim=self.n, device=self.ctx.device,
+                  inputs=[self.ctx.clock, self.material, self.model])
