@@ -31,9 +31,3 @@ class Stage:
 
     def initialise(self) -> None:
         """Once at t = 0, after the neighbour lists are built (default: nothing)."""
-
-
-def _body_views(ctx, body: int, names) -> dict:
-    """Views of one body's slice of stress-particle arrays (each body has its own material)."""
-    a, b = ctx.stress.ranges[body]
-    return {f: getattr(ctx.stress, f)[a:b] for f in names}
