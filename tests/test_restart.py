@@ -214,6 +214,20 @@ def test_changed_controls_are_reported(good_file):
     assert changed == ["cfl: 0.5 -> 0.25"]
 
 
+def test_changed_boundary_condition_is_reported(good_file):
+    """The file records every condition with its parameters (``describe()``): a restart under a
+    different inflow speed at the outer boundary is a different run and says so."""
+    import dataclasses
+
+    scene = noh_scene(40)
+    outer = scene.boundary_conditions[-1]
+    scene.boundary_conditions[-1] = dataclasses.replace(outer, velocity=(-2.0, 0.0, 0.0))
+    changed = Simulation(scene, device="cpu").restore(good_file)
+    assert len(changed) == 1 and changed[0].startswith("conditions: ")
+    assert "-1.0" in changed[0] and "-2.0" in changed[0]
+    assert Simulation(noh_scene(40), device="cpu").restore(good_file) == []
+
+
 @pytest.mark.parametrize("text,expect", [("0.5", ("time", 0.5)), ("200steps", ("steps", 200))])
 def test_checkpoint_cadence_flag(text, expect):
     assert checkpoint_cadence(text) == expect

@@ -59,7 +59,8 @@ class RestartError(ValueError):
 
 
 def scene_controls(scene) -> dict:
-    """The scene's scalar controls, compared on restart (a change there changes the run)."""
+    """The scene's controls, materials and boundary conditions, compared on restart (a change
+    there changes the run: :func:`read_checkpoint` lists it in ``controls_changed``)."""
     out = {}
     for key in ("cfl", "dt_growth", "dt_max", "fixed_dt", "dt_collapse", "max_volume_change", "support_scale",
                 "boundary_support_scale", "energy_floor", "sound_speed_floor", "momentum", "domain_margin",
@@ -70,6 +71,8 @@ def scene_controls(scene) -> dict:
     out["viscosity"] = None if visc is None else [type(visc).__name__] + [None if v is None else float(v)
                                                                         for v in vars(visc).values()]
     out["materials"] = [[type(b.material).__name__] + [v for v in vars(b.material).values()] for b in scene.bodies]
+    # the boundary conditions with their parameters: a restart under changed conditions is reported
+    out["conditions"] = [bc.describe() for bc in scene.boundary_conditions]
     return out
 
 
