@@ -179,6 +179,8 @@ class DistributedRun:
             old = self.exchanger
             self.seconds["exchange"] += old.seconds
             self.bytes_sent = getattr(self, "bytes_sent", 0) + old.bytes_sent
+            self.refreshes_done = getattr(self, "refreshes_done", 0) + old.refreshes
+            self.messages_sent = getattr(self, "messages_sent", 0) + old.messages
         self.exchanger = Exchanger(self.comm, self.plan, arrays)
         # which of those arrays each stage reads and writes (declared, checked against a dry
         # run of its launches: wsph.parallel.access); all ghost values are exact copies right
@@ -449,11 +451,22 @@ class DistributedRun:
         result.parallel = self.report()
         return result
 
+    def exchange_totals(self) -> dict:
+        """This rank's ghost refreshes since the start (every exchanger of every rebuild):
+        ``seconds`` in refreshes, ``bytes`` and ``messages`` sent, ``refreshes`` done."""
+        ex = self.exchanger
+        return {"seconds": self.seconds["exchange"] + ex.seconds,
+                "bytes": getattr(self, "bytes_sent", 0) + ex.bytes_sent,
+                "messages": getattr(self, "messages_sent", 0) + ex.messages,
+                "refreshes": getattr(self, "refreshes_done", 0) + ex.refreshes}
+
     def report(self) -> dict:
         """Per-rank particle counts, ghost fractions and times (every rank gets all ranks')."""
         mine = {"rank": self.rank, "device": self.local_device,
                 "seconds": dict(self.seconds, exchange=self.seconds["exchange"] + self.exchanger.seconds),
-                "bytes_sent": getattr(self, "bytes_sent", 0) + self.exchanger.bytes_sent}
+                "bytes_sent": getattr(self, "bytes_sent", 0) + self.exchanger.bytes_sent,
+                "refreshes": self.exchange_totals()["refreshes"], "messages": self.exchange_totals()["messages"],
+                "neighbour_ranks": len(self.plan.neighbours)}
         everyone = self.comm.allgather(mine)
         for entry, counts in zip(everyone, self.plan.summary()):
             entry.update(counts)
