@@ -81,3 +81,59 @@ def test_floor_counts_match_a_brute_force_count():
                         sim.stress.radius_scale.numpy() * sim.stress.spacing.numpy()])
     d2 = ((x[:, None, :] - x[None, :, :]) ** 2).sum(axis=2)
     assert math.isclose(floor["floor_mean_neighbors"], float((d2 <= r[:, None] ** 2).sum(axis=1).mean()))
+
+
+# ---------------------------------------------------------------- wsph bench --ranks (MPI)
+def _has_mpi():
+    try:
+        import mpi4py  # noqa: F401
+    except ImportError:
+        return False
+    return bench.find_mpiexec() is not None
+
+
+@pytest.mark.skipif(not _has_mpi(), reason="mpi4py / mpiexec not installed (pip install -e '.[mpi]')")
+def test_bench_ranks_prints_both_rows_with_finite_numbers(tmp_path, capsys):
+    code = main(["bench", "--ranks", "1", "2", "--sizes", "600", "--steps", "3", "--warmup", "1", "--timeout", "120",
+                 "--output", str(tmp_path)])
+    assert code == 0
+    out = capsys.readouterr().out
+    lines = out.splitlines()
+    head = next(i for i, l in enumerate(lines) if l.split()[:2] == ["ranks", "particles"])
+    rows = [l.split() for l in lines[head + 1:head + 3]]
+    assert [r[0] for r in rows] == ["1", "2"]
+    report = json.loads((tmp_path / "bench_ranks.json").read_text())
+    one, two = report["tables"][0]["rows"]
+    for row in (one, two):
+        for key in ("step_s", "efficiency", "exchange_share", "ghost_fraction", "bytes_per_step"):
+            assert math.isfinite(row[key]), key
+    assert one["efficiency"] == 1.0 and one["ghost_fraction"] == 0.0 and one["bytes_per_step"] == 0
+    assert two["step_s"] > 0 and 0 < two["exchange_share"] < 1 and 0 < two["ghost_fraction"] < 1
+    # every rank's owned particles add up to the scene; each ghost receives whole float64 and int32
+    # values (a multiple of 4 bytes per ghost and refresh, at least one per step)
+    assert sum(r["owned"] for r in two["per_rank"]) == two["particles"]
+    assert sum(r["bytes"] for r in two["per_rank"]) % 4 == 0 and two["bytes_per_ghost_step"] >= 4
+    model = report["model"]
+    assert [r["gpus"] for r in model["rows"]] == [1, 2, 4, 8, 16, 32, 64]
+    assert model["rows"][0]["present"]["efficiency"] == 1.0
+    assert all(0 < r["target"]["efficiency"] <= 1 and 0 < r["present"]["efficiency"] <= 1 for r in model["rows"])
+    assert "model inputs:" in out
+
+
+def test_rank_model_ghost_cells_of_a_cube():
+    from wsph.parallel.scaling import cube_ghosts, rcb_grid
+
+    assert rcb_grid(8) == (2, 2, 2) and rcb_grid(64) == (4, 4, 4) and rcb_grid(2) == (2, 1, 1)
+    assert cube_ghosts(10, 1, 1) == 0
+    assert cube_ghosts(10, 1, 2) == 100  # one face: a layer of 10 x 10 cells
+    assert cube_ghosts(10, 1, 8) == 11**3 - 1000  # three faces, their edges and the corner
+    assert cube_ghosts(10, 1, 64) == 12**3 - 1000  # an interior rank: all six faces
+    with pytest.raises(ValueError, match="power of two"):
+        rcb_grid(3)
+
+
+def test_bench_ranks_bad_input_names_the_field():
+    with pytest.raises(ValueError, match="scaling"):
+        bench.run_rank_bench(ranks=[1, 2], scaling="sideways", output=None, echo=False)
+    with pytest.raises(ValueError, match="ranks"):
+        bench.run_rank_bench(ranks=[0], output=None, echo=False)

@@ -333,3 +333,160 @@ def _write(output: str, report: dict):
     with open(path + ".tmp", "w") as f:
         json.dump(report, f, indent=2, default=float)
     os.replace(path + ".tmp", path)
+
+
+# --------------------------------------------------------------------------- wsph bench --ranks
+def find_mpiexec() -> str | None:
+    """``mpiexec`` beside this Python (the MPICH wheel of the ``mpi`` extra), else on PATH."""
+    import shutil
+    import sys
+
+    beside = os.path.join(os.path.dirname(sys.executable), "mpiexec")
+    return beside if os.access(beside, os.X_OK) else shutil.which("mpiexec")
+
+
+def resolution_for(scene: str, total: float, scene_args=()) -> tuple[int, int]:
+    """The ``--resolution`` of ``scene`` whose motion + stress count is closest to ``total``;
+    returns (resolution, particles). Builds the scene (no kernels) at a few resolutions."""
+    from .parallel.scaling import scene_particles
+    from .runner import make_parser, scene_module
+
+    module = scene_module(scene)
+
+    def count(res):
+        return scene_particles(module.build(make_parser(module).parse_args([*scene_args, "--resolution", str(res)])))
+
+    r0 = 8
+    dim = module.build(make_parser(module).parse_args([*scene_args, "--resolution", str(r0)])).dim
+    guess = max(int(round(r0 * (total / count(r0)) ** (1.0 / dim))), 2)
+    best = min((abs(count(r) - total), r) for r in range(max(guess - 1, 2), guess + 2))
+    return best[1], count(best[1])
+
+
+def rank_row(result: dict, ranks: int) -> dict:
+    """One table row from a worker's JSON: the slowest rank's step, mean and max over ranks."""
+    per = result["per_rank"]
+    ghosts = sum(r["ghosts"] for r in per)
+    slow = max(per, key=lambda r: r["step_s"])
+    return {"ranks": ranks, "particles": result["particles"], "particles_per_rank": result["particles"] / ranks,
+            "step_s": result["step_s"], "captured_step_s": result.get("captured_step_s"),
+            "exchange_share": slow["exchange_s"] / slow["step_s"] if slow["step_s"] > 0 else 0.0,
+            "max_exchange_share": max(r["exchange_s"] / r["step_s"] for r in per),
+            "ghost_fraction": ghosts / (ghosts + result["particles"]),
+            "max_ghost_fraction": max(r["ghost_fraction"] for r in per),
+            "bytes_per_step": max(r["bytes"] for r in per),
+            "bytes_per_ghost_step": sum(r["bytes"] for r in per) / ghosts if ghosts else 0.0,
+            "refreshes_per_step": max(r["refreshes"] for r in per),
+            "gather_share": slow["gather_s"] / slow["step_s"] if slow["step_s"] > 0 else 0.0,
+            "halo_cells": result["halo_cm"] / result["spacing_cm"] if "halo_cm" in result else None,
+            "dynamic_bytes_per_particle": result.get("dynamic_bytes_per_particle"),
+            "per_rank": per}
+
+
+def format_rank_table(rows: list[dict], scaling: str) -> str:
+    head = (f"{'ranks':>5} {'particles':>9} {'per rank':>9} {'step [ms]':>10} {'efficiency':>10} "
+            f"{'exchange':>8} {'ghosts':>7} {'kB/step':>8} {'B/ghost/step':>12} {'refreshes':>9}")
+    lines = [head]
+    for r in rows:
+        eff = f"{100 * r['efficiency']:9.0f}%" if r.get("efficiency") is not None else f"{'-':>10}"
+        lines.append(f"{r['ranks']:5d} {r['particles']:9d} {r['particles_per_rank']:9.0f} {1e3 * r['step_s']:10.2f} {eff} "
+                     f"{100 * r['exchange_share']:7.0f}% {100 * r['ghost_fraction']:6.0f}% "
+                     f"{r['bytes_per_step'] / 1e3:8.0f} {r['bytes_per_ghost_step']:12.0f} {r['refreshes_per_step']:9.0f}")
+    return "\n".join(lines)
+
+
+def run_rank_bench(ranks=(1, 2), scene="noh_3d", sizes=None, scaling="weak", steps=20, warmup=5,
+                   timeout=600.0, scene_args=(), depth=3.0, captured=False, model_step_ms=45.88,
+                   output=os.path.join("runs", "bench"), echo=True) -> dict:
+    """``wsph bench --ranks``: for each size and rank count, ``mpiexec -n N python -m
+    wsph.parallel.scaling`` (a subprocess with ``timeout`` [s]); a table per size and the
+    weak-scaling model from the measured exchange volume. ``sizes``: particles per rank
+    (weak) or in all (strong). Writes ``output/bench_ranks.json``."""
+    import subprocess
+    import sys
+    import tempfile
+
+    from .parallel.scaling import format_model, weak_model
+
+    ranks = [int(n) for n in ranks]
+    if not ranks or min(ranks) < 1:
+        raise ValueError(f"ranks: expected rank counts >= 1 (got {ranks})")
+    if scaling not in ("weak", "strong"):
+        raise ValueError(f"scaling: expected 'weak' or 'strong' (got {scaling!r})")
+    if steps < 1:
+        raise ValueError(f"steps: expected an integer >= 1 (got {steps})")
+    if warmup < 0:
+        raise ValueError(f"warmup: expected an integer >= 0 (got {warmup})")
+    sizes = list(sizes or ([1e4] if scaling == "weak" else [2e4]))
+    for s in sizes:
+        if not (16 <= s < float("inf")):
+            raise ValueError(f"sizes: each size must be at least 16 particles (got {s:g})")
+    mpiexec = find_mpiexec()
+    if mpiexec is None:
+        raise ValueError("ranks: no mpiexec found (pip install -e '.[mpi]')")
+    report = {"benchmark": f"{scene} on 1..{max(ranks)} MPI ranks, CPU", "scaling": scaling, "steps": steps,
+              "warmup": warmup, "scene_args": list(scene_args), "machine": machine_description("cpu"),
+              "tables": []}
+    if echo:
+        print(f"wsph bench --ranks {' '.join(map(str, ranks))}: {scene}, {scaling} scaling, {steps} timed steps "
+              f"after {warmup}, {report['machine']}", flush=True)
+    env = dict(os.environ)
+    env.pop("WSPH_NO_MPI", None)
+    for size in sizes:
+        rows = []
+        for n in ranks:
+            total = size * n if scaling == "weak" else size
+            resolution, count = resolution_for(scene, total, scene_args)
+            with tempfile.TemporaryDirectory() as tmp:
+                path = os.path.join(tmp, "r.json")
+                cmd = [mpiexec, "-n", str(n), sys.executable, "-m", "wsph.parallel.scaling", scene,
+                       "--steps", str(steps), "--warmup", str(warmup), "--depth", str(depth), "--json", path]
+                if captured and n == 1:
+                    cmd.append("--captured")
+                cmd += ["--", *scene_args, "--resolution", str(resolution)]
+                start = time.perf_counter()
+                try:
+                    done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+                except subprocess.TimeoutExpired:
+                    raise RuntimeError(f"ranks: {n} ranks of {scene} --resolution {resolution} ran past "
+                                       f"{timeout:g} s") from None
+                if done.returncode != 0 or not os.path.exists(path):
+                    raise RuntimeError(f"ranks: {n} ranks of {scene} --resolution {resolution} failed "
+                                       f"(exit {done.returncode}): {(done.stderr or done.stdout)[-2000:]}")
+                with open(path) as f:
+                    result = json.load(f)
+            row = rank_row(result, n)
+            row.update(resolution=resolution, wall_s=time.perf_counter() - start)
+            rows.append(row)
+        base = rows[0] if rows[0]["ranks"] == 1 else None
+        for r in rows:
+            if base is None:
+                r["efficiency"] = None
+            elif scaling == "weak":
+                r["efficiency"] = base["step_s"] / r["step_s"]
+            else:
+                r["efficiency"] = base["step_s"] / (r["ranks"] * r["step_s"])
+        table = {"size": size, "rows": rows}
+        report["tables"].append(table)
+        if echo:
+            print(f"{scaling} scaling, {size:g} particles {'per rank' if scaling == 'weak' else 'in all'}:")
+            print(format_rank_table(rows, scaling), flush=True)
+            if base is not None and base.get("captured_step_s"):
+                print(f"  (one rank, captured graph: {1e3 * base['captured_step_s']:.2f} ms per step)")
+    measured = [r for t in report["tables"] for r in t["rows"] if r["ranks"] > 1 and r["bytes_per_ghost_step"] > 0]
+    if measured:
+        src = max(measured, key=lambda r: (r["ranks"], r["particles"]))
+        report["model"] = weak_model(src["bytes_per_ghost_step"], src["refreshes_per_step"], src["halo_cells"],
+                                     src["dynamic_bytes_per_particle"], step_s=1e-3 * model_step_ms)
+        report["model"]["inputs"]["measured_on"] = {"ranks": src["ranks"], "particles": src["particles"]}
+        if echo:
+            print(f"weak-scaling model (inputs from {src['ranks']} ranks, {src['particles']} particles):")
+            print(format_model(report["model"]))
+    if output:
+        os.makedirs(output, exist_ok=True)
+        path = os.path.join(output, "bench_ranks.json")
+        with open(path, "w") as f:
+            json.dump(report, f, indent=2, default=float)
+        if echo:
+            print(f"wrote {path}")
+    return report

@@ -95,8 +95,20 @@ def bench(args, rest, parser) -> int:
 
     if rest:
         parser.error(f"unrecognized arguments: {' '.join(rest)}")
+    if args.ranks:
+        from .bench import run_rank_bench
+
+        try:
+            run_rank_bench(ranks=args.ranks, scene=args.scene, sizes=args.sizes, scaling=args.scaling,
+                           steps=args.steps or 20, warmup=args.warmup if args.warmup is not None else 5,
+                           timeout=args.timeout, depth=args.depth, captured=args.captured,
+                           model_step_ms=args.model_step_ms, output=args.output)
+        except (ValueError, RuntimeError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        return 0
     try:
-        run_bench(sizes=args.sizes, device=args.device, steps=args.steps, warmup=args.warmup,
+        run_bench(sizes=args.sizes, device=args.device, steps=args.steps, warmup=3 if args.warmup is None else args.warmup,
                   neighbor_search=args.neighbor_search, profile=args.profile, profile_steps=args.profile_steps,
                   compare=not args.no_compare, hop_reach=args.hop_reach, output=args.output)
     except (DeviceError, ValueError) as exc:
@@ -158,7 +170,7 @@ def command_parser():
                          "1e5 3e5 1e6 4e6 8e6 on CUDA)")
     bn.add_argument("--device", default="cpu")
     bn.add_argument("--steps", type=int, default=None, help="timed steps per size (default 10 CPU, 100 CUDA)")
-    bn.add_argument("--warmup", type=int, default=3, help="untimed steps after set-up (default 3)")
+    bn.add_argument("--warmup", type=int, default=None, help="untimed steps after set-up (default 3; --ranks 5)")
     bn.add_argument("--neighbor-search", default="hash_grid", choices=["hash_grid", "refresh"],
                     help="how the timed steps build their lists (default hash_grid)")
     bn.add_argument("--profile", action="store_true", help="per-stage times (eager, synchronised)")
@@ -167,6 +179,16 @@ def command_parser():
     bn.add_argument("--hop-reach", type=Real(), default=None,
                     help="refresh: first two hops within this many spacings (<= 0: the full three hops)")
     bn.add_argument("--output", default=os.path.join("runs", "bench"))
+    bn.add_argument("--ranks", type=int, nargs="+", default=None,
+                    help="scaling over MPI ranks instead: run --scene under mpiexec -n N for each N (CPU)")
+    bn.add_argument("--scene", default="noh_3d", help="--ranks: the scene (default noh_3d)")
+    bn.add_argument("--scaling", default="weak", choices=["weak", "strong"],
+                    help="--ranks: --sizes are particles per rank (weak) or in all (strong)")
+    bn.add_argument("--timeout", type=float, default=600.0, help="--ranks: seconds per mpiexec run")
+    bn.add_argument("--depth", type=float, default=3.0, help="--ranks: halo depth in search radii")
+    bn.add_argument("--captured", action="store_true", help="--ranks: also time one rank with the captured graph")
+    bn.add_argument("--model-step-ms", type=float, default=45.88,
+                    help="--ranks: one-GPU step [ms] at 4e6 particles for the model (default: docs/benchmarks.md, H200)")
     dc = sub.add_parser("device-check", help="run a scene stage by stage on two devices: where do they part?")
     dc.add_argument("scene")
     dc.add_argument("--devices", nargs="+", default=["cpu", "cuda:0"],
