@@ -79,7 +79,7 @@ def weak_model(bytes_per_ghost_step: float, refreshes_per_step: float, halo_cell
     the refreshed arrays (owned + ghosts) device -> host -> device over PCIe and sends host
     buffers (NVLink-speed peer copies are not used: host MPI within a node is taken at the
     PCIe figure, InfiniBand across nodes); every ``cadence`` steps every rank all-gathers the
-    dynamic arrays of all particles (over InfiniBand once there is more than one node). Target
+    dynamic arrays of all particles (taken at the InfiniBand figure, within a node too). Target
     version: halo of ``target_halo_cells``, ghost values packed on the device and sent by
     GPU-aware MPI (NVLink within a node, InfiniBand across), stages over owned particles only,
     no global gather (only the dt reduction, a log2(P)-deep allreduce).
@@ -147,6 +147,9 @@ def format_model(model: dict) -> str:
             f"{1e3 * a['gather_s']:7.2f} {1e3 * a['step_s']:7.2f} {100 * a['efficiency']:4.0f}% | "
             f"{100 * r['target_ghost_fraction']:13.1f}% {1e3 * b['send_s']:7.2f} {1e3 * b['step_s']:7.2f} "
             f"{100 * b['efficiency']:4.0f}%")
+    last = model["rows"][-1]
+    lines.append(f"present version at {last['gpus']} GPUs: every rank's template (the global state on the host) "
+                 f"holds {last['template_host_bytes'] / 1e9:.0f} GB")
     return "\n".join(lines)
 
 
