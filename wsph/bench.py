@@ -402,25 +402,9 @@ def run_rank_bench(ranks=(1, 2), scene="noh_3d", sizes=None, scaling="weak", ste
     wsph.parallel.scaling`` (a subprocess with ``timeout`` [s]); a table per size and the
     weak-scaling model from the measured exchange volume. ``sizes``: particles per rank
     (weak) or in all (strong). Writes ``output/bench_ranks.json``."""
-    import subprocess
-    import sys
-    import tempfile
-
     from .parallel.scaling import format_model, weak_model
 
-    ranks = [int(n) for n in ranks]
-    if not ranks or min(ranks) < 1:
-        raise ValueError(f"ranks: expected rank counts >= 1 (got {ranks})")
-    if scaling not in ("weak", "strong"):
-        raise ValueError(f"scaling: expected 'weak' or 'strong' (got {scaling!r})")
-    if steps < 1:
-        raise ValueError(f"steps: expected an integer >= 1 (got {steps})")
-    if warmup < 0:
-        raise ValueError(f"warmup: expected an integer >= 0 (got {warmup})")
-    sizes = list(sizes or ([1e4] if scaling == "weak" else [2e4]))
-    for s in sizes:
-        if not (16 <= s < float("inf")):
-            raise ValueError(f"sizes: each size must be at least 16 particles (got {s:g})")
+    ranks, sizes = _checked_rank_bench(ranks, scaling, steps, warmup, sizes)
     mpiexec = find_mpiexec()
     if mpiexec is None:
         raise ValueError("ranks: no mpiexec found (pip install -e '.[mpi]')")
@@ -437,35 +421,18 @@ def run_rank_bench(ranks=(1, 2), scene="noh_3d", sizes=None, scaling="weak", ste
         for n in ranks:
             total = size * n if scaling == "weak" else size
             resolution, count = resolution_for(scene, total, scene_args)
-            with tempfile.TemporaryDirectory() as tmp:
-                path = os.path.join(tmp, "r.json")
-                cmd = [mpiexec, "-n", str(n), sys.executable, "-m", "wsph.parallel.scaling", scene,
-                       "--steps", str(steps), "--warmup", str(warmup), "--depth", str(depth), "--json", path]
-                if captured and n == 1:
-                    cmd.append("--captured")
-                cmd += ["--", *scene_args, "--resolution", str(resolution)]
-                start = time.perf_counter()
-                try:
-                    done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
-                except subprocess.TimeoutExpired:
-                    raise RuntimeError(f"ranks: {n} ranks of {scene} --resolution {resolution} ran past "
-                                       f"{timeout:g} s") from None
-                if done.returncode != 0 or not os.path.exists(path):
-                    raise RuntimeError(f"ranks: {n} ranks of {scene} --resolution {resolution} failed "
-                                       f"(exit {done.returncode}): {(done.stderr or done.stdout)[-2000:]}")
-                with open(path) as f:
-                    result = json.load(f)
+            start = time.perf_counter()
+            options = ["--steps", str(steps), "--warmup", str(warmup), "--depth", str(depth)]
+            options += ["--captured"] if captured and n == 1 else []
+            result = _run_ranks(mpiexec, n, scene, options, [*scene_args, "--resolution", str(resolution)],
+                                timeout, env)
             row = rank_row(result, n)
             row.update(resolution=resolution, wall_s=time.perf_counter() - start)
             rows.append(row)
         base = rows[0] if rows[0]["ranks"] == 1 else None
-        for r in rows:
-            if base is None:
-                r["efficiency"] = None
-            elif scaling == "weak":
-                r["efficiency"] = base["step_s"] / r["step_s"]
-            else:
-                r["efficiency"] = base["step_s"] / (r["ranks"] * r["step_s"])
+        for r in rows:  # weak: t1 / tN; strong: t1 / (N tN)
+            r["efficiency"] = None if base is None else \
+                base["step_s"] / (r["step_s"] * (1 if scaling == "weak" else r["ranks"]))
         table = {"size": size, "rows": rows}
         report["tables"].append(table)
         if echo:
@@ -490,3 +457,42 @@ def run_rank_bench(ranks=(1, 2), scene="noh_3d", sizes=None, scaling="weak", ste
         if echo:
             print(f"wrote {path}")
     return report
+
+
+def _checked_rank_bench(ranks, scaling, steps, warmup, sizes):
+    """The rank counts and sizes of ``wsph bench --ranks``; ValueError naming a bad argument."""
+    ranks = [int(n) for n in ranks]
+    if not ranks or min(ranks) < 1:
+        raise ValueError(f"ranks: expected rank counts >= 1 (got {ranks})")
+    if scaling not in ("weak", "strong"):
+        raise ValueError(f"scaling: expected 'weak' or 'strong' (got {scaling!r})")
+    if steps < 1:
+        raise ValueError(f"steps: expected an integer >= 1 (got {steps})")
+    if warmup < 0:
+        raise ValueError(f"warmup: expected an integer >= 0 (got {warmup})")
+    sizes = list(sizes or ([1e4] if scaling == "weak" else [2e4]))
+    for s in sizes:
+        if not (16 <= s < float("inf")):
+            raise ValueError(f"sizes: each size must be at least 16 particles (got {s:g})")
+    return ranks, sizes
+
+
+def _run_ranks(mpiexec, n, scene, options, scene_words, timeout, env) -> dict:
+    """One ``mpiexec -n N python -m wsph.parallel.scaling`` run (``timeout`` [s]): its JSON result."""
+    import subprocess
+    import sys
+    import tempfile
+
+    what = f"ranks: {n} ranks of {scene} {' '.join(scene_words)}"
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "r.json")
+        cmd = [mpiexec, "-n", str(n), sys.executable, "-m", "wsph.parallel.scaling", scene, *options,
+               "--json", path, "--", *scene_words]
+        try:
+            done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+        except subprocess.TimeoutExpired:
+            raise RuntimeError(f"{what} ran past {timeout:g} s") from None
+        if done.returncode != 0 or not os.path.exists(path):
+            raise RuntimeError(f"{what} failed (exit {done.returncode}): {(done.stderr or done.stdout)[-2000:]}")
+        with open(path) as f:
+            return json.load(f)

@@ -145,25 +145,8 @@ def run_help(scene: str | None) -> str:
     return common.format_help()
 
 
-def command_parser():
-    """The ``wsph`` parser with every subcommand; returns ``(parser, subparsers by name)``."""
-    parser = Parser(prog="wsph", description="staggered meshless particle hydrocode (Warp)")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    sub.add_parser("list", help="list the bundled scenes")
-    run = sub.add_parser("run", help="run a scene (flags after the name go to the scene)", add_help=False)
-    run.add_argument("scene", nargs="?")
-    st = sub.add_parser("study", help="resolution ladder: error against run time")
-    st.add_argument("scene")
-    st.add_argument("--resolutions", type=Int(min=1), nargs="+", required=True,
-                    help="the --resolution of each run (checked against the scene's own range)")
-    st.add_argument("--output", default=None)
-    stress = sub.add_parser("stress-test", help="stiff, extreme and near-vacuum cases: stable or a clear error")
-    stress.add_argument("--quick", action="store_true", help="reduced sizes (the ones the test suite runs)")
-    stress.add_argument("--cases", nargs="+", default=None, help="run only these cases (default: all)")
-    stress.add_argument("--device", default="cpu")
-    stress.add_argument("--output", default=os.path.join("runs", "stress_test"))
-    stress.add_argument("--list", action="store_true", help="list the cases and exit")
-    bn = sub.add_parser("bench", help="3D Noh throughput ladder: step time, particle-steps/s, memory, floor")
+def _add_bench_arguments(bn):
+    """The flags of ``wsph bench`` (the throughput ladder, and ``--ranks`` scaling over MPI)."""
     # bench checks its numbers itself (run_bench: "error: sizes: ..."), before any kernel loads
     bn.add_argument("--sizes", type=float, nargs="+", default=None,
                     help="approximate total particle counts, each >= 16 (default: 1e4 3e4 1e5 on the CPU, "
@@ -189,6 +172,28 @@ def command_parser():
     bn.add_argument("--captured", action="store_true", help="--ranks: also time one rank with the captured graph")
     bn.add_argument("--model-step-ms", type=float, default=45.88,
                     help="--ranks: one-GPU step [ms] at 4e6 particles for the model (default: docs/benchmarks.md, H200)")
+
+
+def command_parser():
+    """The ``wsph`` parser with every subcommand; returns ``(parser, subparsers by name)``."""
+    parser = Parser(prog="wsph", description="staggered meshless particle hydrocode (Warp)")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    sub.add_parser("list", help="list the bundled scenes")
+    run = sub.add_parser("run", help="run a scene (flags after the name go to the scene)", add_help=False)
+    run.add_argument("scene", nargs="?")
+    st = sub.add_parser("study", help="resolution ladder: error against run time")
+    st.add_argument("scene")
+    st.add_argument("--resolutions", type=Int(min=1), nargs="+", required=True,
+                    help="the --resolution of each run (checked against the scene's own range)")
+    st.add_argument("--output", default=None)
+    stress = sub.add_parser("stress-test", help="stiff, extreme and near-vacuum cases: stable or a clear error")
+    stress.add_argument("--quick", action="store_true", help="reduced sizes (the ones the test suite runs)")
+    stress.add_argument("--cases", nargs="+", default=None, help="run only these cases (default: all)")
+    stress.add_argument("--device", default="cpu")
+    stress.add_argument("--output", default=os.path.join("runs", "stress_test"))
+    stress.add_argument("--list", action="store_true", help="list the cases and exit")
+    bn = sub.add_parser("bench", help="3D Noh throughput ladder: step time, particle-steps/s, memory, floor")
+    _add_bench_arguments(bn)
     dc = sub.add_parser("device-check", help="run a scene stage by stage on two devices: where do they part?")
     dc.add_argument("scene")
     dc.add_argument("--devices", nargs="+", default=["cpu", "cuda:0"],

@@ -61,12 +61,8 @@ def single_steps(sim, steps: int):
         sim._keep_good_state()
 
 
-def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    scene_argv = []
-    if "--" in argv:
-        cut = argv.index("--")
-        argv, scene_argv = argv[:cut], argv[cut + 1:]
+def _parser() -> argparse.ArgumentParser:
+    """The flags of ``python -m wsph.parallel.compare`` (scene flags follow ``--``)."""
     parser = argparse.ArgumentParser(prog="python -m wsph.parallel.compare")
     parser.add_argument("scene", nargs="?")
     parser.add_argument("--steps", type=int, default=100)
@@ -81,7 +77,16 @@ def main(argv=None) -> int:
     parser.add_argument("--fail-rank", type=int, default=None, metavar="R",
                         help="rank R raises at its first host check (an error on one rank)")
     parser.add_argument("--diff", nargs=2, default=None, metavar=("REFERENCE", "OTHER"))
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    scene_argv = []
+    if "--" in argv:
+        cut = argv.index("--")
+        argv, scene_argv = argv[:cut], argv[cut + 1:]
+    args = _parser().parse_args(argv)
     if args.diff:
         a, b = (dict(np.load(p)) for p in args.diff)
         diffs = relative_differences(b, a)

@@ -33,7 +33,7 @@ from .decompose import Decomposition
 from .access import stage_access
 from .exchange import Exchanger
 from .local import INDEX_VALUED, STATIC, build_local, catalogue, resolve, template_catalogue
-from .plan import SETS, Plan, nearest_foreign_distance
+from .plan import SETS, Plan, nearest_foreign_distance, search_reach
 
 
 def world():
@@ -479,23 +479,3 @@ def _name(path):
         if isinstance(key, str):
             return key
     return ""
-
-
-def search_reach(sim) -> float:
-    """The largest distance [cm] at which any stage of ``sim`` looks for a partner: the stress
-    particles' search radii (the boundary layer's wider one counts), the hourglass pairs',
-    the contact search and the body keep-out radius."""
-    s, m = sim.stress, sim.motion
-    reach = float(np.max(s.radius_scale.numpy() * s.spacing.numpy())) if s.count else 0.0
-    pair = getattr(sim, "pair_lists", None)
-    if pair is not None:
-        q = pair.query
-        reach = max(reach, float(np.max(q.radius_scale.numpy() * q.spacing.numpy())))
-    contact = getattr(sim, "contact", None)
-    if contact is not None and getattr(contact, "grid", None) is not None:
-        reach = max(reach, float(contact.search_scale * s.spacing.numpy().max()))
-    keep_out = getattr(sim, "body_keep_out", None)
-    if keep_out is not None:
-        reach = max(reach, float(keep_out.radius))
-    reach = max(reach, float(np.max(m.spacing.numpy())) if m.count else 0.0)
-    return reach
