@@ -216,6 +216,20 @@ def print_dry_run(module, args, device, say):
     return info
 
 
+def with_method_flags(scene, args):
+    """``scene`` with ``--method``, ``--energy-scheme``, ``--integration-correction`` applied, validated."""
+    if getattr(args, "method", "default") != "default":
+        from .methods import apply_method
+
+        scene = apply_method(scene, args.method)
+    if getattr(args, "energy_scheme", None) is not None:
+        scene.energy_scheme = args.energy_scheme
+    if getattr(args, "integration_correction", None) is not None:
+        scene.integration_correction = int(args.integration_correction)
+    scene.validate()
+    return scene
+
+
 def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict:
     """Check, build, run, write, analyse and report one scene; returns the report dict.
 
@@ -245,15 +259,7 @@ def execute(module, args, write_outputs: bool = True, echo: bool = True) -> dict
         raise
     except ValueError as exc:  # the scene's own checks (SceneError and lattice errors name the field)
         raise UsageError("scene", str(exc)) from None
-    if getattr(args, "method", "default") != "default":
-        from .methods import apply_method
-
-        scene = apply_method(scene, args.method)
-    if getattr(args, "energy_scheme", None) is not None:
-        scene.energy_scheme = args.energy_scheme
-    if getattr(args, "integration_correction", None) is not None:
-        scene.integration_correction = int(args.integration_correction)
-    scene.validate()
+    scene = with_method_flags(scene, args)
     name = scene.name
     if args.t_end is not None:
         scene.t_end = float(args.t_end)

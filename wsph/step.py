@@ -314,20 +314,11 @@ def scene_from_flags(name: str, argv):
     """The scene ``name`` with its command-line flags ``argv``, as ``wsph run`` builds it (the
     method preset, energy scheme and integration correction applied after the build);
     returns ``(scene, neighbor_search or None)``."""
-    from .runner import make_parser, scene_module
+    from .runner import make_parser, scene_module, with_method_flags
 
     module = scene_module(name)
     args = make_parser(module).parse_args(list(argv))
-    scene = module.build(args)
-    if getattr(args, "method", "default") != "default":
-        from .methods import apply_method
-
-        scene = apply_method(scene, args.method)
-    if getattr(args, "energy_scheme", None) is not None:
-        scene.energy_scheme = args.energy_scheme
-    if getattr(args, "integration_correction", None) is not None:
-        scene.integration_correction = int(args.integration_correction)
-    scene.validate()
+    scene = with_method_flags(module.build(args), args)
     return scene, getattr(args, "neighbor_search", None)
 
 
