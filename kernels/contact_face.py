@@ -121,10 +121,34 @@ def corner_tangent(n: wp.vec3d, n_other: wp.vec3d, other_free: bool, mask: int, 
 
 
 @wp.func
-def half_segment_area(y_i: wp.vec3d, y_j: wp.vec3d, n_hoop: int) -> wp.float64:
+def counted_length(length: wp.float64, spacing: wp.float64) -> wp.float64:
+    """The length [cm] of a face segment that counts towards the face vector: the segment's own
+    ``l`` up to the particle's spacing ``h`` [cm] (its in-plane cell size, which follows the
+    cell's area), and ``h (2 - h / l)`` beyond it: the same value and slope as ``l`` at
+    ``l = h``, and less than ``2 h`` however far the face is stretched.
+
+    Why a bound: a face stretched beyond its particle's cell (the mushroom's rim) would
+    otherwise pass its traction through a face vector ``A / V`` that grows without end. Why this
+    one: the bound sits at the rest state (a segment of the undeformed lattice has ``l = h``),
+    and there a kink is a defect. Round-off stretches some face segments and shortens others;
+    the integration correction's constraint stays solvable only while the face's moment equals
+    the body's volume, which the face vector ``A / V`` satisfies to first order in the change
+    and a bound with a kink at the rest state does not (half of the particles on the other
+    branch). With the earlier ``|e'| = min(A / V, 2 / h)`` round-off grew by 1.12-1.14 per step
+    (docs/contact.md, "Two bodies in contact at rest"). With a bound that has the slope of ``l``
+    at ``l = h`` the first-order change is the unbounded one's.
+    """
+    if length <= spacing:
+        return length
+    return spacing * (wp.float64(2.0) - spacing / length)
+
+
+@wp.func
+def half_segment_area(y_i: wp.vec3d, y_j: wp.vec3d, spacing: wp.float64, n_hoop: int) -> wp.float64:
     """Area [cm^2 per unit depth, planar; cm^2 per radian, RZ] of the half of segment i-j next
-    to ``y_i``: ``l/2`` planar, ``(l/2)(3 r_i + r_j)/4`` in RZ (the integral of r over it)."""
-    half = wp.float64(0.5) * wp.length(y_j - y_i)
+    to ``y_i``: ``l/2`` planar, ``(l/2)(3 r_i + r_j)/4`` in RZ (the integral of r over it), with
+    ``l`` the counted length of :func:`counted_length` (``spacing`` [cm]: particle i's)."""
+    half = wp.float64(0.5) * counted_length(wp.length(y_j - y_i), spacing)
     if n_hoop > 0:
         return half * (wp.float64(3.0) * y_i[0] + y_j[0]) / wp.float64(4.0)
     return half
@@ -138,7 +162,9 @@ def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, 
     velocity is prescribed along the contact normal ``n``.
 
     ``A`` is the particle's share of the contact face, projected on ``n`` (half of the facing
-    segment and, unless it is a corner's free side, half of the other one), ``V`` its volume.
+    segment and, unless it is a corner's free side, half of the other one, each segment
+    counted as :func:`counted_length` says with the particle's ``spacing`` [cm]), ``V`` its
+    volume.
     Why: a prescribed ``v_s`` enters the one-sided fit as ``L = sum w v_a (B d)^T - v_s e^T``, so
     the force the particle passes to the body is ``-V sigma e``; with the MLS ``e`` that is
     ``V |e| = 3/4`` of the face area in 1D and about 0.5-0.6 of it on a 2D face, and the face
@@ -156,14 +182,12 @@ def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, 
     (:func:`contact_detect`). For a body meeting its mirror image the term is zero, so a rigid
     wall and two mirrored bodies still move alike.
     """
-    area = half_segment_area(y_i, y_facing, n_hoop) * wp.max(wp.dot(n_facing, n), wp.float64(0.0))
+    area = half_segment_area(y_i, y_facing, spacing, n_hoop) * wp.max(wp.dot(n_facing, n), wp.float64(0.0))
     if other_counts:
-        area += half_segment_area(y_i, y_other, n_hoop) * wp.max(wp.dot(n_other, n), wp.float64(0.0))
+        area += half_segment_area(y_i, y_other, spacing, n_hoop) * wp.max(wp.dot(n_other, n), wp.float64(0.0))
     if volume <= wp.float64(0.0):
         return wp.vec3d(0.0, 0.0, 0.0)
-    # at most the undeformed half cell's 2/h: a face stretched far beyond its volume (the
-    # mushroom's rim) would otherwise make the face arbitrarily stiff
-    return -wp.min(area / volume, wp.float64(2.0) / spacing) * n
+    return -(area / volume) * n
 
 
 
