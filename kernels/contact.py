@@ -116,14 +116,18 @@ def partner_candidate(i: int, grid: CellGrid, stress: StressSet, contact: Contac
 
 @wp.kernel
 def contact_detect(grid: CellGrid, clock: wp.array(dtype=wp.float64), stress: StressSet, contact: ContactState,
-                   raw: UnprojectedStress, search_scale: wp.float64, tolerance: wp.float64, dim: int, n_hoop: int):
+                   raw: UnprojectedStress, rest_lengths: wp.array(dtype=wp.vec2d), search_scale: wp.float64,
+                   tolerance: wp.float64, dim: int, n_hoop: int):
     """Partner segment, normal, Riemann state and activity of each contact-surface particle.
 
     Outputs per stress particle (fields of ``contact``): ``normal`` (unit, A to B; zero when not
     in contact), ``speed`` [cm/us] the normal velocity to impose, ``partner`` (a, b) the
     contact segment (-1, -1: none; -2, -2: a rigid wall, :func:`.rigid_wall.rigid_wall_detect`),
     ``partner_t``, ``normal_velocities`` (u_A, u_B) [cm/us] of this step before the constraint,
-    ``gap`` [cm] (large when no partner), ``tangent`` and ``face_e``.
+    ``gap`` [cm] (large when no partner), ``tangent`` and ``face_e``. ``rest_lengths[i]`` [cm]:
+    the lengths of ``i``'s two polyline segments (to ``loop_prev``, to ``loop_next``) in its
+    body's lattice where its conditions ask for the face bound ``"lattice"``, else 0
+    (:func:`.contact_face.face_gradient_vector`).
     """
     i = wp.tid()
     if halted(grid.fault):
@@ -165,7 +169,8 @@ def contact_detect(grid: CellGrid, clock: wp.array(dtype=wp.float64), stress: St
     n_b = segment_normal(stress.positions[a], stress.positions[b])
     # A's side of the contact: of i's two segments the one that faces B's segment (at an edge
     # or a corner the other one belongs to the free surface, whose normal must not tilt n)
-    n_a, n_other, y_facing, y_other, other_free = facing_segment(i, yi, -n_b, stress, contact)
+    n_a, n_other, y_facing, y_other, other_free, rest_facing, rest_other = facing_segment(i, yi, -n_b, stress, contact,
+                                                                                          rest_lengths)
     mask = stress.shear_free_mask[i]
     n = free_components(n_a - n_b, mask, dim)
     ln = wp.length(n)
@@ -201,8 +206,8 @@ def contact_detect(grid: CellGrid, clock: wp.array(dtype=wp.float64), stress: St
         # close a gap in this step (half from each side); undo at most tolerance h of overlap
         correction = wp.float64(0.5) * wp.max(g, wp.float64(0.0)) / dt
     contact.normal[i] = n
-    tangent, e_face = face_tangent_and_vector(yi, n, n_a, n_other, y_facing, y_other, other_free, mask, dim,
-                                              stress.mass[i] / stress.density[i], hi, n_hoop)
+    tangent, e_face = face_tangent_and_vector(yi, n, n_a, n_other, y_facing, y_other, other_free, rest_facing,
+                                              rest_other, mask, dim, stress.mass[i] / stress.density[i], hi, n_hoop)
     contact.tangent[i] = tangent
     contact.face_e[i] = e_face
     # the acoustic velocity u* = mean + (s_B - s_A) / (z_A + z_B), its stress term relaxed: it is

@@ -90,19 +90,22 @@ def reset_contact(i: int, contact: ContactState):
 
 
 @wp.func
-def facing_segment(i: int, yi: wp.vec3d, towards: wp.vec3d, stress: StressSet, contact: ContactState):
+def facing_segment(i: int, yi: wp.vec3d, towards: wp.vec3d, stress: StressSet, contact: ContactState,
+                   rest_lengths: wp.array(dtype=wp.vec2d)):
     """2D: of surface particle ``i``'s two polyline segments, the one whose outward normal
     points more along ``towards`` (the partner's direction) is in contact; at an edge or a
     corner the other belongs to the free surface. Returns (outward normal of the facing
     segment, that of the other, the facing and the other neighbour's positions [cm], whether
-    the other segment is a free surface)."""
+    the other segment is a free surface, the facing and the other segment's lengths in the
+    body's lattice [cm] (0: not used), from ``rest_lengths[i]`` = (to ``loop_prev``, to ``loop_next``))."""
     y_prev = stress.positions[contact.loop_prev[i]]
     y_next = stress.positions[contact.loop_next[i]]
     na_prev = segment_normal(y_prev, yi)
     na_next = segment_normal(yi, y_next)
+    rest = rest_lengths[i]
     if wp.dot(na_next, towards) > wp.dot(na_prev, towards):
-        return na_next, na_prev, y_next, y_prev, stress.surface_prev[i] >= 0
-    return na_prev, na_next, y_prev, y_next, stress.surface_next[i] >= 0
+        return na_next, na_prev, y_next, y_prev, stress.surface_prev[i] >= 0, rest[1], rest[0]
+    return na_prev, na_next, y_prev, y_next, stress.surface_next[i] >= 0, rest[0], rest[1]
 
 
 @wp.func
@@ -121,50 +124,51 @@ def corner_tangent(n: wp.vec3d, n_other: wp.vec3d, other_free: bool, mask: int, 
 
 
 @wp.func
-def counted_length(length: wp.float64, spacing: wp.float64) -> wp.float64:
-    """The length [cm] of a face segment that counts towards the face vector: the segment's own
-    ``l`` up to the particle's spacing ``h`` [cm] (its in-plane cell size, which follows the
-    cell's area), and ``h (2 - h / l)`` beyond it: the same value and slope as ``l`` at
-    ``l = h``, and less than ``2 h`` however far the face is stretched.
+def counted_length(length: wp.float64, rest_length: wp.float64) -> wp.float64:
+    """The length [cm] of a face segment that counts towards the face vector: without a lattice
+    length (``rest_length`` <= 0) the segment's own ``l``; with one (``l0``, the bound
+    ``"lattice"`` of :class:`wsph.scene.Contact` / :class:`wsph.scene.RigidWall`), ``l`` while
+    it is no longer than ``l0`` and ``l0 (2 - l0 / l)`` once stretched.
 
-    Why a bound: a face stretched beyond its particle's cell (the mushroom's rim) would
-    otherwise pass its traction through a face vector ``A / V`` that grows without end. Why this
-    one: the bound sits at the rest state (a segment of the undeformed lattice has ``l = h``),
-    and there a kink is a defect. Round-off stretches some face segments and shortens others;
-    the integration correction's constraint stays solvable only while the face's moment equals
-    the body's volume, which the face vector ``A / V`` satisfies to first order in the change
-    and a bound with a kink at the rest state does not (half of the particles on the other
-    branch). With the earlier ``|e'| = min(A / V, 2 / h)`` round-off grew by 1.12-1.14 per step
-    (docs/contact.md, "Two bodies in contact at rest"). With a bound that has the slope of ``l``
-    at ``l = h`` the first-order change is the unbounded one's.
+    The stretched branch has the value and the slope of ``l`` at ``l = l0`` (continuous with
+    its first derivative) and stays below ``2 l0``. Why the slope: a body at rest has every
+    face particle at ``l = l0``, where round-off stretches some segments and shortens others.
+    The integration correction's constraint is solvable only while the face's moment equals
+    the body's volume, which ``A / V`` satisfies to first order in the change and a bound with
+    a kink at the rest state does not (half of the particles on the other branch): with the
+    bound ``|e'| <= 2 / h`` (``"cell"``), at exactly the undeformed half cell, round-off grows by
+    1.12-1.14 per step, and a hard cap at ``l0`` grew to 24 times the sound speed within 300
+    steps (docs/contact.md, "Two bodies in contact at rest"). Why a saturation at all: a face
+    stretched far beyond its lattice (the mushroom's rim) would otherwise pass its traction
+    through a face vector that grows without end. Compression (``l < l0``) is not limited: a
+    compressed face passes its own area.
     """
-    if length <= spacing:
+    if rest_length <= wp.float64(0.0) or length <= rest_length:
         return length
-    return spacing * (wp.float64(2.0) - spacing / length)
+    return rest_length * (wp.float64(2.0) - rest_length / length)
 
 
 @wp.func
-def half_segment_area(y_i: wp.vec3d, y_j: wp.vec3d, spacing: wp.float64, n_hoop: int) -> wp.float64:
+def half_segment_area(y_i: wp.vec3d, y_j: wp.vec3d, rest_length: wp.float64, n_hoop: int) -> wp.float64:
     """Area [cm^2 per unit depth, planar; cm^2 per radian, RZ] of the half of segment i-j next
     to ``y_i``: ``l/2`` planar, ``(l/2)(3 r_i + r_j)/4`` in RZ (the integral of r over it), with
-    ``l`` the counted length of :func:`counted_length` (``spacing`` [cm]: particle i's)."""
-    half = wp.float64(0.5) * counted_length(wp.length(y_j - y_i), spacing)
+    the counted length of :func:`counted_length` for ``l`` (``rest_length`` [cm]: the segment's
+    length in the body's lattice, or 0)."""
+    half = wp.float64(0.5) * counted_length(wp.length(y_j - y_i), rest_length)
     if n_hoop > 0:
         return half * (wp.float64(3.0) * y_i[0] + y_j[0]) / wp.float64(4.0)
     return half
 
 
 @wp.func
-def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, y_other: wp.vec3d,
-                         n_other: wp.vec3d, other_counts: bool, n: wp.vec3d, volume: wp.float64,
-                         spacing: wp.float64, n_hoop: int) -> wp.vec3d:
+def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, rest_facing: wp.float64,
+                         y_other: wp.vec3d, n_other: wp.vec3d, rest_other: wp.float64, other_counts: bool,
+                         n: wp.vec3d, volume: wp.float64, spacing: wp.float64, n_hoop: int) -> wp.vec3d:
     """The vector ``e' = -(A / V) n`` [1/cm] that replaces the fit's ``e`` for a particle whose
     velocity is prescribed along the contact normal ``n``.
 
     ``A`` is the particle's share of the contact face, projected on ``n`` (half of the facing
-    segment and, unless it is a corner's free side, half of the other one, each segment
-    counted as :func:`counted_length` says with the particle's ``spacing`` [cm]), ``V`` its
-    volume.
+    segment and, unless it is a corner's free side, half of the other one), ``V`` its volume.
     Why: a prescribed ``v_s`` enters the one-sided fit as ``L = sum w v_a (B d)^T - v_s e^T``, so
     the force the particle passes to the body is ``-V sigma e``; with the MLS ``e`` that is
     ``V |e| = 3/4`` of the face area in 1D and about 0.5-0.6 of it on a 2D face, and the face
@@ -174,6 +178,14 @@ def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, 
     vanishes when the prescribed velocity is the fitted one) and passes ``A sigma n``: the
     half-cell identity ``V L = A (v_inside - v_face) n^T`` of a finite volume.
 
+    The bound of a stretched face: with the segments' lattice lengths ``rest_facing`` /
+    ``rest_other`` [cm] (> 0, the bound ``"lattice"``), each segment counts as
+    :func:`counted_length` says and ``A / V`` is not bounded otherwise (a compressed half cell
+    is thinner, and the time step follows the fit's smallest principal spacing). Without them
+    (0, the default ``"cell"``), ``|e'| <= 2 / h`` with the particle's ``spacing`` ``h`` [cm]:
+    the undeformed half cell's value, where a body at rest sits (docs/contact.md, "Two bodies
+    in contact at rest").
+
     Between two bodies both faces use it, and the acoustic term ``(s_B - s_A) / (z_A + z_B)`` of
     the imposed normal velocity is relaxed: it closes a loop from the face particle's own stress
     back to its prescribed velocity whose gain per step, ``c dt |e'| / 2``, reaches about 1 with
@@ -182,25 +194,30 @@ def face_gradient_vector(y_i: wp.vec3d, y_facing: wp.vec3d, n_facing: wp.vec3d, 
     (:func:`contact_detect`). For a body meeting its mirror image the term is zero, so a rigid
     wall and two mirrored bodies still move alike.
     """
-    area = half_segment_area(y_i, y_facing, spacing, n_hoop) * wp.max(wp.dot(n_facing, n), wp.float64(0.0))
+    area = half_segment_area(y_i, y_facing, rest_facing, n_hoop) * wp.max(wp.dot(n_facing, n), wp.float64(0.0))
     if other_counts:
-        area += half_segment_area(y_i, y_other, spacing, n_hoop) * wp.max(wp.dot(n_other, n), wp.float64(0.0))
+        area += half_segment_area(y_i, y_other, rest_other, n_hoop) * wp.max(wp.dot(n_other, n), wp.float64(0.0))
     if volume <= wp.float64(0.0):
         return wp.vec3d(0.0, 0.0, 0.0)
-    return -(area / volume) * n
+    if rest_facing > wp.float64(0.0):
+        return -(area / volume) * n
+    # at most the undeformed half cell's 2/h: a face stretched far beyond its volume (the
+    # mushroom's rim) would otherwise make the face arbitrarily stiff
+    return -wp.min(area / volume, wp.float64(2.0) / spacing) * n
 
 
 
 @wp.func
 def face_tangent_and_vector(y_i: wp.vec3d, n: wp.vec3d, n_facing: wp.vec3d, n_other: wp.vec3d, y_facing: wp.vec3d,
-                            y_other: wp.vec3d, other_free: bool, mask: int, dim: int, volume: wp.float64,
-                            spacing: wp.float64, n_hoop: int):
+                            y_other: wp.vec3d, other_free: bool, rest_facing: wp.float64, rest_other: wp.float64,
+                            mask: int, dim: int, volume: wp.float64, spacing: wp.float64, n_hoop: int):
     """2D face particle in contact along ``n``: the free-side direction of a corner
     (:func:`corner_tangent`) and the face vector ``e'`` (:func:`face_gradient_vector`; the
-    other segment counts towards the face unless it is that corner's free side)."""
+    other segment counts towards the face unless it is that corner's free side; ``rest_*``
+    [cm] the two segments' lengths in the body's lattice, or 0)."""
     tangent = corner_tangent(n, n_other, other_free, mask, dim)
-    e_face = face_gradient_vector(y_i, y_facing, n_facing, y_other, n_other, wp.length_sq(tangent) < wp.float64(0.25),
-                                  n, volume, spacing, n_hoop)
+    e_face = face_gradient_vector(y_i, y_facing, n_facing, rest_facing, y_other, n_other, rest_other,
+                                  wp.length_sq(tangent) < wp.float64(0.25), n, volume, spacing, n_hoop)
     return tangent, e_face
 
 

@@ -20,7 +20,8 @@ from .views import ContactState, MlsFit, StressSet, UnprojectedStress
 @wp.kernel
 def rigid_wall_detect(clock: wp.array(dtype=wp.float64), stress: StressSet, wall_side: wp.array(dtype=wp.int32),
                       axis: int, position: wp.float64, contact: ContactState, raw: UnprojectedStress, fit: MlsFit,
-                      tolerance: wp.float64, dim: int, n_hoop: int, after_pairs: int):
+                      rest_lengths: wp.array(dtype=wp.vec2d), tolerance: wp.float64, dim: int, n_hoop: int,
+                      after_pairs: int):
     """Activity, normal and Riemann state of surface particles against one rigid wall
     ``x[axis] = position`` [cm]; ``wall_side[i]`` is +1 or -1 for the side particle ``i``'s body
     lies on, 0 for particles the wall ignores. Same outputs as :func:`.contact.contact_detect`.
@@ -36,7 +37,9 @@ def rigid_wall_detect(clock: wp.array(dtype=wp.float64), stress: StressSet, wall
     ``e' = -(2 / h) n``: the particle's share of the face over its volume, ``A / V``, is
     ``2 / h`` for every node of an undeformed face (a face, edge or corner node owns
     ``h^2 (h/2)``, ``h^2/2 (h/2)``, ``h^2/4 (h/2)`` and ``h^2``, ``h^2/2``, ``h^2/4`` of it), and
-    ``2 / h`` is the bound :func:`.contact_face.face_gradient_vector` holds a stretched face to in 2D.
+    ``2 / h`` is the bound :func:`.contact_face.face_gradient_vector` holds a stretched face to in
+    2D by default. ``rest_lengths`` [cm]: 2D, the particle's two polyline segments in its body's
+    lattice where the face bound is ``"lattice"``, else 0 (as for :func:`.contact.contact_detect`).
     """
     i = wp.tid()
     if after_pairs == 0:
@@ -82,9 +85,10 @@ def rigid_wall_detect(clock: wp.array(dtype=wp.float64), stress: StressSet, wall
         return
     # a corner: of i's two segments the one that faces the wall is in contact; the other, if
     # free and turned away from the wall, keeps its traction-free direction
-    n_facing, n_other, y_facing, y_other, other_free = facing_segment(i, yi, n, stress, contact)
-    tangent, e_face = face_tangent_and_vector(yi, n, n_facing, n_other, y_facing, y_other, other_free, mask, dim,
-                                              stress.mass[i] / stress.density[i], hi, n_hoop)
+    n_facing, n_other, y_facing, y_other, other_free, rest_facing, rest_other = facing_segment(i, yi, n, stress,
+                                                                                                contact, rest_lengths)
+    tangent, e_face = face_tangent_and_vector(yi, n, n_facing, n_other, y_facing, y_other, other_free, rest_facing,
+                                              rest_other, mask, dim, stress.mass[i] / stress.density[i], hi, n_hoop)
     contact.tangent[i] = tangent
     contact.face_e[i] = e_face
 

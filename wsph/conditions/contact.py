@@ -38,6 +38,29 @@ def _contact_bodies(listed, name: str, bodies: list, conditions, what: str, allo
     return ids
 
 
+#: the bounds a stretched contact face may be held to (:func:`wsph.kernels.contact_face.face_gradient_vector`)
+FACE_BOUNDS = ("cell", "lattice")
+
+
+def _face_bound(condition, where: str, bodies: list, conditions) -> None:
+    """``condition.face_bound`` checked: one of :data:`FACE_BOUNDS`, ``"lattice"`` only for 2D
+    bodies (3D faces have no polylines), and the same for every ``Contact`` / ``RigidWall``
+    that lists one of its bodies (a face particle has one bound)."""
+    if not isinstance(condition.face_bound, str) or condition.face_bound not in FACE_BOUNDS:
+        raise SceneError(f"{where}.face_bound", f"must be one of {FACE_BOUNDS} (got {condition.face_bound!r})")
+    mine = {int(b) for b in condition.bodies}
+    if condition.face_bound == "lattice" and any(bodies[b].lattice.dim != 2 for b in mine):
+        raise SceneError(f"{where}.face_bound", "'lattice' needs 2D bodies (a 3D face vector is fixed at 2 / h)")
+    for k, other in enumerate(conditions):
+        if other is condition or getattr(other, "kind", None) not in ("contact", "rigid_wall"):
+            continue
+        shared = mine & {int(b) for b in other.bodies}
+        if shared and getattr(other, "face_bound", "cell") != condition.face_bound:
+            raise SceneError(f"{where}.face_bound", f"{condition.face_bound!r} differs from "
+                                                    f"boundary_conditions[{k}].face_bound = {other.face_bound!r}, "
+                                                    f"which lists body {min(shared)} too (one bound per body)")
+
+
 @register
 @dataclass
 class Contact(Condition):
@@ -62,6 +85,14 @@ class Contact(Condition):
         bodies: indices of the bodies that may touch (at least two).
         tolerance: gap [spacings] below which a surface counts as closed.
         search_scale: partner search radius [spacings].
+        face_bound: how far a stretched face counts (2D, the face vector ``e' = -(A / V) n`` of
+            :func:`wsph.kernels.contact_face.face_gradient_vector`): ``"cell"`` (default)
+            ``|e'| <= 2 / h``, the undeformed half cell's value, at which a body at rest sits (its
+            round-off grows there by 1.12-1.14 per step); ``"lattice"`` each face segment counts
+            its length up to its length ``l0`` in the body's lattice and ``l0 (2 - l0 / l)``
+            beyond (smooth at ``l0``; compression is not bounded): bodies at rest stay at rest,
+            and the dynamic checks move (docs/contact.md). The same for every condition that
+            lists a body.
     """
 
     kind = "contact"
@@ -69,6 +100,7 @@ class Contact(Condition):
     bodies: Sequence[int] = (0, 1)
     tolerance: float = 0.05
     search_scale: float = 2.0
+    face_bound: str = "cell"
 
     def validate(self, where: str, bodies: list, conditions=()):
         ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "contact", allow_3d=True)
@@ -78,3 +110,4 @@ class Contact(Condition):
             raise SceneError(f"{where}.tolerance", f"must be in (0, 1) spacings (got {self.tolerance})")
         if _positive(self.search_scale, f"{where}.search_scale") < 1.0:
             raise SceneError(f"{where}.search_scale", f"must be >= 1 spacing (got {self.search_scale})")
+        _face_bound(self, where, bodies, conditions)

@@ -10,7 +10,7 @@ from typing import Sequence
 import numpy as np
 
 from .base import Condition, SceneError, _positive, register
-from .contact import _contact_bodies
+from .contact import _contact_bodies, _face_bound
 
 
 @register
@@ -41,6 +41,7 @@ class RigidWall(Condition):
             :class:`Contact` to the body's mirror image in the wall (twice the distance to the
             wall), so that a body on the wall moves as each of two mirrored bodies meeting
             head-on.
+        face_bound: ``"cell"`` (default) or ``"lattice"``, as for :class:`Contact`.
     """
 
     kind = "rigid_wall"
@@ -49,6 +50,7 @@ class RigidWall(Condition):
     position: float = 0.0
     bodies: Sequence[int] = (0,)
     tolerance: float = 0.05
+    face_bound: str = "cell"
 
     def side(self, body) -> int:
         """+1 when ``body`` lies on the side ``x[axis] > position``, -1 on the other."""
@@ -71,6 +73,7 @@ class RigidWall(Condition):
         ids = _contact_bodies(self.bodies, f"{where}.bodies", bodies, conditions, "a rigid wall", allow_3d=True)
         if not ids or len(set(ids)) != len(ids):
             raise SceneError(f"{where}.bodies", f"must list each body once, at least one (got {list(self.bodies)})")
+        _face_bound(self, where, bodies, conditions)
         for b in ids:
             lat = bodies[b].lattice
             side = self.side(bodies[b])

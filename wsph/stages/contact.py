@@ -45,6 +45,12 @@ class ContactStage(Stage):
         nxt = np.arange(n, dtype=np.int32)
         paired = {int(i) for c in pairs for i in c.bodies}
         rings = {}  # body -> indices of its surface (loop) particles in the packed stress set
+        # lengths of each loop particle's two polyline segments (to prev, to next) in the body's
+        # lattice (the undeformed state, also after a restart) for the bodies whose conditions
+        # ask for the face bound "lattice"; 0 elsewhere (the bound 2/h): kernels.contact_face
+        lattice_bound = {int(i) for c in list(pairs) + list(walls) for i in c.bodies
+                         if getattr(c, "face_bound", "cell") == "lattice"}
+        rest = np.zeros((n, 2), dtype=np.float64)
         for b in sorted({int(i) for c in list(pairs) + list(walls) for i in c.bodies}):
             start, end = s.ranges[b]
             parts = []
@@ -54,6 +60,10 @@ class ContactStage(Stage):
                 ring = start + np.asarray(loop, dtype=np.int64)
                 nxt[ring] = np.roll(ring, -1)
                 prev[ring] = np.roll(ring, 1)
+                if b in lattice_bound:
+                    y0 = scene.bodies[b].lattice.stress_positions[np.asarray(loop, dtype=np.int64)]
+                    rest[ring, 0] = np.linalg.norm(y0 - np.roll(y0, 1, axis=0), axis=1)
+                    rest[ring, 1] = np.linalg.norm(y0 - np.roll(y0, -1, axis=0), axis=1)
                 parts.append(ring)
             rings[b] = np.concatenate(parts)
             if b in paired:
@@ -61,6 +71,7 @@ class ContactStage(Stage):
         self.contact_surface = wp.array(surface, dtype=wp.int32, device=d)
         self.loop_prev = wp.array(prev, dtype=wp.int32, device=d)
         self.loop_next = wp.array(nxt, dtype=wp.int32, device=d)
+        self.rest_lengths = wp.array(rest, dtype=wp.vec2d, device=d)
         #: per wall: (side array: +1/-1 on the surface particles of its bodies, axis, position, tolerance)
         self.walls = []
         for wall in walls:
@@ -119,14 +130,14 @@ class ContactStage(Stage):
         elif self.grid is not None:
             self.grid.build(s.positions, s.body)
             wp.launch(k.contact_detect, dim=s.count, device=ctx.device,
-                      inputs=[self.grid.grid, ctx.clock, stress, state, raw, float(self.search_scale),
-                              float(self.tolerance), ctx.scene.dim, ctx.scene.n_hoop])
+                      inputs=[self.grid.grid, ctx.clock, stress, state, raw, self.rest_lengths,
+                              float(self.search_scale), float(self.tolerance), ctx.scene.dim, ctx.scene.n_hoop])
         for w, (side, axis, position, tolerance) in enumerate(self.walls):
             # the first launch of the step resets the outputs; later ones leave contacts found
             after = 1 if (self.grid is not None or w > 0) else 0
             wp.launch(k.rigid_wall_detect, dim=s.count, device=ctx.device,
-                      inputs=[ctx.clock, stress, side, axis, position, state, raw, fit, tolerance, ctx.scene.dim,
-                              ctx.scene.n_hoop, after])
+                      inputs=[ctx.clock, stress, side, axis, position, state, raw, fit, self.rest_lengths, tolerance,
+                              ctx.scene.dim, ctx.scene.n_hoop, after])
         if detect_only:
             return
         wp.launch(k.contact_velocity, dim=s.count, device=ctx.device,
