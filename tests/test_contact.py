@@ -243,9 +243,15 @@ def test_rigid_wall_validation():
         (RigidWall(position=0.2), r"boundary_conditions\[1\]\.position"),  # through the body
         (RigidWall(bodies=(1,)), r"boundary_conditions\[1\]\.bodies"),
         (RigidWall(tolerance=1.5), r"boundary_conditions\[1\]\.tolerance"),
+        (RigidWall(face_bound="fine"), r"boundary_conditions\[1\]\.face_bound"),
+        (RigidWall(face_bound=None), r"boundary_conditions\[1\]\.face_bound"),
     ]
     for wall, field in cases:
         with pytest.raises(SceneError, match=field):
             Scene(name="x", geometry="planar", bodies=body, t_end=1.0, boundary_conditions=[FreeSurface(0), wall])
     with pytest.raises(SceneError, match=r"boundary_conditions\[0\]\.bodies.*FreeSurface"):
         Scene(name="x", geometry="planar", bodies=body, t_end=1.0, boundary_conditions=[RigidWall()])
+    # one face bound per body: two walls of body 0 that disagree
+    with pytest.raises(SceneError, match=r"boundary_conditions\[1\]\.face_bound.*boundary_conditions\[2\]"):
+        Scene(name="x", geometry="planar", bodies=body, t_end=1.0,
+              boundary_conditions=[FreeSurface(0), RigidWall(face_bound="lattice"), RigidWall(axis=0)])
