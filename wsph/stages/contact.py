@@ -16,6 +16,24 @@ if TYPE_CHECKING:  # annotations only (a runtime import would be circular)
     from .deformation import FitGeometry
 
 
+def lattice_segment_lengths(scene, ranges, bodies, n: int) -> np.ndarray:
+    """(n, 2) lengths [cm] of each surface-loop stress particle's two polyline segments (to the
+    previous, to the next particle of its loop) in its body's lattice, the undeformed state
+    (the same after a restart), for the listed ``bodies`` (those whose contact conditions ask for
+    the face bound ``"lattice"``); 0 elsewhere, which keeps the bound ``2 / h``
+    (:func:`wsph.kernels.contact_face.face_gradient_vector`). ``ranges[b]``: body ``b``'s
+    (start, end) in the packed stress set."""
+    rest = np.zeros((n, 2), dtype=np.float64)
+    for b in sorted(bodies):
+        lattice = scene.bodies[b].lattice
+        for loop in lattice.boundary_loops:
+            local = np.asarray(loop, dtype=np.int64)
+            y0 = lattice.stress_positions[local]
+            rest[ranges[b][0] + local, 0] = np.linalg.norm(y0 - np.roll(y0, 1, axis=0), axis=1)
+            rest[ranges[b][0] + local, 1] = np.linalg.norm(y0 - np.roll(y0, -1, axis=0), axis=1)
+    return rest
+
+
 class ContactStage(Stage):
     """Contact between bodies (:class:`wsph.scene.Contact`) and with rigid walls
     (:class:`wsph.scene.RigidWall`), :mod:`wsph.kernels.contact`.
@@ -45,12 +63,6 @@ class ContactStage(Stage):
         nxt = np.arange(n, dtype=np.int32)
         paired = {int(i) for c in pairs for i in c.bodies}
         rings = {}  # body -> indices of its surface (loop) particles in the packed stress set
-        # lengths of each loop particle's two polyline segments (to prev, to next) in the body's
-        # lattice (the undeformed state, also after a restart) for the bodies whose conditions
-        # ask for the face bound "lattice"; 0 elsewhere (the bound 2/h): kernels.contact_face
-        lattice_bound = {int(i) for c in list(pairs) + list(walls) for i in c.bodies
-                         if getattr(c, "face_bound", "cell") == "lattice"}
-        rest = np.zeros((n, 2), dtype=np.float64)
         for b in sorted({int(i) for c in list(pairs) + list(walls) for i in c.bodies}):
             start, end = s.ranges[b]
             parts = []
@@ -60,10 +72,6 @@ class ContactStage(Stage):
                 ring = start + np.asarray(loop, dtype=np.int64)
                 nxt[ring] = np.roll(ring, -1)
                 prev[ring] = np.roll(ring, 1)
-                if b in lattice_bound:
-                    y0 = scene.bodies[b].lattice.stress_positions[np.asarray(loop, dtype=np.int64)]
-                    rest[ring, 0] = np.linalg.norm(y0 - np.roll(y0, 1, axis=0), axis=1)
-                    rest[ring, 1] = np.linalg.norm(y0 - np.roll(y0, -1, axis=0), axis=1)
                 parts.append(ring)
             rings[b] = np.concatenate(parts)
             if b in paired:
@@ -71,7 +79,10 @@ class ContactStage(Stage):
         self.contact_surface = wp.array(surface, dtype=wp.int32, device=d)
         self.loop_prev = wp.array(prev, dtype=wp.int32, device=d)
         self.loop_next = wp.array(nxt, dtype=wp.int32, device=d)
-        self.rest_lengths = wp.array(rest, dtype=wp.vec2d, device=d)
+        lattice_bound = {int(i) for c in list(pairs) + list(walls) for i in c.bodies
+                         if getattr(c, "face_bound", "cell") == "lattice"}
+        self.rest_lengths = wp.array(lattice_segment_lengths(scene, s.ranges, lattice_bound, n), dtype=wp.vec2d,
+                                     device=d)
         #: per wall: (side array: +1/-1 on the surface particles of its bodies, axis, position, tolerance)
         self.walls = []
         for wall in walls:
