@@ -120,7 +120,11 @@ def follow_stretch(
     metric, unit determinant) and ``reach`` = the ellipse's long semi-axis over ``R``
     (the square root of Bhat's largest eigenvalue, capped at ``stretch_limit``; >= 1).
     With dt = 0 (after the end or a fault) nothing changes. Particles with ``follows`` 0
-    track B but keep the circle (identity metric, reach 1). ``weights_follow`` 1 (``support =
+    track B but keep the circle (identity metric, reach 1). Bit k + 1 of ``follows``: the
+    particle lies on a reflecting plane of normal axis k, about which the deformation is
+    symmetric, so B's k-j shear components (zero in the symmetric continuum, round-off and
+    fit error here) are dropped and the ellipse stays symmetric about the plane, like the
+    mirror images that complete the particle's neighbourhood. ``weights_follow`` 1 (``support =
     "metric"``): also ``weight_map = Bhat^-1/2`` (used block; the identity where the particle
     keeps the circle), the map the MLS weight applies to an offset (:func:`reference_offset_map`)."""
     s = wp.tid()
@@ -133,6 +137,15 @@ def follow_stretch(
                 f[i, j] = f[i, j] + dt * lg[i, j]
     b = f * left_stretch[s] * wp.transpose(f)
     b = wp.float64(0.5) * (b + wp.transpose(b))  # symmetric to round-off
+    planes = follows[s] >> 1
+    for k in range(3):
+        # on a reflecting plane of normal axis k the deformation is symmetric about it: the
+        # plane's normal is a principal direction, so B has no k-j shear component
+        if (planes >> k) & 1 == 1:
+            for j in range(3):
+                if j != k:
+                    b[k, j] = wp.float64(0.0)
+                    b[j, k] = wp.float64(0.0)
     left_stretch[s] = b
     if follows[s] == 0:  # this particle keeps the circle
         unit_metric[s] = wp.identity(n=3, dtype=wp.float64)

@@ -132,19 +132,27 @@ def test_copper_bar_with_metric_weights_stays_finite_and_conserves():
     assert m["max_plastic_strain"] > 0.5
 
 
-def test_metric_support_follows_on_the_surface_but_not_on_the_axis():
-    """With "metric" the free surface (the face on the wall, the mantle) follows the stretch
-    too; the particles on the axis keep the circle (their mirror images complete them); with
+def test_metric_support_follows_everywhere_and_stays_symmetric_on_the_axis():
+    """With "metric" every stress particle follows the stretch, the free surface (the face on
+    the wall, the mantle) and the axis too; a particle on the axis carries the plane's bit, and
+    its B keeps no r-z shear (exactly symmetric about the axis) while the bar deforms; with
     "stretch" only the interior follows."""
-    def follows(support):
-        sim = Simulation(cu.build(scene_args(cu, "--resolution", "3", "--support", support)), device="cpu",
-                         capture=False)
-        s = sim.stress
-        return sim.stress_lists.follows.numpy(), s.boundary.numpy(), s.positions.numpy()
+    def sim_for(support):
+        return Simulation(cu.build(scene_args(cu, "--resolution", "3", "--support", support)), device="cpu",
+                          capture=False)
 
-    f, boundary, y = follows("metric")
+    sim = sim_for("metric")
+    f = sim.stress_lists.follows.numpy()
+    y = sim.stress.positions.numpy()
     on_axis = y[:, 0] == 0.0
-    assert np.all(f[boundary == 0] == 1) and np.all(f[on_axis] == 0)
-    assert np.all(f[(boundary == 1) & ~on_axis] == 1)
-    f, boundary, _ = follows("stretch")
+    assert on_axis.any()
+    assert np.all(f & 1 == 1)
+    assert np.all(f[on_axis] == 1 | (1 << 1)) and np.all(f[~on_axis] == 1)
+    sim.advance(200)
+    b = sim.stress_lists.left_stretch.numpy()
+    assert np.abs(b[~on_axis, 0, 1]).max() > 1e-3          # the bar shears off the axis ...
+    assert np.all(b[on_axis, 0, 1] == 0.0) and np.all(b[on_axis, 1, 0] == 0.0)   # ... not on it
+    assert np.abs(b[on_axis, 0, 0] - 1.0).max() > 1e-3      # and the axis particles do stretch
+    sim = sim_for("stretch")
+    f, boundary = sim.stress_lists.follows.numpy(), sim.stress.boundary.numpy()
     assert np.array_equal(f, (boundary == 0).astype(np.int32))

@@ -44,14 +44,17 @@ class StretchedNeighborSearch(NeighborSearch):
         #: 1 where the support follows the stretch: with "stretch" interior particles only (the
         #: boundary particles have the wider one-sided support, and on the axis of the copper
         #: bar's face the ellipse made the axis column fold and gain energy: docs/taylor_copper.md)
-        follows = query.boundary.numpy() == 0
+        #: bits above bit 0: the normal axes of the reflecting planes the particle lies on
+        #: (follow_stretch keeps B symmetric about them)
+        follows = (query.boundary.numpy() == 0).astype(np.int32)
         if self.weights_follow:
-            # "metric": the surface too (the foot's face is stretched 5 times radially at 16
-            # cells by 22 us, and with the circle a face particle kept one motion neighbour:
-            # docs/taylor_copper.md), but not the particles on a symmetry plane or the axis,
-            # whose mirror images already complete their neighbourhood
-            follows |= query.shear_free_mask.numpy() == 0
-        self.follows = wp.array(follows.astype(np.int32), dtype=wp.int32, device=d)
+            # "metric": every particle, the surface too (the foot's face is stretched 5 times
+            # radially at 16 cells by 22 us, and with the circle a face particle kept one motion
+            # neighbour), and the particles on a symmetry plane or the axis (with the circle
+            # the mirror-wall bar at 16 cells lost the corner particle at 19.85 us):
+            # docs/taylor_copper.md
+            follows = np.int32(1) | (query.shear_free_mask.numpy().astype(np.int32) << 1)
+        self.follows = wp.array(follows, dtype=wp.int32, device=d)
         self.tracker = StretchTracking(ctx, self)
 
     @property
