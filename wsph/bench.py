@@ -375,6 +375,7 @@ def rank_row(result: dict, ranks: int) -> dict:
             "ghost_fraction": ghosts / (ghosts + result["particles"]),
             "max_ghost_fraction": max(r["ghost_fraction"] for r in per),
             "bytes_per_step": max(r["bytes"] for r in per),
+            "staged_bytes_per_step": max(r.get("staged", 0) for r in per),
             "bytes_per_ghost_step": sum(r["bytes"] for r in per) / ghosts if ghosts else 0.0,
             "refreshes_per_step": max(r["refreshes"] for r in per),
             "gather_share": slow["gather_s"] / slow["step_s"] if slow["step_s"] > 0 else 0.0,

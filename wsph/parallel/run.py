@@ -115,6 +115,8 @@ class DistributedRun:
         self.migrated = 0
         self.capacity = None
         self.checks = 0
+        # counters of the exchangers of earlier builds (Exchanger attribute names)
+        self._done = {"bytes_sent": 0, "staged_bytes": 0, "messages": 0, "refreshes": 0}
         self._decompose(rebalance=True)
         self._build(reason="start")
         self.wall_compile = self.template.wall_compile
@@ -178,9 +180,8 @@ class DistributedRun:
         if getattr(self, "exchanger", None) is not None:
             old = self.exchanger
             self.seconds["exchange"] += old.seconds
-            self.bytes_sent = getattr(self, "bytes_sent", 0) + old.bytes_sent
-            self.refreshes_done = getattr(self, "refreshes_done", 0) + old.refreshes
-            self.messages_sent = getattr(self, "messages_sent", 0) + old.messages
+            for key in self._done:
+                self._done[key] += getattr(old, key)
         self.exchanger = Exchanger(self.comm, self.plan, arrays)
         # which of those arrays each stage reads and writes (declared, checked against a dry
         # run of its launches: wsph.parallel.access); all ghost values are exact copies right
@@ -453,19 +454,22 @@ class DistributedRun:
 
     def exchange_totals(self) -> dict:
         """This rank's ghost refreshes since the start (every exchanger of every rebuild):
-        ``seconds`` in refreshes, ``bytes`` and ``messages`` sent, ``refreshes`` done."""
+        ``seconds`` in refreshes, ``bytes`` and ``messages`` sent through MPI, ``staged``
+        bytes copied between device and host (0 on the CPU), ``refreshes`` done."""
         ex = self.exchanger
         return {"seconds": self.seconds["exchange"] + ex.seconds,
-                "bytes": getattr(self, "bytes_sent", 0) + ex.bytes_sent,
-                "messages": getattr(self, "messages_sent", 0) + ex.messages,
-                "refreshes": getattr(self, "refreshes_done", 0) + ex.refreshes}
+                "bytes": self._done["bytes_sent"] + ex.bytes_sent,
+                "staged": self._done["staged_bytes"] + ex.staged_bytes,
+                "messages": self._done["messages"] + ex.messages,
+                "refreshes": self._done["refreshes"] + ex.refreshes}
 
     def report(self) -> dict:
         """Per-rank particle counts, ghost fractions and times (every rank gets all ranks')."""
+        totals = self.exchange_totals()
         mine = {"rank": self.rank, "device": self.local_device,
-                "seconds": dict(self.seconds, exchange=self.seconds["exchange"] + self.exchanger.seconds),
-                "bytes_sent": getattr(self, "bytes_sent", 0) + self.exchanger.bytes_sent,
-                "refreshes": self.exchange_totals()["refreshes"], "messages": self.exchange_totals()["messages"],
+                "seconds": dict(self.seconds, exchange=totals["seconds"]),
+                "bytes_sent": totals["bytes"], "staged_bytes": totals["staged"],
+                "refreshes": totals["refreshes"], "messages": totals["messages"],
                 "neighbour_ranks": len(self.plan.neighbours)}
         everyone = self.comm.allgather(mine)
         for entry, counts in zip(everyone, self.plan.summary()):

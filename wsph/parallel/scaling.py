@@ -212,7 +212,7 @@ def main(argv=None) -> int:
         n = sim.motion.count + sim.stress.count
         out.update(step_s=timings["eager"], captured_step_s=timings.get("captured"), particles=n,
                    per_rank=[{"rank": 0, "owned": n, "ghosts": 0, "ghost_fraction": 0.0, "step_s": timings["eager"],
-                              "exchange_s": 0.0, "reduce_s": 0.0, "gather_s": 0.0, "bytes": 0, "messages": 0,
+                              "exchange_s": 0.0, "reduce_s": 0.0, "gather_s": 0.0, "bytes": 0, "staged": 0, "messages": 0,
                               "refreshes": 0}])
     else:
         run = DistributedRun(scene, comm, device="cpu", depth=args.depth, cadence=max(steps, warmup, 1))
@@ -231,6 +231,7 @@ def main(argv=None) -> int:
                 "reduce_s": (after["reduce"] - before["reduce"]) / steps,
                 "gather_s": (after["gather"] - before["gather"]) / steps,
                 "bytes": (after["bytes"] - before["bytes"]) / steps,
+                "staged": (after["staged"] - before["staged"]) / steps,
                 "messages": (after["messages"] - before["messages"]) / steps,
                 "refreshes": (after["refreshes"] - before["refreshes"]) / steps,
                 "rebuilds": run.rebuilds, "neighbour_ranks": len(run.plan.neighbours)}
