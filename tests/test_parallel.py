@@ -87,6 +87,47 @@ def test_plan_ghosts_are_everything_within_the_halo_and_lists_match():
                 assert np.all(owner[s][got] == q)
 
 
+# ---------------------------------------------------------------- device packing (no MPI)
+@pytest.mark.parametrize("dtype,shape", [("float64", ()), ("vec3d", ()), ("mat33d", ()), ("int32", ()),
+                                         ("float64", (4,))])
+def test_pack_and_unpack_move_rows_bit_for_bit(dtype, shape):
+    """The exchange's gather/scatter kernels over word views: rows [3, 0, 5] of an array go
+    into a buffer at an offset and come out in rows [1, 6, 2] of another, every bit kept
+    (signed zeros, NaN payloads, denormals), other rows untouched."""
+    import warp as wp
+
+    from wsph.parallel.exchange import WORD_TYPES, pack_rows, unpack_rows, word_size, word_view
+
+    wp_type = getattr(wp, dtype)
+    n = 8
+    width = int(np.prod(shape, dtype=int)) * (wp.types.type_size_in_bytes(wp_type) // 4)
+    rng = np.random.default_rng(7)
+    raw = rng.integers(0, 2**32, size=(n, width), dtype=np.uint64).astype(np.uint32)
+    if dtype != "int32":  # special float64 bit patterns in the first row
+        specials = np.array([-0.0, np.nan, 5e-324, -np.inf], dtype=np.float64).view(np.uint32)
+        raw[0, :min(width, len(specials))] = specials[:width]
+    source = wp.array(raw.view(np.int32 if dtype == "int32" else np.float64).reshape((n,) + _wp_shape(wp_type, shape)),
+                      dtype=wp_type, device="cpu")
+    target = wp.zeros(source.shape, dtype=wp_type, device="cpu")
+    word = word_size([source])
+    src_words, dst_words = word_view(source, word), word_view(target, word)
+    buffer = wp.zeros(3 + 3 * src_words.shape[1], dtype=WORD_TYPES[word], device="cpu")
+    wp.launch(pack_rows, dim=3, inputs=[src_words, wp.array([3, 0, 5], dtype=wp.int32), buffer, 3], device="cpu")
+    wp.launch(unpack_rows, dim=3, inputs=[buffer, 3, wp.array([1, 6, 2], dtype=wp.int32), dst_words], device="cpu")
+    got = dst_words.numpy().view(np.uint8).reshape(n, -1)
+    want = src_words.numpy().view(np.uint8).reshape(n, -1)
+    assert np.array_equal(got[[1, 6, 2]], want[[3, 0, 5]])
+    assert not got[[0, 3, 4, 5, 7]].any()
+    assert word == (4 if dtype == "int32" else 8)
+
+
+def _wp_shape(wp_type, shape):
+    """numpy trailing shape of a Warp array of ``wp_type`` elements with array shape ``shape``."""
+    length = getattr(wp_type, "_length_", 1)
+    inner = getattr(wp_type, "_shape_", (length,) if length > 1 else ())
+    return tuple(shape) + tuple(inner)
+
+
 # ---------------------------------------------------------------- runs on MPI ranks
 def _mpiexec():
     try:
@@ -178,3 +219,29 @@ def test_an_error_on_one_rank_reaches_the_others(tmp_path):
     # every rank prints one line (they may interleave in the shared stdout)
     assert run.stdout.count("stopped: RankError: rank 1: RuntimeError: injected failure on rank 1") == 3, \
         run.stdout + run.stderr[-2000:]
+
+
+@needs_mpi
+def test_a_rank_left_without_particles_recuts_and_agrees_with_one_rank(tmp_path):
+    """At the first host check every cut lies past all particles (``--skew-cuts``): ranks 1 and
+    2 would own nothing. The run re-cuts instead of stopping, and the answer is one rank's."""
+    case = ["--steps", "100", "--", "--resolution", "60"]
+    one = _compare(tmp_path, 1, "noh_1d", "--out", "one.npz", *case, timeout=120)
+    assert one.returncode == 0, one.stderr[-2000:]
+    run = _compare(tmp_path, 3, "noh_1d", "--skew-cuts", "--out", "r3.npz", *case, timeout=180)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert int(run.stdout.split("rebalances ")[1].split(",")[0]) >= 1, run.stdout
+    assert max(_diff(tmp_path, "one.npz", "r3.npz").values()) == 0.0
+
+
+@needs_mpi
+def test_three_ranks_on_five_particles_agree_with_one_rank(tmp_path):
+    """noh_1d with 3 cells (2 motion + 3 stress particles) on 3 ranks: one or two owned
+    particles per rank, everything else ghosts, to the end time; the answer is one rank's."""
+    case = ["--steps", "100", "--", "--resolution", "3"]
+    one = _compare(tmp_path, 1, "noh_1d", "--out", "one.npz", *case, timeout=120)
+    assert one.returncode == 0, one.stderr[-2000:]
+    run = _compare(tmp_path, 3, "noh_1d", "--out", "r3.npz", *case, timeout=180)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert "particles 5" in run.stdout
+    assert max(_diff(tmp_path, "one.npz", "r3.npz").values()) == 0.0

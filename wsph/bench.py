@@ -370,7 +370,7 @@ def rank_row(result: dict, ranks: int) -> dict:
     slow = max(per, key=lambda r: r["step_s"])
     return {"ranks": ranks, "particles": result["particles"], "particles_per_rank": result["particles"] / ranks,
             "step_s": result["step_s"], "captured_step_s": result.get("captured_step_s"),
-            "exchange_share": slow["exchange_s"] / slow["step_s"] if slow["step_s"] > 0 else 0.0,
+            "exchange_share": slow["exchange_s"] / slow["step_s"] if slow["step_s"] > 0 else 0.0, "pack_s": slow.get("pack_s"),
             "max_exchange_share": max(r["exchange_s"] / r["step_s"] for r in per),
             "ghost_fraction": ghosts / (ghosts + result["particles"]),
             "max_ghost_fraction": max(r["ghost_fraction"] for r in per),
@@ -403,7 +403,7 @@ def run_rank_bench(ranks=(1, 2), scene="noh_3d", sizes=None, scaling="weak", ste
     wsph.parallel.scaling`` (a subprocess with ``timeout`` [s]); a table per size and the
     weak-scaling model from the measured exchange volume. ``sizes``: particles per rank
     (weak) or in all (strong). Writes ``output/bench_ranks.json``."""
-    from .parallel.scaling import format_model, weak_model
+    from .parallel.scaling import format_model, format_rank_memory, weak_model
 
     ranks, sizes = _checked_rank_bench(ranks, scaling, steps, warmup, sizes)
     mpiexec = find_mpiexec()
@@ -439,6 +439,7 @@ def run_rank_bench(ranks=(1, 2), scene="noh_3d", sizes=None, scaling="weak", ste
         if echo:
             print(f"{scaling} scaling, {size:g} particles {'per rank' if scaling == 'weak' else 'in all'}:")
             print(format_rank_table(rows, scaling), flush=True)
+            print(format_rank_memory(rows), flush=True)
             if base is not None and base.get("captured_step_s"):
                 print(f"  (one rank, captured graph: {1e3 * base['captured_step_s']:.2f} ms per step)")
     measured = [r for t in report["tables"] for r in t["rows"] if r["ranks"] > 1 and r["bytes_per_ghost_step"] > 0]

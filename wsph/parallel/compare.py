@@ -46,6 +46,15 @@ def _poison(sim, index: int):
     sim.motion.velocity.assign(velocity)
 
 
+def _skew(node):
+    """Every cut of an RCB tree moved to +inf: all particles fall to the lowest rank."""
+    if isinstance(node, int):
+        return
+    node.value = float("inf")
+    _skew(node.lower)
+    _skew(node.upper)
+
+
 def single_steps(sim, steps: int):
     """One rank: ``steps`` steps with a fault check every ``cadence`` (as Simulation.run does)."""
     done = 0
@@ -76,6 +85,9 @@ def _parser() -> argparse.ArgumentParser:
                         help="set motion particle I's velocity to NaN first (a fault on one rank)")
     parser.add_argument("--fail-rank", type=int, default=None, metavar="R",
                         help="rank R raises at its first host check (an error on one rank)")
+    parser.add_argument("--skew-cuts", action="store_true",
+                        help="after the start, move every cut past all particles: at the first host check the "
+                             "present cuts leave ranks without particles (the run must re-cut)")
     parser.add_argument("--diff", nargs=2, default=None, metavar=("REFERENCE", "OTHER"))
     return parser
 
@@ -121,6 +133,8 @@ def main(argv=None) -> int:
             if args.poison is not None:
                 _poison(sim.template, args.poison)
                 sim._build(reason="poison")
+            if args.skew_cuts:
+                _skew(sim.decomposition.tree)
             if args.fail_rank is not None and rank == args.fail_rank:
                 def fail(run):
                     raise RuntimeError(f"injected failure on rank {run.rank}")
@@ -140,8 +154,11 @@ def main(argv=None) -> int:
             sim.write_checkpoint(args.checkpoint)
         extra = ""
         if comm is not None:
-            extra = f", ranks {rep['ranks']}, rebuilds {rep['rebuilds']}, migrated {rep['migrated']}, " + ", ".join(
-                f"r{e['rank']}: {e['owned']}+{e['ghosts']} ghosts, sent {e['bytes_sent'] / 1e6:.2f} MB, " + " ".join(f"{k} {v:.2f}" for k, v in e['seconds'].items())
+            extra = (f", ranks {rep['ranks']}, rebuilds {rep['rebuilds']}, rebalances {rep['rebalances']}, "
+                     f"migrated {rep['migrated']}, ") + ", ".join(
+                f"r{e['rank']}: {e['owned']}+{e['ghosts']} ghosts, sent {e['bytes_sent'] / 1e6:.2f} MB, "
+                f"memory local {e['memory']['local_run'] / 1e6:.1f} MB template {e['memory']['template'] / 1e6:.1f} MB "
+                f"peak rss {e['memory']['peak_rss'] / 1e6:.0f} MB, " + " ".join(f"{k} {v:.2f}" for k, v in e['seconds'].items())
                 for e in rep["per_rank"])
         print(f"{args.scene}: {sim.step_count()} steps, t = {sim.time_now():.6g} us, wall {wall:.1f} s, steps {stepping:.2f} s, "
               f"particles {sim.motion.count + sim.stress.count}{extra}",

@@ -87,8 +87,10 @@ class Exchanger:
 
     ``arrays``: list of (wp.array, set) of the local run, all on one device.
 
-    Counters: ``seconds`` in refreshes, ``bytes_sent`` through MPI, ``staged_bytes`` copied
-    between device and host memory (0 on the CPU backend), ``messages``, ``refreshes``.
+    Counters: ``seconds`` in refreshes (``pack_seconds`` of them packing, staging and
+    unpacking, the rest posting and waiting for the messages), ``bytes_sent`` through MPI,
+    ``staged_bytes`` copied between device and host memory (0 on the CPU backend),
+    ``messages``, ``refreshes``.
     """
 
     TAG = 17
@@ -100,6 +102,7 @@ class Exchanger:
         self.seconds = 0.0
         self.bytes_sent = 0
         self.staged_bytes = 0
+        self.pack_seconds = 0.0  # of ``seconds``: packing, posting, staging, unpacking (not the wait)
         self.messages = 0
         self.refreshes = 0
         devices = {str(a.device) for a, _ in self.arrays}
@@ -181,11 +184,15 @@ class Exchanger:
             requests.append(self.comm.Isend(self.host["send"][first:last], dest=q, tag=self.TAG))
             self.bytes_sent += self.word * (last - first)
             self.messages += 1
+        packed = time.perf_counter()
         MPI.Request.Waitall(requests)
+        waited = time.perf_counter()
         if not self.device.is_cpu and recv_total:
             wp.copy(self.buffer["recv"], self._pinned["recv"], count=recv_total)
             self.staged_bytes += self.word * recv_total
         for launch in unpack:
             launch.launch()
         self.refreshes += 1
-        self.seconds += time.perf_counter() - start
+        end = time.perf_counter()
+        self.seconds += end - start
+        self.pack_seconds += (packed - start) + (end - waited)

@@ -116,8 +116,8 @@ class DistributedRun:
         self.capacity = None
         self.checks = 0
         # counters of the exchangers of earlier builds (Exchanger attribute names)
-        self._done = {"bytes_sent": 0, "staged_bytes": 0, "messages": 0, "refreshes": 0}
-        self._decompose(rebalance=True)
+        self._done = {"bytes_sent": 0, "staged_bytes": 0, "messages": 0, "refreshes": 0, "pack_seconds": 0.0}
+        self._collective(lambda: self._decompose(rebalance=True))
         self._build(reason="start")
         self.wall_compile = self.template.wall_compile
         self.wall_setup = time.perf_counter() - t0 - self.wall_compile
@@ -157,6 +157,9 @@ class DistributedRun:
         return {s: getattr(self.template, s).positions.numpy() for s in SETS}
 
     def _decompose(self, rebalance: bool):
+        """Owners of every particle: under new cuts (``rebalance``) or the present ones. Under
+        the present cuts a rank may be left without particles (they moved away): then the cuts
+        are redone. ValueError (naming the ranks) when even new cuts leave a rank empty."""
         positions = self._positions()
         if rebalance:
             stacked = np.concatenate([positions[s] for s in SETS])
@@ -164,6 +167,9 @@ class DistributedRun:
         self.owner = {s: self.decomposition.owner_of(positions[s]) for s in SETS}
         counts = sum(np.bincount(self.owner[s], minlength=self.size) for s in SETS)
         empty = [r for r in range(self.size) if counts[r] == 0]
+        if empty and not rebalance:
+            self.rebalances += 1
+            return self._decompose(rebalance=True)
         if empty:
             raise ValueError(f"ranks: {self.size} ranks leave rank(s) {empty} without particles "
                              f"({sum(len(positions[s]) for s in SETS)} particles); use fewer ranks")
@@ -371,7 +377,8 @@ class DistributedRun:
 
     def _migrate(self):
         """Owners from the current positions under the decomposition's cuts; the cuts are redone
-        when the largest rank owns more than ``1 + imbalance`` times the mean. The local runs
+        when they leave a rank without particles or the largest rank owns more than
+        ``1 + imbalance`` times the mean. The local runs
         are rebuilt when a particle changed owner or the halo left less than 2 search radii
         between an owned particle and a particle not held here."""
         previous = self.owner
@@ -428,7 +435,7 @@ class DistributedRun:
     def restore(self, path: str) -> list[str]:
         """Continue from a state file written on any number of ranks (or one)."""
         changed = self._collective(lambda: self.template.restore(path))
-        self._decompose(rebalance=True)
+        self._collective(lambda: self._decompose(rebalance=True))
         self._build(reason="restore")
         return changed
 
@@ -454,14 +461,31 @@ class DistributedRun:
 
     def exchange_totals(self) -> dict:
         """This rank's ghost refreshes since the start (every exchanger of every rebuild):
-        ``seconds`` in refreshes, ``bytes`` and ``messages`` sent through MPI, ``staged``
+        ``seconds`` in refreshes (``pack_seconds`` of them packing and unpacking), ``bytes``
+        and ``messages`` sent through MPI, ``staged``
         bytes copied between device and host (0 on the CPU), ``refreshes`` done."""
         ex = self.exchanger
         return {"seconds": self.seconds["exchange"] + ex.seconds,
                 "bytes": self._done["bytes_sent"] + ex.bytes_sent,
                 "staged": self._done["staged_bytes"] + ex.staged_bytes,
+                "pack_seconds": self._done["pack_seconds"] + getattr(ex, "pack_seconds", 0.0),
                 "messages": self._done["messages"] + ex.messages,
                 "refreshes": self._done["refreshes"] + ex.refreshes}
+
+    def memory(self) -> dict:
+        """This rank's memory [bytes]: ``local_run`` (every array of the local Simulation, on
+        its device), ``template`` (the global state every rank holds on the host),
+        ``exchange_buffers`` (packed send and receive buffers, device and pinned host) and
+        ``peak_rss`` (the process's peak resident set, all of it)."""
+        import resource
+
+        from ..memory import device_array_bytes
+
+        ex = self.exchanger
+        buffers = sum(b.capacity for b in ex.buffer.values()) + sum(b.capacity for b in ex._pinned.values())
+        return {"local_run": device_array_bytes(self.local), "template": device_array_bytes(self.template),
+                "exchange_buffers": int(buffers),
+                "peak_rss": int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024}
 
     def report(self) -> dict:
         """Per-rank particle counts, ghost fractions and times (every rank gets all ranks')."""
@@ -470,7 +494,7 @@ class DistributedRun:
                 "seconds": dict(self.seconds, exchange=totals["seconds"]),
                 "bytes_sent": totals["bytes"], "staged_bytes": totals["staged"],
                 "refreshes": totals["refreshes"], "messages": totals["messages"],
-                "neighbour_ranks": len(self.plan.neighbours)}
+                "neighbour_ranks": len(self.plan.neighbours), "memory": self.memory()}
         everyone = self.comm.allgather(mine)
         for entry, counts in zip(everyone, self.plan.summary()):
             entry.update(counts)

@@ -154,6 +154,18 @@ def format_model(model: dict) -> str:
 
 
 # --------------------------------------------------------------------------- the measurement
+def format_rank_memory(rows: list[dict]) -> str:
+    """Per rank of each row: owned + ghost particles, the local run's arrays, the global
+    template and the peak resident set [MB]."""
+    lines = ["memory per rank [MB]: owned+ghosts: local run / template / peak RSS"]
+    for r in rows:
+        parts = [f"{p['owned']}+{p['ghosts']}: {p['memory']['local_run'] / 1e6:.1f} / "
+                 f"{p['memory']['template'] / 1e6:.1f} / {p['memory']['peak_rss'] / 1e6:.0f}"
+                 for p in r["per_rank"] if "memory" in p]
+        lines.append(f"  {r['ranks']} ranks: " + "; ".join(parts))
+    return "\n".join(lines)
+
+
 def scene_particles(scene) -> int:
     """Motion + stress particles of a built scene (all bodies)."""
     return int(sum(b.lattice.n_motion + b.lattice.n_stress for b in scene.bodies))
@@ -210,10 +222,16 @@ def main(argv=None) -> int:
             if sim.fault.numpy()[0] or sim.overflow.numpy().any():
                 raise RuntimeError(f"{args.scene}: fault or list overflow in the timed steps")
         n = sim.motion.count + sim.stress.count
+        import resource
+
+        from ..memory import device_array_bytes
+
+        memory = {"local_run": device_array_bytes(sim), "template": 0, "exchange_buffers": 0,
+                  "peak_rss": int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024}
         out.update(step_s=timings["eager"], captured_step_s=timings.get("captured"), particles=n,
                    per_rank=[{"rank": 0, "owned": n, "ghosts": 0, "ghost_fraction": 0.0, "step_s": timings["eager"],
                               "exchange_s": 0.0, "reduce_s": 0.0, "gather_s": 0.0, "bytes": 0, "staged": 0, "messages": 0,
-                              "refreshes": 0}])
+                              "refreshes": 0, "memory": memory}])
     else:
         run = DistributedRun(scene, comm, device="cpu", depth=args.depth, cadence=max(steps, warmup, 1))
         if warmup:
@@ -228,13 +246,14 @@ def main(argv=None) -> int:
         mine = {"rank": run.rank, "owned": counts["owned"], "ghosts": counts["ghosts"],
                 "ghost_fraction": counts["ghost_fraction"], "step_s": wall / steps,
                 "exchange_s": (after["seconds"] - before["seconds"]) / steps,
+                "pack_s": (after["pack_seconds"] - before["pack_seconds"]) / steps,
                 "reduce_s": (after["reduce"] - before["reduce"]) / steps,
                 "gather_s": (after["gather"] - before["gather"]) / steps,
                 "bytes": (after["bytes"] - before["bytes"]) / steps,
                 "staged": (after["staged"] - before["staged"]) / steps,
                 "messages": (after["messages"] - before["messages"]) / steps,
                 "refreshes": (after["refreshes"] - before["refreshes"]) / steps,
-                "rebuilds": run.rebuilds, "neighbour_ranks": len(run.plan.neighbours)}
+                "rebuilds": run.rebuilds, "neighbour_ranks": len(run.plan.neighbours), "memory": run.memory()}
         per_rank = comm.allgather(mine)
         out.update(step_s=max(r["step_s"] for r in per_rank), particles=run.motion.count + run.stress.count,
                    per_rank=per_rank, halo_cm=run.halo, depth=run.depth, reach_cm=run.reach,
