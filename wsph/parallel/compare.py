@@ -131,8 +131,9 @@ def main(argv=None) -> int:
             if args.restart:
                 sim.restore(args.restart)
             if args.poison is not None:
-                _poison(sim.template, args.poison)
-                sim._build(reason="poison")
+                if rank == 0:  # rank 0's template is the state it distributes
+                    _poison(sim.template, args.poison)
+                sim.reload_from_template()
             if args.skew_cuts:
                 _skew(sim.decomposition.tree)
             if args.fail_rank is not None and rank == args.fail_rank:

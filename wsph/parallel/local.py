@@ -258,3 +258,141 @@ def copy_in(sim, template, local: dict, entries, include_static: bool = False):
         if name in INDEX_VALUED:
             source = renumber(source, name, local_of[s])
         resolve(sim, path).assign(source)
+
+
+# --------------------------------------------------------------------------- local runs from rows
+def global_facts(template) -> dict:
+    """What every rank needs of the whole scene to build its local run, small and picklable
+    (rank 0 computes it from its template and broadcasts it): the per-particle arrays
+    (catalogue paths with their Warp dtype and trailing shape), the particle counts, body
+    ranges, allocated fields and flags of both sets, and the body keep-out radius."""
+    from .plan import search_reach
+
+    entries = template_catalogue(template)
+    layout = {}
+    for path, s in entries:
+        arr = resolve(template, path)
+        layout[path] = (arr.dtype, tuple(arr.shape[1:]))
+    sets = {}
+    for s in ("motion", "stress"):
+        ps = getattr(template, s)
+        sets[s] = {"type": type(ps), "count": ps.count, "ranges": [tuple(r) for r in ps.ranges],
+                   "allocated": list(getattr(ps, "allocated", [])),
+                   "flags": {k: v for k, v in vars(ps).items() if isinstance(v, bool)}}
+    keep_out = getattr(template, "body_keep_out", None)
+    return {"entries": entries, "layout": layout, "sets": sets,
+            "keep_out_radius": None if keep_out is None else float(keep_out.radius),
+            "reach": search_reach(template), "spacing": float(np.max(template.stress.spacing.numpy())),
+            "cadence": template.cadence, "neighbor_search": template.neighbor_search,
+            "integration_correction": bool(template.scene.integration_correction)}
+
+
+def to_global(values: np.ndarray, name: str, ids: np.ndarray) -> np.ndarray:
+    """Local partner indices (into the rows ``ids``) -> global ones; -1 stays -1."""
+    return np.where(values >= 0, ids[np.clip(values, 0, None)], -1).astype(values.dtype)
+
+
+def to_local(values: np.ndarray, name: str, ids: np.ndarray) -> np.ndarray:
+    """Global partner indices -> indices into the sorted rows ``ids``; a partner not held
+    becomes -1 or the particle itself (:data:`INDEX_VALUED`)."""
+    if len(ids):
+        at = np.clip(np.searchsorted(ids, values), 0, len(ids) - 1)
+        found = (values >= 0) & (ids[at] == values)
+    else:
+        at, found = np.zeros(values.shape, dtype=np.int64), np.zeros(values.shape, dtype=bool)
+    out = np.where(found, at, -1).astype(values.dtype)
+    if INDEX_VALUED[name] == "self":
+        missing = out < 0
+        out[missing] = np.flatnonzero(missing).astype(values.dtype)
+    return out
+
+
+def rows_of(sim, entries, rows: dict, ids: dict, names=None) -> dict:
+    """Host copies of the rows ``rows[s]`` (local indices of ``sim``'s sets) of the arrays
+    ``entries`` (catalogue paths; with ``names``, only those whose name is in it), partner
+    indices made global through ``ids[s]`` (the global index of each local particle)."""
+    out = {}
+    for path, s in entries:
+        name = _name(path)
+        if names is not None and name not in names:
+            continue
+        values = resolve(sim, path).numpy()[rows[s]]
+        if name in INDEX_VALUED:
+            values = to_global(values, name, ids[s])
+        out[path] = values
+    return out
+
+
+def _name(path) -> str:
+    for key in reversed(path):
+        if isinstance(key, str):
+            return key
+    return ""
+
+
+def particles_from_rows(facts: dict, s: str, ids: np.ndarray, rows: dict, device):
+    """A particle set of kind ``s`` holding the particles ``ids`` (sorted global indices) with
+    the values ``rows`` (path -> array in the order of ``ids``, partners in global numbering)
+    on ``device``; ``count``, body ``ranges`` recomputed, the flags the global set's."""
+    info = facts["sets"][s]
+    out = info["type"].__new__(info["type"])
+    out.count = len(ids)
+    out.allocated = list(info["allocated"])
+    for path, set_ in facts["entries"]:
+        if path[0] != s or len(path) != 2:
+            continue
+        name = path[1]
+        dtype = facts["layout"][path][0]
+        values = rows[path]
+        if name in INDEX_VALUED:
+            values = to_local(values, name, ids)
+        setattr(out, name, wp.array(values, dtype=dtype, device=device))
+    body = rows[(s, "body")]
+    out.ranges = []
+    for b in range(len(info["ranges"])):
+        where = np.flatnonzero(body == b)
+        start = int(where[0]) if len(where) else (out.ranges[-1][1] if out.ranges else 0)
+        out.ranges.append((start, start + len(where)))
+    if hasattr(out, "_flags"):
+        out._flags()
+    for key, value in info["flags"].items():  # the global flags: the same stages on every rank
+        setattr(out, key, value)
+    return out
+
+
+def build_from_rows(scene, facts: dict, ids: dict, rows: dict, clock: np.ndarray, steps: np.ndarray, device,
+                    neighbor_capacity=None):
+    """The local Simulation of the particles ``ids`` ({set: sorted global indices}) with the
+    values ``rows`` (every catalogue path -> rows in the order of ``ids``, partners global),
+    at ``clock`` and ``steps`` (host copies of the run's clock and step counter). Built eagerly;
+    every per-particle array (particle sets, stage arrays, energy budget) is set from ``rows``
+    after construction, so the local run continues the global one."""
+    from .. import simulation as simmod
+    from ..context import FAULT_START
+
+    if facts["integration_correction"]:
+        raise NotImplementedError("integration_correction: its conjugate-gradient solve reduces over all "
+                                  "particles inside the step; not yet distributed")
+    motion = particles_from_rows(facts, "motion", ids["motion"], rows, device)
+    stress = particles_from_rows(facts, "stress", ids["stress"], rows, device)
+    local_scene = _local_scene(scene, ids["stress"], facts["sets"]["stress"]["ranges"])
+    sim = simmod.Simulation(local_scene, particles=(motion, stress), device=device, capture=False,
+                            cadence=facts["cadence"], neighbor_search=facts["neighbor_search"],
+                            neighbor_capacity=neighbor_capacity)
+    sim.scene = scene  # reports and file attributes name the real scene
+    keep_out = getattr(sim, "body_keep_out", None)
+    if keep_out is not None:  # its radius is set from the largest spacing: the global one
+        keep_out.radius = facts["keep_out_radius"]
+    for path, s in facts["entries"]:
+        values = rows[path]
+        if _name(path) in INDEX_VALUED:
+            values = to_local(values, _name(path), ids[s])
+        resolve(sim, path).assign(values)
+    sim.clock.assign(clock)
+    sim.steps.assign(steps)
+    sim.fault.assign(np.array(FAULT_START, dtype=np.int32))
+    sim.fault_time.zero_()
+    sim.overflow.zero_()
+    sim._rebuild_lists()
+    sim._keep_good_state()
+    return sim

@@ -1,13 +1,13 @@
 """The distributed run: one local Simulation per rank, ghost refreshes before every stage,
-the time step reduced over ranks, host checks reached by every rank, migration by regather.
+the time step reduced over ranks, host checks reached by every rank, migration of the
+particles that move (docs/parallel.md).
 
-Each rank holds
-  * the *template*: a Simulation of the whole scene on the CPU, never stepped, which holds the
-    global state as of the last host check (all ranks gather it there). Output, checkpoints,
-    restarts and the energy budget use it, so a state file written on N ranks is the file one
-    rank writes, and any number of ranks restarts from it;
-  * the *local* run: a Simulation (eager, no capture) of its owned particles plus ghosts
-    (:mod:`wsph.parallel.plan`), on its own Warp device.
+Each rank holds its *local* run: a Simulation (eager, no capture) of the particles it owns
+plus ghosts (:mod:`wsph.parallel.plan`), on its own Warp device. No rank holds the state of
+the whole scene between outputs: rank 0 keeps a *template*, a Simulation of the whole scene
+on the CPU that is never stepped, which it fills (an MPI gather of the owned particles) only
+when a state file, a checkpoint, a fault report or the end-of-run result needs it, and from
+which it reads restarts.
 
 Between host checks a step is the local run's stages in order; before each stage the ghosts
 get their owners' current values of every per-particle array that stages write
@@ -15,9 +15,10 @@ get their owners' current values of every per-particle array that stages write
 reduced over ranks (``MPI.MIN``) before the clock is advanced, so every rank takes the same
 dt. At a host check every rank reaches the same collectives: fault records, list overflow and
 any error raised on a rank are all-gathered, so a rank that fails stops every other one with
-its message. Then the owned particles are all-gathered into the template, owners are
-recomputed from the decomposition's cuts, and the local runs are rebuilt when a particle
-changed owner (migration) or the halo became too thin.
+its message. Then each rank classifies its owned particles under the decomposition's cuts;
+when one changed owner (or came near a rank that does not hold it), every rank sends each
+particle it owns to the ranks that will hold it (:mod:`wsph.parallel.distribute`) and builds
+its local run again from what it receives.
 """
 
 from __future__ import annotations
@@ -29,11 +30,12 @@ import time
 import numpy as np
 import warp as wp
 
-from .decompose import Decomposition
 from .access import stage_access
+from .decompose import Decomposition
+from .distribute import Placement, first_of_bodies, redistribute
 from .exchange import Exchanger
-from .local import INDEX_VALUED, STATIC, build_local, catalogue, resolve, template_catalogue
-from .plan import SETS, Plan, nearest_foreign_distance, search_reach
+from .local import INDEX_VALUED, STATIC, build_from_rows, global_facts, rows_of
+from .plan import SETS, LocalPlan, box_distance, rank_boxes
 
 
 def world():
@@ -65,6 +67,10 @@ class RankError(RuntimeError):
     """A rank raised; every rank raises this with the failing rank's message."""
 
 
+class RankError(RuntimeError):
+    """A rank raised; every rank raises this with the failing rank's message."""
+
+
 class DistributedRun:
     """A :class:`wsph.simulation.Simulation` spread over the ranks of ``comm``.
 
@@ -73,16 +79,17 @@ class DistributedRun:
         comm: an mpi4py communicator (every rank of it calls this constructor).
         device: the local run's Warp device (None: ``cuda:{local rank}`` or the CPU).
         depth: ghost halo in units of the largest search radius of the scene.
-        cadence: steps between host checks (faults, overflow, gather, migration).
+        cadence: steps between host checks (faults, overflow, migration).
         imbalance: re-cut the decomposition at a host check where the largest rank owns more
-            than ``1 + imbalance`` times the mean (between re-cuts particles migrate across
-            the fixed cuts). The answer does not depend on the cuts.
+            than ``1 + imbalance`` times the mean, or a rank owns nothing (between re-cuts
+            particles migrate across the fixed cuts). The answer does not depend on the cuts.
         capture: accepted for the runner's sake and ignored: the local steps launch eagerly
             (a ghost refresh sits between stages).
 
     It answers the Simulation's interface the runner uses (``run``, ``restore``,
-    ``fields``, ``energy_budget``, ``write_checkpoint``, ``motion``, ``stress``, ``clock``, ...)
-    from the template, which holds the global state as of the last host check.
+    ``fields``, ``energy_budget``, ``write_checkpoint``, ``motion``, ``stress``, ``clock``, ...):
+    on rank 0 from the template (the global state as of the last gather: the end of each
+    ``run``), on the other ranks from their local run (only rank 0 writes and reports).
     """
 
     checkpoints = None
@@ -100,35 +107,38 @@ class DistributedRun:
         self.depth = float(depth)
         self.progress, self.progress_seconds = progress, progress_seconds
         self.imbalance = float(imbalance)
-        self.rebalances = 0
+        self.scene_global = scene
+        self.rebalances = self.rebuilds = self.migrated = self.checks = self.regrows = 0
+        self.moved_bytes = 0
+        self.capacity = None
+        self.seconds = {"exchange": 0.0, "reduce": 0.0, "gather": 0.0, "rebuild": 0.0, "compute": 0.0}
+        # counters of the exchangers of earlier builds (Exchanger attribute names)
+        self._done = {"bytes_sent": 0, "staged_bytes": 0, "messages": 0, "refreshes": 0, "pack_seconds": 0.0}
         t0 = time.perf_counter()
         self.template = self._collective(lambda: Simulation(
             scene, device="cpu", capture=False, cadence=cadence, failure_path=failure_path,
-            neighbor_search=neighbor_search, on_compile=on_compile if self.rank == 0 else None))
-        self.template._keep_good_state()
-        self.entries = template_catalogue(self.template)
+            neighbor_search=neighbor_search, on_compile=on_compile) if self.rank == 0 else None)
+        self.facts = comm.bcast(global_facts(self.template) if self.rank == 0 else None, root=0)
+        self.entries = self.facts["entries"]
         self.dynamic = [(p, s) for p, s in self.entries if _name(p) not in STATIC and _name(p) not in INDEX_VALUED]
-        self.reach = search_reach(self.template)
+        self.counts = {s: self.facts["sets"][s]["count"] for s in SETS}
+        self.cadence = self.facts["cadence"]
+        self.reach = self.facts["reach"]
         self.halo = self.depth * self.reach
-        self.seconds = {"exchange": 0.0, "reduce": 0.0, "gather": 0.0, "rebuild": 0.0, "compute": 0.0}
-        self.rebuilds = 0
-        self.migrated = 0
-        self.capacity = None
-        self.checks = 0
-        # counters of the exchangers of earlier builds (Exchanger attribute names)
-        self._done = {"bytes_sent": 0, "staged_bytes": 0, "messages": 0, "refreshes": 0, "pack_seconds": 0.0}
-        self._collective(lambda: self._decompose(rebalance=True))
-        self._build(reason="start")
-        self.wall_compile = self.template.wall_compile
+        self.first = first_of_bodies(self.facts)
+        self._start_from_template()
+        self.initial_energy = comm.bcast(self.template.initial_energy if self.rank == 0 else None, root=0)
+        compile_s = self.template.wall_compile if self.rank == 0 else 0.0
+        self.wall_compile = comm.bcast(compile_s, root=0)
         self.wall_setup = time.perf_counter() - t0 - self.wall_compile
 
     # ------------------------------------------------------------------ the Simulation face
     def __getattr__(self, name):
-        # everything else (fields, energy_budget, motion, stress, clock, scene, graph, ...) is
-        # the template's: the global state as of the last host check
-        if name == "template":
+        # everything else (fields, energy_budget, motion, stress, scene, graph, ...): rank 0's
+        # template (the global state as of the last gather), the local run elsewhere
+        if name in ("template", "local"):
             raise AttributeError(name)
-        return getattr(self.template, name)
+        return getattr(self.template if self.rank == 0 else self.local, name)
 
     @property
     def device(self):
@@ -152,37 +162,63 @@ class DistributedRun:
             raise RankError("; ".join(f"rank {r}: {e}" for r, e in failed))
         return value
 
-    # ------------------------------------------------------------------ decomposition
-    def _positions(self):
-        return {s: getattr(self.template, s).positions.numpy() for s in SETS}
+    # ------------------------------------------------------------------ decomposition and builds
+    def _cut(self, owned_points: np.ndarray):
+        """New RCB cuts from every rank's owned positions (gathered to rank 0, which cuts and
+        broadcasts the tree; the tree does not depend on the order of the points)."""
+        pieces = self.comm.gather(owned_points, root=0)
 
-    def _decompose(self, rebalance: bool):
-        """Owners of every particle: under new cuts (``rebalance``) or the present ones. Under
-        the present cuts a rank may be left without particles (they moved away): then the cuts
-        are redone. ValueError (naming the ranks) when even new cuts leave a rank empty."""
-        positions = self._positions()
-        if rebalance:
-            stacked = np.concatenate([positions[s] for s in SETS])
-            self.decomposition = Decomposition(stacked, self.size, self.template.scene.dim)
-        self.owner = {s: self.decomposition.owner_of(positions[s]) for s in SETS}
-        counts = sum(np.bincount(self.owner[s], minlength=self.size) for s in SETS)
-        empty = [r for r in range(self.size) if counts[r] == 0]
-        if empty and not rebalance:
-            self.rebalances += 1
-            return self._decompose(rebalance=True)
-        if empty:
-            raise ValueError(f"ranks: {self.size} ranks leave rank(s) {empty} without particles "
-                             f"({sum(len(positions[s]) for s in SETS)} particles); use fewer ranks")
+        def cut():
+            if self.rank != 0:
+                return None
+            d = Decomposition(np.concatenate(pieces), self.size, self.scene_global.dim)
+            d.owner = None  # the tree alone travels
+            return d
 
-    def _build(self, reason: str):
+        self.decomposition = self.comm.bcast(self._collective(cut), root=0)
+
+    def _start_from_template(self):
+        """Cut and distribute the template's state (rank 0 owns everything for the moment)."""
+        template = self.template
+        if self.rank == 0:
+            ids = {s: np.arange(self.counts[s]) for s in SETS}
+            rows = rows_of(template, self.entries, ids, ids)
+            clock, steps = template.clock.numpy(), template.steps.numpy()
+            empty = {path: values[:0] for path, values in rows.items()}
+        else:
+            ids = rows = clock = steps = empty = None
+        self._empty_rows, clock, steps = self.comm.bcast((empty, clock, steps), root=0)
+        if self.rank != 0:
+            ids = {s: np.zeros(0, dtype=np.int64) for s in SETS}
+            rows = dict(self._empty_rows)
+        points = np.concatenate([rows[(s, "positions")] for s in SETS])
+        self._cut(points)
+        counts = self._owned_counts({s: self.decomposition.owner_of(rows[(s, "positions")]) for s in SETS})
+        if counts.min() == 0:
+            raise RankError(f"ranks: {self.size} ranks leave rank(s) {list(np.flatnonzero(counts == 0))} without "
+                            f"particles ({sum(self.counts.values())} particles); use fewer ranks")
+        self._rebuild(ids, rows, clock, steps)
+
+    def _owned_counts(self, owner: dict) -> np.ndarray:
+        """Particles each rank owns under ``owner`` (this rank's particles' owners), summed over ranks."""
+        mine = sum(np.bincount(owner[s], minlength=self.size) for s in SETS).astype(np.int64)
+        return self.comm.allreduce(mine)
+
+    def _rebuild(self, ids: dict, rows: dict, clock, steps):
+        """Send the particles this rank owns (``ids``, ``rows``) to the ranks that will hold
+        them and build the local run from what arrives (collective)."""
         start = time.perf_counter()
-        body = {s: getattr(self.template, s).body.numpy() for s in SETS}
-        self.plan = Plan(self._positions(), self.owner, self.size, self.rank, self.halo, body)
-        local = {s: self.plan.ranks[self.rank].local[s] for s in SETS}
+        placement = Placement(self.decomposition, rank_boxes(self.decomposition.tree, self.size), self.halo,
+                              self.first)
+        local, values, owner, held, sent = redistribute(self.comm, self.entries, ids, rows, placement)
+        self.moved_bytes += sent
+        self.placement = placement
+        self.plan = LocalPlan(local, owner, held, self.rank, self.size)
         self.local_index = local
-        self.local = self._collective(lambda: build_local(self.template, local, self.local_device, self.capacity))
+        self.local = self._collective(lambda: build_from_rows(self.scene_global, self.facts, local, values, clock,
+                                                              steps, self.local_device, self.capacity))
         self.capacity = max([self.capacity or 0] + [l.capacity for l in self.local._all_lists()])
-        arrays = [(resolve(self.local, p), s) for p, s in self.dynamic]
+        arrays = [(_resolve(self.local, p), s) for p, s in self.dynamic]
         if getattr(self, "exchanger", None) is not None:
             old = self.exchanger
             self.seconds["exchange"] += old.seconds
@@ -201,10 +237,18 @@ class DistributedRun:
         self.stage_reads = [sorted(set().union(*(e[0][k] for e in everyone))) for k in range(len(reads))]
         self.stage_writes = [sorted(set().union(*(e[1][k] for e in everyone))) for k in range(len(writes))]
         self.dirty = set()
-        self.owned_local = {s: np.flatnonzero(self.plan.ranks[self.rank].owned[s]) for s in SETS}
+        self.owned_local = {s: np.flatnonzero(self.plan.owned[s]) for s in SETS}
         self.owned_global = {s: local[s][self.owned_local[s]] for s in SETS}
+        self.owned_held = {s: held[s][self.owned_local[s]] for s in SETS}
         self.rebuilds += 1
         self.seconds["rebuild"] += time.perf_counter() - start
+
+    def _owned_rows(self, entries=None) -> dict:
+        """Host copies of the owned particles' rows of ``entries`` (default: every catalogue path)."""
+        return rows_of(self.local, self.entries if entries is None else entries, self.owned_local, self.local_index)
+
+    def _rebuild_from_owned(self):
+        self._rebuild(self.owned_global, self._owned_rows(), self.local.clock.numpy(), self.local.steps.numpy())
 
     # ------------------------------------------------------------------ one step
     def _step(self):
@@ -254,21 +298,24 @@ class DistributedRun:
         for _ in range(int(steps)):
             self._step()
 
-    # ------------------------------------------------------------------ gather
-    def gather(self):
-        """All-gather the owned particles' arrays into every rank's template (global order)."""
+    # ------------------------------------------------------------------ gather to rank 0
+    def gather(self, values: dict | None = None, clock=None, steps=None):
+        """Gather the owned particles' dynamic arrays (or ``values``: their rows, as
+        ``_owned_rows`` gives them) into rank 0's template, in global order (MPI gather: no
+        other rank receives anything). Collective."""
         start = time.perf_counter()
-        mine = {s: self.owned_global[s] for s in SETS}
-        values = [resolve(self.local, p).numpy()[self.owned_local[s]] for p, s in self.dynamic]
-        pieces = self.comm.allgather((mine, values))
-        for k, (path, s) in enumerate(self.dynamic):
-            target = resolve(self.template, path)
-            host = target.numpy().copy()
-            for owned, vals in pieces:
-                host[owned[s]] = vals[k]
-            target.assign(host)
-        wp.copy(self.template.clock, self.local.clock)
-        wp.copy(self.template.steps, self.local.steps)
+        if values is None:
+            values = self._owned_rows(self.dynamic)
+        pieces = self.comm.gather((self.owned_global, values), root=0)
+        if self.rank == 0:
+            for path, s in self.dynamic:
+                target = _resolve(self.template, path)
+                host = target.numpy().copy()
+                for owned, vals in pieces:
+                    host[owned[s]] = vals[path]
+                target.assign(host)
+            self.template.clock.assign(self.local.clock.numpy() if clock is None else clock)
+            self.template.steps.assign(self.local.steps.numpy() if steps is None else steps)
         self.seconds["gather"] += time.perf_counter() - start
 
     # ------------------------------------------------------------------ running
@@ -315,93 +362,111 @@ class DistributedRun:
         if any(r[0][0] for r in records):
             self._fail(records)
         if any(r[2] for r in records):
-            # a list filled up somewhere: every rank restarts the interval from the last
-            # check's state (the template) with larger lists
+            # a list filled up somewhere: every rank goes back to the last check's state and
+            # redoes the interval with larger lists (the particles stay where they were)
             self.capacity = int(np.ceil(1.5 * self.capacity)) + 4
-            self.template.regrows += 1
-            self._build(reason="regrow")
+            self.regrows += 1
+            self.local._restore_good_state()
+            self._rebuild_from_owned()
             return False
-        self.gather()
-        self.template._keep_good_state()
+        self.local._keep_good_state()
         self.checks += 1
         self._stop = next((r[3] for r in records if r[3]), None)
         return True
 
     def run_steps(self, steps: int):
-        """Exactly ``steps`` steps (host checks every ``cadence``), then gathered into the template."""
+        """Exactly ``steps`` steps (host checks every ``cadence``), then gathered to rank 0."""
         done = 0
         while done < steps:
-            n = min(self.template.cadence, steps - done)
+            n = min(self.cadence, steps - done)
             if self._interval(n):
                 done += n
                 if done < steps:
                     self._migrate()
+        self.gather()
 
-    def run(self, until: float | None = None, on_stop=None):
-        """Advance to ``until`` [us] (default: the scene's end time); every rank calls it."""
+    def _set_end_time(self, target: float):
         from ..kernels import timestep as clock_slots
-        from ..simulation import RunInterrupted
 
-        target = self.template.scene.t_end if until is None else float(until)
         for sim in (self.template, self.local):
+            if sim is None:
+                continue
             clock = sim.clock.numpy()
             clock[clock_slots.T_END] = target
             sim.clock.assign(clock)
-        self.template._target = target
-        if self.checkpoints is not None and self.rank == 0:
+            sim._target = target
+
+    def run(self, until: float | None = None, on_stop=None):
+        """Advance to ``until`` [us] (default: the scene's end time); every rank calls it. The
+        state is gathered to rank 0 at the end (and for each checkpoint written)."""
+        from ..kernels import timestep as clock_slots
+        from ..simulation import RunInterrupted
+
+        target = self.scene_global.t_end if until is None else float(until)
+        self._set_end_time(target)
+        if self.checkpoints is not None:  # every rank keeps the same cadence: the gathers match
             self.checkpoints.start(self.time_now(), self.step_count())
         start = time.perf_counter()
         last_print = start
         while True:
-            if not self._interval(self.template.cadence):
+            if not self._interval(self.cadence):
                 continue
             t = self.time_now()
-            if self.checkpoints is not None and t < target and self.rank == 0:
-                self.checkpoints.after_check(self.template, float(t), self.step_count())
+            if self.checkpoints is not None and t < target and self.checkpoints._due(float(t), self.step_count()):
+                self.gather()
+                if self.rank == 0:
+                    self.checkpoints.write(self.template, self.step_count())
             if self._stop and t < target:
+                self.gather()
                 self.wall_run = getattr(self, "wall_run", 0.0) + time.perf_counter() - start
                 raise RunInterrupted(str(self._stop), float(t), self.step_count())
             now = time.perf_counter()
-            dt = float(self.template.clock.numpy()[clock_slots.DT])
+            dt = float(self.local.clock.numpy()[clock_slots.DT])
             if self.progress and self.on_progress is not None and self.rank == 0:
                 self.on_progress(float(t), target, self.step_count(), dt, now - start)
             elif self.progress and self.rank == 0 and now - last_print > self.progress_seconds:
                 last_print = now
-                print(f"  [{self.template.scene.name}] t = {t:.6g} / {target:.6g} us, step {self.step_count()}, "
+                print(f"  [{self.scene_global.name}] t = {t:.6g} / {target:.6g} us, step {self.step_count()}, "
                       f"dt = {dt:.3e} us, wall {now - start:.1f} s ({self.size} ranks)", file=sys.stderr, flush=True)
             if t >= target:
                 break
             self._migrate()
+        self.gather()
         self.wall_run = getattr(self, "wall_run", 0.0) + time.perf_counter() - start
         return self.result()
 
     def _migrate(self):
-        """Owners from the current positions under the decomposition's cuts; the cuts are redone
+        """Owners of this rank's particles under the decomposition's cuts; the cuts are redone
         when they leave a rank without particles or the largest rank owns more than
-        ``1 + imbalance`` times the mean. The local runs
-        are rebuilt when a particle changed owner or the halo left less than 2 search radii
-        between an owned particle and a particle not held here."""
-        previous = self.owner
-        self._collective(lambda: self._decompose(False))
-        counts = sum(np.bincount(self.owner[s], minlength=self.size) for s in SETS)
-        if counts.max() > (1.0 + self.imbalance) * counts.mean():
-            self._collective(lambda: self._decompose(True))
+        ``1 + imbalance`` times the mean. The local runs are rebuilt (every rank sends what it
+        owns to the ranks that will hold it) when a particle changed owner or an owned
+        particle came within 2 search radii of a rank's region that does not hold it."""
+        points = {s: getattr(self.local, s).positions.numpy()[self.owned_local[s]] for s in SETS}
+        owner = {s: self.decomposition.owner_of(points[s]) for s in SETS}
+        counts = self._owned_counts(owner)
+        recut = counts.min() == 0 or counts.max() > (1.0 + self.imbalance) * counts.mean()
+        if recut:
+            self._cut(np.concatenate([points[s] for s in SETS]))
+            owner = {s: self.decomposition.owner_of(points[s]) for s in SETS}
+            counts = self._owned_counts(owner)
             self.rebalances += 1
-        moved = int(sum(int(np.count_nonzero(previous[s] != self.owner[s])) for s in SETS))
-        margin = self._halo_margin(self._positions())
-        margins = self.comm.allgather(margin)
-        if moved or min(margins) < 2.0 * self.reach:
-            self.migrated += moved
-            self._build(reason="migrate")
-
-    def _halo_margin(self, positions) -> float:
-        owned = np.concatenate([positions[s][self.owned_global[s]] for s in SETS])
-        foreign = []
-        for s in SETS:
-            held = np.zeros(len(positions[s]), dtype=bool)
-            held[self.local_index[s]] = True
-            foreign.append(positions[s][~held])
-        return nearest_foreign_distance(owned, np.concatenate(foreign))
+            if counts.min() == 0:
+                raise RankError(f"ranks: {self.size} ranks leave rank(s) {list(np.flatnonzero(counts == 0))} "
+                                f"without particles after a re-cut; use fewer ranks")
+        moved = int(sum(int(np.count_nonzero(owner[s] != self.rank)) for s in SETS))
+        near = False
+        lower, upper = self.placement.boxes
+        for q in range(self.size):
+            if q == self.rank or near:
+                continue
+            for s in SETS:
+                outside = ~self.owned_held[s][:, q]
+                if outside.any() and np.any(box_distance(points[s][outside], lower[q], upper[q]) < 2.0 * self.reach):
+                    near = True
+        moved_all = self.comm.allreduce(moved)
+        if recut or moved_all or self.comm.allreduce(int(near)):
+            self.migrated += moved_all
+            self._rebuild_from_owned()
 
     def _fail(self, records):
         """Every rank: the fault of the lowest-indexed particle over all ranks, with the
@@ -419,11 +484,17 @@ class DistributedRun:
             fault[4:] |= f[4:]
             fault[1:4] = np.minimum(fault[1:4], f[1:4])
             times.append(ft)
-        # the failing state itself (positions of the particle named in the message)
+        # the failing state (the message names a particle's position) and the last good one
+        failing = self._owned_rows(self.dynamic)
+        clock, steps = self.local.clock.numpy(), self.local.steps.numpy()
+        self.local._restore_good_state()
         self.gather()
-        self.template.fault_time.assign(np.array([min(times)]))
+        if self.rank == 0:
+            self.template._keep_good_state()
+        self.gather(failing, clock, steps)
         message, info = None, None
         if self.rank == 0:
+            self.template.fault_time.assign(np.array([min(times)]))
             try:
                 self.template._fail(fault)
             except SimulationFault as exc:
@@ -433,48 +504,60 @@ class DistributedRun:
 
     # ------------------------------------------------------------------ restart / output
     def restore(self, path: str) -> list[str]:
-        """Continue from a state file written on any number of ranks (or one)."""
-        changed = self._collective(lambda: self.template.restore(path))
-        self._collective(lambda: self._decompose(rebalance=True))
-        self._build(reason="restore")
-        return changed
+        """Continue from a state file written on any number of ranks (or one): rank 0 reads it
+        into its template and distributes it by owner."""
+        changed = self._collective(lambda: self.template.restore(path) if self.rank == 0 else None)
+        self.regrows = self.comm.bcast(self.template.regrows if self.rank == 0 else None, root=0)
+        self._start_from_template()
+        self.initial_energy = self.comm.bcast(self.template.initial_energy if self.rank == 0 else None, root=0)
+        return self.comm.bcast(changed, root=0)
+
+    def reload_from_template(self):
+        """Distribute rank 0's template again (after a change made to it there). Collective."""
+        self._start_from_template()
 
     def write_checkpoint(self, path: str, extra: dict | None = None) -> str:
+        self.gather()
         if self.rank == 0:
             self.template.write_checkpoint(path, extra=extra)
         self.comm.Barrier()
         return path
 
     def time_now(self) -> float:
-        return self.template.time_now()
+        return self.local.time_now()
 
     def step_count(self) -> int:
-        return self.template.step_count()
+        return self.local.step_count()
 
     def result(self):
-        result = self.template.result()
-        result.device = f"{self.local_device} x {self.size} ranks"
-        result.wall_run = getattr(self, "wall_run", 0.0)
-        result.wall_setup = self.wall_setup
+        """The run's result (rank 0's, on every rank) with the per-rank report. Collective."""
+        result = None
+        if self.rank == 0:
+            result = self.template.result()
+            result.device = f"{self.local_device} x {self.size} ranks"
+            result.wall_run = getattr(self, "wall_run", 0.0)
+            result.wall_setup = self.wall_setup
+            result.regrows = self.regrows
+        result = self.comm.bcast(result, root=0)
         result.parallel = self.report()
         return result
 
     def exchange_totals(self) -> dict:
         """This rank's ghost refreshes since the start (every exchanger of every rebuild):
         ``seconds`` in refreshes (``pack_seconds`` of them packing and unpacking), ``bytes``
-        and ``messages`` sent through MPI, ``staged``
-        bytes copied between device and host (0 on the CPU), ``refreshes`` done."""
+        and ``messages`` sent through MPI, ``staged`` bytes copied between device and host
+        (0 on the CPU), ``refreshes`` done."""
         ex = self.exchanger
         return {"seconds": self.seconds["exchange"] + ex.seconds,
                 "bytes": self._done["bytes_sent"] + ex.bytes_sent,
                 "staged": self._done["staged_bytes"] + ex.staged_bytes,
-                "pack_seconds": self._done["pack_seconds"] + getattr(ex, "pack_seconds", 0.0),
+                "pack_seconds": self._done["pack_seconds"] + ex.pack_seconds,
                 "messages": self._done["messages"] + ex.messages,
                 "refreshes": self._done["refreshes"] + ex.refreshes}
 
     def memory(self) -> dict:
         """This rank's memory [bytes]: ``local_run`` (every array of the local Simulation, on
-        its device), ``template`` (the global state every rank holds on the host),
+        its device), ``template`` (rank 0's host copy of the global state; 0 on the others),
         ``exchange_buffers`` (packed send and receive buffers, device and pinned host) and
         ``peak_rss`` (the process's peak resident set, all of it)."""
         import resource
@@ -483,23 +566,30 @@ class DistributedRun:
 
         ex = self.exchanger
         buffers = sum(b.capacity for b in ex.buffer.values()) + sum(b.capacity for b in ex._pinned.values())
-        return {"local_run": device_array_bytes(self.local), "template": device_array_bytes(self.template),
+        return {"local_run": device_array_bytes(self.local),
+                "template": device_array_bytes(self.template) if self.template is not None else 0,
                 "exchange_buffers": int(buffers),
                 "peak_rss": int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024}
 
     def report(self) -> dict:
-        """Per-rank particle counts, ghost fractions and times (every rank gets all ranks')."""
+        """Per-rank particle counts, ghost fractions, times, bytes and memory (every rank gets
+        all ranks'). Collective."""
         totals = self.exchange_totals()
         mine = {"rank": self.rank, "device": self.local_device,
                 "seconds": dict(self.seconds, exchange=totals["seconds"]),
-                "bytes_sent": totals["bytes"], "staged_bytes": totals["staged"],
+                "bytes_sent": totals["bytes"], "staged_bytes": totals["staged"], "moved_bytes": self.moved_bytes,
                 "refreshes": totals["refreshes"], "messages": totals["messages"],
                 "neighbour_ranks": len(self.plan.neighbours), "memory": self.memory()}
+        mine.update(self.plan.counts())
         everyone = self.comm.allgather(mine)
-        for entry, counts in zip(everyone, self.plan.summary()):
-            entry.update(counts)
-        return {"ranks": self.size, "depth": self.depth, "halo_cm": self.halo, "rebuilds": self.rebuilds, "rebalances": self.rebalances,
-                "migrated": self.migrated, "per_rank": everyone}
+        return {"ranks": self.size, "depth": self.depth, "halo_cm": self.halo, "rebuilds": self.rebuilds,
+                "rebalances": self.rebalances, "migrated": self.migrated, "per_rank": everyone}
+
+
+def _resolve(sim, path):
+    from .local import resolve
+
+    return resolve(sim, path)
 
 
 def _name(path):
