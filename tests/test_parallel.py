@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from wsph.parallel.decompose import Decomposition
-from wsph.parallel.plan import Plan
+from wsph.parallel.plan import LocalPlan, box_distance, holders, rank_boxes
 
 
 # ---------------------------------------------------------------- decomposition (no MPI)
@@ -57,34 +57,56 @@ def test_rcb_refuses_what_cannot_be_split():
         Decomposition(np.zeros((5, 3)), 2, 1)
 
 
-def test_plan_ghosts_are_everything_within_the_halo_and_lists_match():
+def test_rank_regions_are_what_the_tree_classifies():
+    rng = np.random.default_rng(5)
+    points = rng.random((2000, 3))
+    d = Decomposition(points, 5, 3)
+    lower, upper = rank_boxes(d.tree, 5)
+    inside = np.all((points[:, None, :] >= lower[None]) & (points[:, None, :] < upper[None]), axis=2)
+    assert np.array_equal(inside.sum(axis=1), np.ones(2000))  # the regions tile space
+    assert np.array_equal(np.argmax(inside, axis=1), d.owner)
+    assert np.all(box_distance(points, lower[2], upper[2])[d.owner == 2] == 0.0)
+
+
+def test_ghosts_are_everything_within_the_halo_and_lists_match():
+    """Each rank's local sets as the redistribution builds them (every particle held where
+    :func:`holders` says), checked by brute force: every particle within the halo of one of a
+    rank's owned particles is held there, and what r receives from q is what q sends to r,
+    in the same (global) order."""
     rng = np.random.default_rng(3)
     positions = {"motion": rng.random((400, 3)), "stress": rng.random((500, 3))}
     for s in positions:
         positions[s][:, 2] = 0.0
     stacked = np.concatenate([positions["motion"], positions["stress"]])
-    d = Decomposition(stacked, 3, 2)
-    owner = {"motion": d.owner[:400], "stress": d.owner[400:]}
-    halo = 0.1
-    plans = [Plan(positions, owner, 3, r, halo) for r in range(3)]
+    ranks, halo = 3, 0.1
+    d = Decomposition(stacked, ranks, 2)
+    boxes = rank_boxes(d.tree, ranks)
+    first = {"motion": np.array([0]), "stress": np.array([0])}
+    owner, held = {}, {}
+    for s in positions:
+        owner[s] = d.owner_of(positions[s])
+        held[s] = holders(positions[s], owner[s], boxes, halo, np.isin(np.arange(len(positions[s])), first[s]))
+    plans = []
+    for r in range(ranks):
+        ids = {s: np.flatnonzero(held[s][:, r]) for s in positions}
+        plans.append(LocalPlan(ids, {s: owner[s][ids[s]] for s in ids}, {s: held[s][ids[s]] for s in ids}, r, ranks))
     for r, plan in enumerate(plans):
-        sets = plan.ranks[r]
         owned_points = np.concatenate([positions[s][owner[s] == r] for s in ("motion", "stress")])
         for s in ("motion", "stress"):
-            local = sets.local[s]
+            local = plan.local[s]
             assert np.all(np.diff(local) > 0)  # ordered by global index
-            assert np.array_equal(local[sets.owned[s]], np.flatnonzero(owner[s] == r))
-            # brute force: every particle within the halo of an owned one is held
+            assert np.array_equal(local[plan.owned[s]], np.flatnonzero(owner[s] == r))
+            assert first[s][0] in local  # a particle of every body everywhere
             dist = np.linalg.norm(positions[s][:, None, :] - owned_points[None, :, :], axis=2).min(axis=1)
             assert set(np.flatnonzero(dist <= halo)) <= set(local)
-            for q in range(3):
+            for q in range(ranks):
                 if q == r:
                     continue
-                # what r receives from q is what q sends to r, in the same (global) order
-                got = plans[r].ranks[r].local[s][plans[r].recv[s][q]]
-                sent = plans[q].ranks[q].local[s][plans[q].send[s][r]]
+                got = plans[r].local[s][plans[r].recv[s][q]]
+                sent = plans[q].local[s][plans[q].send[s][r]]
                 assert np.array_equal(got, sent)
                 assert np.all(owner[s][got] == q)
+        assert plan.counts()["owned"] == sum(int(np.sum(owner[s] == r)) for s in positions)
 
 
 # ---------------------------------------------------------------- device packing (no MPI)

@@ -300,6 +300,8 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
     restart = _restart_and_checkpoints(args, sim, out, name, say)
     energy0 = sim.initial_energy
     result = _advance(args, sim, scene, progress, out, scene_name, write_outputs)
+    if getattr(sim, "rank", 0) > 0:  # a distributed run: rank 0 alone holds the state, reports and writes
+        return {"scene": name, "rank": sim.rank}
     say(f"  {result.steps} steps to t = {result.time:.6g} us in {result.wall_run:.2f} s "
         f"({result.particle_steps_per_second:.3g} particle-steps/s)")
     if getattr(result, "parallel", None):  # a distributed run: per-rank counts and exchange time
@@ -382,7 +384,8 @@ def _advance(args, sim, scene, progress, out, scene_name, write_outputs):
     except RunInterrupted as exc:
         progress.close()
         path = os.path.join(out, f"{name}_interrupted.h5")
-        write_state(path, sim, extra={"interrupted": exc.reason})
+        if getattr(sim, "rank", 0) == 0:  # a distributed run: rank 0 holds the gathered state
+            write_state(path, sim, extra={"interrupted": exc.reason})
         raise RunStopped(f"interrupted ({exc}); state written to {path}; continue with "
                          f"`wsph run {scene_name} --restart {path}` and the same flags",
                          EXIT_SIGNAL.get(exc.reason, 1)) from None

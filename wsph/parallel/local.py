@@ -1,21 +1,21 @@
 """One rank's Simulation on its owned + ghost particles, and the per-particle arrays it holds.
 
-The distributed run keeps a *global* Simulation of the whole scene (the template: the full
-state, gathered at every host check) and, on each rank, a *local* Simulation of that rank's
-particles built from subsets of the template's particle sets. Every per-particle array of the
-local run (particle sets, stage-owned arrays, the energy budget) is found by walking the
-same paths in both runs (:func:`catalogue`), so the state moves between them by index.
+Every per-particle array of a run (particle sets, stage-owned arrays, the energy budget) is
+found by walking the same paths in every run (:func:`catalogue`: computed once, on rank 0's
+Simulation of the whole scene), so a particle's state is its *row* of every such array and
+moves between ranks by index: :func:`rows_of` reads rows, :func:`build_from_rows` builds a
+local run from them.
 
-Index-valued arrays (a particle's partner along the surface or the contact ring) are
-renumbered into the local set (:data:`INDEX_VALUED`); a partner that is not held locally
-becomes -1 (surface polylines: "no partner") or the particle itself (contact rings). Such
-particles sit at the outer edge of the halo, where no owned particle reads them.
+Index-valued arrays (a particle's partner along the surface or the contact ring) travel in
+global numbering and are renumbered into the local set (:data:`INDEX_VALUED`); a partner that
+is not held locally becomes -1 (surface polylines: "no partner") or the particle itself
+(contact rings). Such particles sit at the outer edge of the halo, where no owned particle
+reads them.
 """
 
 from __future__ import annotations
 
 import copy
-import inspect
 
 import numpy as np
 import warp as wp
@@ -100,68 +100,6 @@ def resolve(sim, path):
     return obj
 
 
-def _assign(target, path, value):
-    """Replace the array at the end of ``path`` in ``target`` (tuples rebuilt)."""
-    *parents, last = path
-    if isinstance(last, int):
-        container = _follow(target, parents)
-        if isinstance(container, list):
-            container[last] = value
-        else:  # a tuple: rebuild it in its parent
-            items = list(container)
-            items[last] = value
-            _assign(target, parents, type(container)(items))
-    else:
-        setattr(_follow(target, parents), last, value)
-
-
-def _follow(obj, keys):
-    for key in keys:
-        obj = obj[key] if isinstance(key, int) else getattr(obj, key)
-    return obj
-
-
-def renumber(values: np.ndarray, name: str, local_of: np.ndarray) -> np.ndarray:
-    """Global partner indices -> local ones (``local_of``: global -> local, -1 if not held)."""
-    out = np.where(values >= 0, local_of[np.clip(values, 0, None)], -1).astype(values.dtype)
-    if INDEX_VALUED[name] == "self":
-        missing = out < 0
-        out[missing] = np.flatnonzero(missing).astype(values.dtype)
-    return out
-
-
-def subset(particles, indices: np.ndarray, device):
-    """A copy of a particle set (``MotionParticles`` or ``StressParticles``) holding only the
-    particles ``indices`` (global, increasing), on ``device``: every array of the set's length
-    sliced, partner indices renumbered, ``count`` and the body ``ranges`` recomputed; the
-    flags (``has_strength``, ``has_surface_constraints``, ``state_fields``) are the global
-    set's, so every rank builds the same stages."""
-    own = getattr(type(particles), "subset", None)
-    if own is not None:  # the particle sets' own subset (wsph.state), when it exists
-        out = own(particles, indices, device)
-        for name, value in vars(particles).items():
-            if isinstance(value, bool):  # the global flags: the same stages on every rank
-                setattr(out, name, value)
-        return out
-    indices = np.asarray(indices, dtype=np.int64)
-    local_of = np.full(particles.count, -1, dtype=np.int64)
-    local_of[indices] = np.arange(len(indices))
-    out = object.__new__(type(particles))
-    for name, value in vars(particles).items():
-        if _is_array(value) and value.shape[0] == particles.count:
-            host = value.numpy()[indices]
-            if name in INDEX_VALUED:
-                host = renumber(host, name, local_of)
-            setattr(out, name, wp.array(host, dtype=value.dtype, device=device))
-        else:
-            setattr(out, name, copy.copy(value))
-    out.count = len(indices)
-    body = particles.body.numpy()[indices]
-    out.ranges = [(int(np.searchsorted(body, b, "left")), int(np.searchsorted(body, b, "right")))
-                  for b in range(len(particles.ranges))]
-    return out
-
-
 def _local_scene(scene, stress_local: np.ndarray, stress_ranges_global):
     """A shallow copy of ``scene`` whose lattices' ``boundary_loops`` (body-relative stress
     indices) are renumbered into the local set, so stage constructors that walk the loops
@@ -193,45 +131,6 @@ def _local_scene(scene, stress_local: np.ndarray, stress_ranges_global):
     return local_scene
 
 
-def build_local(template, local: dict, device, neighbor_capacity=None):
-    """The local Simulation of one rank: ``local`` = {"motion": idx, "stress": idx} (global,
-    increasing). Built eagerly (no graph capture) from subsets of ``template``'s particle sets,
-    then every per-particle array is overwritten with the template's values (the state of the
-    template now), so the local run continues the global one."""
-    from .. import simulation as simmod
-
-    if template.scene.integration_correction:
-        raise NotImplementedError("integration_correction: its conjugate-gradient solve reduces over all "
-                                  "particles inside the step; not yet distributed")
-    motion = subset(template.motion, local["motion"], device)
-    stress = subset(template.stress, local["stress"], device)
-    scene = _local_scene(template.scene, local["stress"], template.stress.ranges)
-    kwargs = dict(device=device, capture=False, cadence=template.cadence, neighbor_search=template.neighbor_search,
-                  neighbor_capacity=neighbor_capacity)
-    if "particles" in inspect.signature(simmod.Simulation.__init__).parameters:
-        sim = simmod.Simulation(scene, particles=(motion, stress), **kwargs)
-    else:  # until Simulation takes particle sets: hand them to its constructor through the module
-        saved = simmod.MotionParticles, simmod.StressParticles
-        simmod.MotionParticles = lambda scene_, device_: motion
-        simmod.StressParticles = lambda scene_, device_: stress
-        try:
-            sim = simmod.Simulation(scene, **kwargs)
-        finally:
-            simmod.MotionParticles, simmod.StressParticles = saved
-    sim.scene = template.scene  # reports and file attributes name the real scene
-    keep_out = getattr(sim, "body_keep_out", None)
-    if keep_out is not None:  # its radius is set from the largest spacing: the global one
-        keep_out.radius = template.body_keep_out.radius
-    copy_in(sim, template, local, template_catalogue(template), include_static=True)
-    wp.copy(sim.clock, template.clock)
-    wp.copy(sim.steps, template.steps)
-    sim.fault.assign(template.fault.numpy())
-    sim.fault_time.zero_()
-    sim.overflow.zero_()
-    sim._rebuild_lists()
-    return sim
-
-
 _CATALOGUES = {}
 
 
@@ -241,23 +140,6 @@ def template_catalogue(template):
         _CATALOGUES.clear()
         _CATALOGUES[key] = catalogue(template)
     return _CATALOGUES[key]
-
-
-def copy_in(sim, template, local: dict, entries, include_static: bool = False):
-    """Template values -> the local run's arrays, for the paths ``entries``."""
-    local_of = {}
-    for s in ("motion", "stress"):
-        n = template.motion.count if s == "motion" else template.stress.count
-        local_of[s] = np.full(n, -1, dtype=np.int64)
-        local_of[s][local[s]] = np.arange(len(local[s]))
-    for path, s in entries:
-        name = path[-1] if isinstance(path[-1], str) else path[-2]
-        if not include_static and name in STATIC:
-            continue
-        source = resolve(template, path).numpy()[local[s]]
-        if name in INDEX_VALUED:
-            source = renumber(source, name, local_of[s])
-        resolve(sim, path).assign(source)
 
 
 # --------------------------------------------------------------------------- local runs from rows

@@ -1,138 +1,20 @@
 """Which particles each rank holds: its owned particles plus the ghosts within a halo.
 
-A rank's local set of each particle kind is the union of the particles it owns and the
-ghosts: particles of other ranks within ``halo`` [cm] of any of its owned particles (motion
-and stress particles together). Local sets are ordered by global index, so the neighbour
-lists of an owned particle, which are sorted by index, list the same particles in the same
-order as on one rank, and every sum over them is done in the same order (bit for bit).
-
-Every rank computes the plan of every rank from the same global positions (deterministic),
-so the send and receive lists of a pair of ranks agree without a handshake.
+Each rank owns the particles inside its region of the recursive coordinate bisection
+(:mod:`wsph.parallel.decompose`). A particle is held, as a ghost, by every other rank whose
+region lies within ``halo`` [cm] of it (:func:`holders`): a pure function of its position, so
+the rank that owns it (which sends it) and the ranks that hold it (which receive it) agree
+without a handshake, and no rank needs any other rank's particles to know what to send.
+Local sets are ordered by global index: the neighbour lists of an owned particle, which are
+sorted by index, list the same particles in the same order as on one rank, and every sum
+over them is done in the same order (bit for bit).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 SETS = ("motion", "stress")
-
-
-def _near(owned_points: np.ndarray, points: np.ndarray, radius: float) -> np.ndarray:
-    """Boolean mask: which of ``points`` lie within ``radius`` of some of ``owned_points``."""
-    if len(owned_points) == 0 or len(points) == 0:
-        return np.zeros(len(points), dtype=bool)
-    try:
-        from scipy.spatial import cKDTree
-    except ImportError as exc:  # pragma: no cover - scipy comes with the [mpi] extra
-        raise ImportError("the distributed run needs scipy (pip install -e '.[mpi]')") from exc
-    distance, _ = cKDTree(owned_points).query(points, k=1, distance_upper_bound=radius)
-    return distance <= radius
-
-
-def nearest_foreign_distance(owned_points: np.ndarray, foreign_points: np.ndarray) -> float:
-    """Smallest distance [cm] from an owned particle to a particle not held locally (inf: none)."""
-    if len(owned_points) == 0 or len(foreign_points) == 0:
-        return float("inf")
-    from scipy.spatial import cKDTree
-
-    distance, _ = cKDTree(owned_points).query(foreign_points, k=1)
-    return float(distance.min())
-
-
-def _hold_every_body(held, mine, points, body: dict, offset: dict):
-    """Give a rank at least one particle of each set of every body (the nearest to its own),
-    so a body's particle range is never empty there: stages take views of each body's range.
-    Such a far ghost is refreshed like any other and no owned particle reads it."""
-    owned_points = points[mine]
-    for s in SETS:
-        ids = body[s]
-        start = offset[s]
-        for b in np.unique(ids):
-            members = start + np.flatnonzero(ids == b)
-            if held[members].any():
-                continue
-            if len(owned_points):
-                from scipy.spatial import cKDTree
-
-                distance, _ = cKDTree(owned_points).query(points[members], k=1)
-                held[members[int(np.argmin(distance))]] = True
-            else:
-                held[members[0]] = True
-
-
-@dataclass
-class RankSets:
-    """One rank's particles: ``local[s]`` global indices (sorted) of set ``s`` held here,
-    ``owned[s]`` a boolean mask over ``local[s]``."""
-
-    local: dict = field(default_factory=dict)
-    owned: dict = field(default_factory=dict)
-
-    def ghost_count(self) -> int:
-        return int(sum(len(self.local[s]) - int(self.owned[s].sum()) for s in SETS))
-
-    def owned_count(self) -> int:
-        return int(sum(int(self.owned[s].sum()) for s in SETS))
-
-
-class Plan:
-    """Owned + ghost sets of all ranks and the exchange lists of ``rank``.
-
-    Args:
-        positions: {"motion": (Nm, 3), "stress": (Ns, 3)} global positions [cm].
-        owner: {"motion": (Nm,), "stress": (Ns,)} owning rank of each particle.
-        n_ranks, rank: the communicator's size and this rank.
-        halo: ghost distance [cm].
-
-    ``send[s][q]`` / ``recv[s][q]``: local indices (on ``rank``) whose values go to rank ``q``
-    / come from rank ``q``, both in global-index order, so the two sides match element by element.
-    """
-
-    def __init__(self, positions: dict, owner: dict, n_ranks: int, rank: int, halo: float, body: dict | None = None):
-        self.n_ranks, self.rank, self.halo = int(n_ranks), int(rank), float(halo)
-        points = np.concatenate([positions[s] for s in SETS])
-        owners = np.concatenate([owner[s] for s in SETS])
-        offset = {"motion": 0, "stress": len(positions["motion"])}
-        self.ranks = []
-        for r in range(self.n_ranks):
-            mine = owners == r
-            held = mine | _near(points[mine], points, self.halo)
-            if body is not None:
-                _hold_every_body(held, mine, points, body, offset)
-            sets = RankSets()
-            for s in SETS:
-                n = len(positions[s])
-                held_s = held[offset[s]:offset[s] + n]
-                sets.local[s] = np.flatnonzero(held_s)
-                sets.owned[s] = owner[s][sets.local[s]] == r
-            self.ranks.append(sets)
-        me = self.ranks[self.rank]
-        self.send = {s: {} for s in SETS}
-        self.recv = {s: {} for s in SETS}
-        for q in range(self.n_ranks):
-            if q == self.rank:
-                continue
-            other = self.ranks[q]
-            for s in SETS:
-                # my ghosts that q owns
-                ghost_of_q = owner[s][me.local[s]] == q
-                self.recv[s][q] = np.flatnonzero(ghost_of_q & ~me.owned[s])
-                # my owned particles that q holds as ghosts
-                wanted = np.isin(me.local[s], other.local[s][~other.owned[s]], assume_unique=True)
-                self.send[s][q] = np.flatnonzero(wanted & me.owned[s])
-        self.neighbours = [q for q in range(self.n_ranks) if q != self.rank
-                           and any(len(self.send[s][q]) or len(self.recv[s][q]) for s in SETS)]
-
-    def summary(self) -> list[dict]:
-        """Per rank: owned and ghost particles (both sets) and the ghost fraction."""
-        out = []
-        for r, sets in enumerate(self.ranks):
-            owned, ghosts = sets.owned_count(), sets.ghost_count()
-            out.append({"rank": r, "owned": owned, "ghosts": ghosts,
-                        "ghost_fraction": ghosts / max(owned + ghosts, 1)})
-        return out
 
 
 def search_reach(sim) -> float:

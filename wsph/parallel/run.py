@@ -28,50 +28,19 @@ import sys
 import time
 
 import numpy as np
-import warp as wp
 
 from .access import stage_access
+from .comm import RankError, rank_device, world  # noqa: F401 - world: the runner imports it from here
 from .decompose import Decomposition
 from .distribute import Placement, first_of_bodies, redistribute
 from .exchange import Exchanger
 from .local import INDEX_VALUED, STATIC, build_from_rows, global_facts, rows_of
 from .plan import SETS, LocalPlan, box_distance, rank_boxes
+from .report import RunReport
+from .stepping import LocalSteps
 
 
-def world():
-    """The MPI world communicator, or None when mpi4py is absent or only one rank runs."""
-    if os.environ.get("WSPH_NO_MPI"):
-        return None
-    if not any(k in os.environ for k in ("PMI_RANK", "PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_RANK",
-                                         "MPI_LOCALNRANKS", "HYDRA_CONTROL_FD")):
-        return None  # not launched by mpiexec: do not even initialise MPI
-    try:
-        from mpi4py import MPI
-    except ImportError:
-        return None
-    comm = MPI.COMM_WORLD
-    return comm if comm.Get_size() > 1 else None
-
-
-def rank_device(comm, device):
-    """``cuda:{local rank}`` when CUDA is there and no device was named, else ``device`` (CPU default)."""
-    if device not in (None, "cuda"):
-        return device
-    if wp.is_cuda_available():
-        local = comm.Split_type(split_type=__import__("mpi4py").MPI.COMM_TYPE_SHARED).Get_rank()
-        return f"cuda:{local % wp.get_cuda_device_count()}"
-    return "cpu" if device is None else device
-
-
-class RankError(RuntimeError):
-    """A rank raised; every rank raises this with the failing rank's message."""
-
-
-class RankError(RuntimeError):
-    """A rank raised; every rank raises this with the failing rank's message."""
-
-
-class DistributedRun:
+class DistributedRun(LocalSteps, RunReport):
     """A :class:`wsph.simulation.Simulation` spread over the ranks of ``comm``.
 
     Args:
@@ -249,54 +218,6 @@ class DistributedRun:
 
     def _rebuild_from_owned(self):
         self._rebuild(self.owned_global, self._owned_rows(), self.local.clock.numpy(), self.local.steps.numpy())
-
-    # ------------------------------------------------------------------ one step
-    def _step(self):
-        from .. import stages as st
-
-        for stage, reads, writes in zip(self.local.graph.stages, self.stage_reads, self.stage_writes):
-            stale = [k for k in reads if k in self.dirty]
-            if stale:
-                self.exchanger.refresh(stale)
-                self.dirty.difference_update(stale)
-            self.dirty.update(writes)
-            if isinstance(stage, st.TimeStep):
-                self._timestep(stage)
-            else:
-                stage.launch()
-
-    def _timestep(self, stage):
-        """The time-step stage, with its partial minima reduced over all ranks just before its
-        ``choose_step`` launch (the stage's own launch code runs unchanged; only that one
-        launch is preceded by the reduction)."""
-        choose, launch = stage.k.choose_step, wp.launch
-
-        def reducing_launch(kernel, *args, **kwargs):
-            if kernel is choose:
-                self._reduce_partials(stage)
-            return launch(kernel, *args, **kwargs)
-
-        wp.launch = reducing_launch
-        try:
-            stage.launch()
-        finally:
-            wp.launch = launch
-
-    def _reduce_partials(self, stage):
-        from mpi4py import MPI
-
-        start = time.perf_counter()
-        mins = np.array([stage.partial.numpy().min(), stage.partial_motion.numpy().min()])
-        self.comm.Allreduce(MPI.IN_PLACE, mins, op=MPI.MIN)
-        # choose_step takes the minimum over the partials: every entry the global minimum
-        stage.partial.fill_(float(mins[0]))
-        stage.partial_motion.fill_(float(mins[1]))
-        self.seconds["reduce"] += time.perf_counter() - start
-
-    def advance(self, steps: int):
-        """``steps`` steps without host checks (tests, benchmarks); the template is not updated."""
-        for _ in range(int(steps)):
-            self._step()
 
     # ------------------------------------------------------------------ gather to rank 0
     def gather(self, values: dict | None = None, clock=None, steps=None):
@@ -541,50 +462,6 @@ class DistributedRun:
         result = self.comm.bcast(result, root=0)
         result.parallel = self.report()
         return result
-
-    def exchange_totals(self) -> dict:
-        """This rank's ghost refreshes since the start (every exchanger of every rebuild):
-        ``seconds`` in refreshes (``pack_seconds`` of them packing and unpacking), ``bytes``
-        and ``messages`` sent through MPI, ``staged`` bytes copied between device and host
-        (0 on the CPU), ``refreshes`` done."""
-        ex = self.exchanger
-        return {"seconds": self.seconds["exchange"] + ex.seconds,
-                "bytes": self._done["bytes_sent"] + ex.bytes_sent,
-                "staged": self._done["staged_bytes"] + ex.staged_bytes,
-                "pack_seconds": self._done["pack_seconds"] + ex.pack_seconds,
-                "messages": self._done["messages"] + ex.messages,
-                "refreshes": self._done["refreshes"] + ex.refreshes}
-
-    def memory(self) -> dict:
-        """This rank's memory [bytes]: ``local_run`` (every array of the local Simulation, on
-        its device), ``template`` (rank 0's host copy of the global state; 0 on the others),
-        ``exchange_buffers`` (packed send and receive buffers, device and pinned host) and
-        ``peak_rss`` (the process's peak resident set, all of it)."""
-        import resource
-
-        from ..memory import device_array_bytes
-
-        ex = self.exchanger
-        buffers = sum(b.capacity for b in ex.buffer.values()) + sum(b.capacity for b in ex._pinned.values())
-        return {"local_run": device_array_bytes(self.local),
-                "template": device_array_bytes(self.template) if self.template is not None else 0,
-                "exchange_buffers": int(buffers),
-                "peak_rss": int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024}
-
-    def report(self) -> dict:
-        """Per-rank particle counts, ghost fractions, times, bytes and memory (every rank gets
-        all ranks'). Collective."""
-        totals = self.exchange_totals()
-        mine = {"rank": self.rank, "device": self.local_device,
-                "seconds": dict(self.seconds, exchange=totals["seconds"]),
-                "bytes_sent": totals["bytes"], "staged_bytes": totals["staged"], "moved_bytes": self.moved_bytes,
-                "refreshes": totals["refreshes"], "messages": totals["messages"],
-                "neighbour_ranks": len(self.plan.neighbours), "memory": self.memory()}
-        mine.update(self.plan.counts())
-        everyone = self.comm.allgather(mine)
-        return {"ranks": self.size, "depth": self.depth, "halo_cm": self.halo, "rebuilds": self.rebuilds,
-                "rebalances": self.rebalances, "migrated": self.migrated, "per_rank": everyone}
-
 
 def _resolve(sim, path):
     from .local import resolve

@@ -7,7 +7,7 @@ One rank runs a plain :class:`wsph.simulation.Simulation`, eager (the distribute
 its local stages eagerly too, so the two step times compare the same launches; ``--captured``
 also times one rank with the captured graph). Several ranks run a
 :class:`wsph.parallel.DistributedRun`. After ``warmup`` untimed steps, ``steps`` steps are timed
-(with the host check at their end: fault records, gather into the template). Rank 0 writes
+(with the host check at their end: fault records, migration, the gather to rank 0). Rank 0 writes
 the JSON: the step time [s] (the slowest rank's), and per rank the owned and ghost particle
 counts, the seconds in ghost refreshes, in the dt reduction and in the gather, and the bytes,
 messages and refreshes sent during the timed steps.
@@ -172,14 +172,15 @@ def scene_particles(scene) -> int:
 
 
 def dynamic_bytes_per_particle(run) -> float:
-    """Bytes per particle of the per-particle arrays a host check gathers (a DistributedRun)."""
+    """Bytes per particle of the per-particle arrays that move with a particle (the state a
+    migration or a gather sends; a DistributedRun, any rank)."""
     from .local import resolve
 
     total = 0
     for path, s in run.dynamic:
-        arr = resolve(run.template, path)
+        arr = resolve(run.local, path)
         total += arr.numpy().nbytes
-    return total / max(run.template.motion.count + run.template.stress.count, 1)
+    return total / max(run.local.motion.count + run.local.stress.count, 1)
 
 
 def main(argv=None) -> int:
@@ -242,7 +243,7 @@ def main(argv=None) -> int:
         run.run_steps(steps)
         wall = time.perf_counter() - start
         after = dict(run.exchange_totals(), **{k: run.seconds[k] for k in ("reduce", "gather")})
-        counts = run.plan.summary()[run.rank]
+        counts = run.plan.counts()
         mine = {"rank": run.rank, "owned": counts["owned"], "ghosts": counts["ghosts"],
                 "ghost_fraction": counts["ghost_fraction"], "step_s": wall / steps,
                 "exchange_s": (after["seconds"] - before["seconds"]) / steps,
@@ -255,9 +256,9 @@ def main(argv=None) -> int:
                 "refreshes": (after["refreshes"] - before["refreshes"]) / steps,
                 "rebuilds": run.rebuilds, "neighbour_ranks": len(run.plan.neighbours), "memory": run.memory()}
         per_rank = comm.allgather(mine)
-        out.update(step_s=max(r["step_s"] for r in per_rank), particles=run.motion.count + run.stress.count,
+        out.update(step_s=max(r["step_s"] for r in per_rank), particles=sum(run.counts.values()),
                    per_rank=per_rank, halo_cm=run.halo, depth=run.depth, reach_cm=run.reach,
-                   spacing_cm=float(np.max(run.template.stress.spacing.numpy())),
+                   spacing_cm=run.facts["spacing"],
                    dynamic_bytes_per_particle=dynamic_bytes_per_particle(run))
         if run.rank != 0:
             return 0
