@@ -32,6 +32,9 @@ LINKS = {
     "infiniband": {"bandwidth": 50e9, "latency": 3e-6,
                    "source": "NVIDIA ConnectX-7 / Quantum-2 NDR: 400 Gb/s = 50 GB/s per port, one port per GPU "
                              "(DGX H100); latency assumed 3 us per MPI message"},
+    "pcie_pinned": {"bandwidth": 50e9, "latency": 10e-6,
+                    "source": "H100 PCIe Gen5 x16: 64 GB/s per direction peak (NVIDIA datasheet); 50 GB/s assumed for "
+                              "copies between device and pinned host buffers, 10 us per copy call"},
     "pcie": {"bandwidth": 25e9, "latency": 10e-6,
              "source": "H100 PCIe Gen5 x16: 64 GB/s per direction peak (NVIDIA datasheet); 25 GB/s assumed for "
                        "copies of pageable numpy buffers, 10 us per copy call"},
@@ -71,18 +74,21 @@ def weak_model(bytes_per_ghost_step: float, refreshes_per_step: float, halo_cell
 
     Inputs: the measured ``bytes_per_ghost_step`` (refreshed bytes per ghost particle and step),
     ``refreshes_per_step``, the halo thickness ``halo_cells`` in lattice spacings,
-    ``dynamic_bytes_per_particle`` (what a host check gathers per particle), the one-GPU step
+    ``dynamic_bytes_per_particle`` (a particle's row, what a migration sends), the one-GPU step
     ``step_s`` [s] at that size. Returns ``{"inputs", "rows"}``; each row: GPUs, ghost fraction,
     times [s] per step and the efficiency t1 / tP of both versions.
 
-    Present version: every local stage runs over owned and ghost particles; each refresh copies
-    the refreshed arrays (owned + ghosts) device -> host -> device over PCIe and sends host
-    buffers (NVLink-speed peer copies are not used: host MPI within a node is taken at the
-    PCIe figure, InfiniBand across nodes); every ``cadence`` steps every rank all-gathers the
-    dynamic arrays of all particles (taken at the InfiniBand figure, within a node too). Target
-    version: halo of ``target_halo_cells``, ghost values packed on the device and sent by
-    GPU-aware MPI (NVLink within a node, InfiniBand across), stages over owned particles only,
-    no global gather (only the dt reduction, a log2(P)-deep allreduce).
+    Present version (as built): every local stage runs over owned and ghost particles; each
+    refresh packs the ghost rows on the device and copies the packed buffer device -> host ->
+    device over PCIe through pinned host buffers (twice the ghost bytes per step), and sends host buffers (NVLink-speed
+    peer copies are not used: host MPI within a node is taken at the PCIe figure, InfiniBand
+    across nodes); at most every ``cadence`` steps a migration rebuilds the local runs, which
+    sends every ghost's row again (``dynamic_bytes_per_particle`` each, at the InfiniBand
+    figure). No rank gathers the global state between outputs (rank 0 does for a state file).
+    Target version: halo of ``target_halo_cells``, ghost values packed on the device and sent
+    by GPU-aware MPI (NVLink within a node, InfiniBand across), stages over owned particles
+    only, migration of the crossing particles alone (only the dt reduction, a log2(P)-deep
+    allreduce, besides the ghost sends).
     """
     cells = particles_per_gpu / 2.0
     side = cells ** (1.0 / 3.0)
@@ -98,12 +104,12 @@ def weak_model(bytes_per_ghost_step: float, refreshes_per_step: float, halo_cell
         # present
         compute = step_s * (particles_per_gpu + ghosts) / particles_per_gpu
         host_net = pcie if p <= gpus_per_node else ib  # host buffers: within a node no faster than PCIe
-        copies = (2.0 * (particles_per_gpu + ghosts) * bytes_per_ghost_step / pcie["bandwidth"]
-                  + 2.0 * refreshes_per_step * pcie["latency"]) if p > 1 else 0.0
+        pinned = LINKS["pcie_pinned"]  # the packed buffers are staged through pinned host memory
+        copies = (2.0 * bytes_step / pinned["bandwidth"] + 2.0 * refreshes_per_step * pinned["latency"]) if p > 1 else 0.0
         send = (bytes_step / host_net["bandwidth"] + refreshes_per_step * neighbours * host_net["latency"]) if p > 1 else 0.0
-        gather = (p * particles_per_gpu * dynamic_bytes_per_particle / ib["bandwidth"] / cadence) if p > 1 else 0.0
+        rebuild = (ghosts * dynamic_bytes_per_particle / ib["bandwidth"] / cadence) if p > 1 else 0.0
         reduce = math.log2(p) * net["latency"] if p > 1 else 0.0
-        present = compute + copies + send + gather + reduce
+        present = compute + copies + send + rebuild + reduce
         # target
         send_t = (ghosts_t * bytes_per_ghost_step / net["bandwidth"]
                   + refreshes_per_step * neighbours * net["latency"]) if p > 1 else 0.0
@@ -111,11 +117,11 @@ def weak_model(bytes_per_ghost_step: float, refreshes_per_step: float, halo_cell
         rows.append({"gpus": p, "ghost_fraction": ghosts / (ghosts + particles_per_gpu),
                      "target_ghost_fraction": ghosts_t / (ghosts_t + particles_per_gpu),
                      "neighbour_ranks": neighbours, "exchange_bytes_per_step": bytes_step,
-                     "present": {"compute_s": compute, "pcie_copies_s": copies, "send_s": send, "gather_s": gather,
+                     "present": {"compute_s": compute, "pcie_copies_s": copies, "send_s": send, "rebuild_s": rebuild,
                                  "reduce_s": reduce, "step_s": present, "efficiency": step_s / present},
                      "target": {"send_s": send_t, "reduce_s": reduce, "step_s": target,
                                 "efficiency": step_s / target},
-                     "template_host_bytes": p * particles_per_gpu * template_bytes_per_particle})
+                     "rank0_output_host_bytes": p * particles_per_gpu * template_bytes_per_particle})
     budget = step_s * (1.0 / 0.85 - 1.0)
     inputs = {"bytes_per_ghost_step": bytes_per_ghost_step, "refreshes_per_step": refreshes_per_step,
               "halo_cells": halo_cells, "target_halo_cells": target_halo_cells,
@@ -130,26 +136,26 @@ def format_model(model: dict) -> str:
     lines = [
         f"model inputs: {i['bytes_per_ghost_step']:.0f} B per ghost and step (measured), "
         f"{i['refreshes_per_step']:.1f} refreshes per step (measured), halo {i['halo_cells']:.1f} spacings "
-        f"(target {i['target_halo_cells']:.1f}), {i['dynamic_bytes_per_particle']:.0f} B per particle gathered at a "
-        f"host check every {i['cadence']} steps, one-GPU step {1e3 * i['step_s']:.2f} ms at "
+        f"(target {i['target_halo_cells']:.1f}), {i['dynamic_bytes_per_particle']:.0f} B per ghost sent again at a "
+        f"rebuild, at most every {i['cadence']} steps, one-GPU step {1e3 * i['step_s']:.2f} ms at "
         f"{i['particles_per_gpu']:.3g} particles per GPU (a cube of {i['cube_side_cells']:.0f} cells a side), "
         f"{i['gpus_per_node']} GPUs per node",
         "links: " + "; ".join(f"{k} {v['bandwidth'] / 1e9:.0f} GB/s, {1e6 * v['latency']:.0f} us" for k, v in i["links"].items()),
         f"85% needs at most {1e3 * i['overhead_budget_85_percent_s']:.2f} ms per step of exchange and ghost work",
         f"{'GPUs':>5} {'ghosts':>7} {'MB/step':>8} | {'present: ghost work':>19} {'pcie':>7} {'send':>7} "
-        f"{'gather':>7} {'step':>7} {'eff':>5} | {'target: ghosts':>14} {'send':>7} {'step':>7} {'eff':>5}",
+        f"{'rebuild':>7} {'step':>7} {'eff':>5} | {'target: ghosts':>14} {'send':>7} {'step':>7} {'eff':>5}",
     ]
     for r in model["rows"]:
         a, b = r["present"], r["target"]
         lines.append(
             f"{r['gpus']:5d} {100 * r['ghost_fraction']:6.1f}% {r['exchange_bytes_per_step'] / 1e6:8.0f} | "
             f"{1e3 * (a['compute_s'] - i['step_s']):16.2f} ms {1e3 * a['pcie_copies_s']:7.2f} {1e3 * a['send_s']:7.2f} "
-            f"{1e3 * a['gather_s']:7.2f} {1e3 * a['step_s']:7.2f} {100 * a['efficiency']:4.0f}% | "
+            f"{1e3 * a['rebuild_s']:7.2f} {1e3 * a['step_s']:7.2f} {100 * a['efficiency']:4.0f}% | "
             f"{100 * r['target_ghost_fraction']:13.1f}% {1e3 * b['send_s']:7.2f} {1e3 * b['step_s']:7.2f} "
             f"{100 * b['efficiency']:4.0f}%")
     last = model["rows"][-1]
-    lines.append(f"present version at {last['gpus']} GPUs: every rank's template (the global state on the host) "
-                 f"holds {last['template_host_bytes'] / 1e9:.0f} GB")
+    lines.append(f"at {last['gpus']} GPUs rank 0 gathers {last['rank0_output_host_bytes'] / 1e9:.0f} GB on its host "
+                 f"for a state file (the other ranks hold only their own particles)")
     return "\n".join(lines)
 
 
