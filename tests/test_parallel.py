@@ -143,6 +143,26 @@ def test_pack_and_unpack_move_rows_bit_for_bit(dtype, shape):
     assert word == (4 if dtype == "int32" else 8)
 
 
+@pytest.mark.parametrize("dtype", ["float64", "vec3d", "mat33d", "int32"])
+def test_packed_rows_are_the_rows_numpy_takes(dtype):
+    """What a migration or a gather copies to the host on a GPU (rows gathered on the device
+    first), run here on the CPU: the same values as numpy's row indexing, in the given order."""
+    import warp as wp
+
+    from wsph.parallel.exchange import packed_rows
+
+    wp_type = getattr(wp, dtype)
+    rng = np.random.default_rng(11)
+    n = 9
+    values = rng.integers(-1000, 1000, size=(n,) + _wp_shape(wp_type, ())).astype(
+        np.int32 if dtype == "int32" else np.float64)
+    arr = wp.array(values, dtype=wp_type, device="cpu")
+    rows = np.array([4, 0, 8, 4])
+    got = packed_rows(arr, rows)
+    assert got.dtype == arr.numpy().dtype and np.array_equal(got, arr.numpy()[rows])
+    assert packed_rows(arr, np.zeros(0, dtype=int)).shape == (0,) + arr.numpy().shape[1:]
+
+
 def _wp_shape(wp_type, shape):
     """numpy trailing shape of a Warp array of ``wp_type`` elements with array shape ``shape``."""
     length = getattr(wp_type, "_length_", 1)
@@ -267,3 +287,17 @@ def test_three_ranks_on_five_particles_agree_with_one_rank(tmp_path):
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     assert "particles 5" in run.stdout
     assert max(_diff(tmp_path, "one.npz", "r3.npz").values()) == 0.0
+
+
+@needs_mpi
+def test_a_list_overflow_on_one_rank_redoes_the_interval_on_every_rank(tmp_path):
+    """Rank 0's neighbour lists cut to a third after the start (``--shrink-lists``): they
+    overflow in the first interval, every rank goes back to its last good state and redoes it
+    with larger lists, and the answer is one rank's."""
+    case = ["--steps", "100", "--", "--resolution", "12"]
+    one = _compare(tmp_path, 1, "noh_rz", "--out", "one.npz", *case, timeout=120)
+    assert one.returncode == 0, one.stderr[-2000:]
+    run = _compare(tmp_path, 2, "noh_rz", "--shrink-lists", "--out", "r2.npz", *case, timeout=180)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert int(run.stdout.split("regrows ")[1].split(",")[0]) >= 1, run.stdout
+    assert max(_diff(tmp_path, "one.npz", "r2.npz").values()) == 0.0

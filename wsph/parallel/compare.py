@@ -46,6 +46,14 @@ def _poison(sim, index: int):
     sim.motion.velocity.assign(velocity)
 
 
+def _shrink_lists(sim):
+    """Every neighbour list of ``sim`` cut to a third of its capacity (it overflows)."""
+    for lists in sim._all_lists():
+        lists.allocate(max(1, lists.capacity // 3))
+    if sim.transpose is not None:
+        sim.transpose.resize()
+
+
 def _skew(node):
     """Every cut of an RCB tree moved to +inf: all particles fall to the lowest rank."""
     if isinstance(node, int):
@@ -88,6 +96,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--skew-cuts", action="store_true",
                         help="after the start, move every cut past all particles: at the first host check the "
                              "present cuts leave ranks without particles (the run must re-cut)")
+    parser.add_argument("--shrink-lists", action="store_true",
+                        help="several ranks: rank 0's neighbour lists cut to a third of their capacity after the "
+                             "start, so they overflow and every rank redoes the interval with larger ones")
     parser.add_argument("--diff", nargs=2, default=None, metavar=("REFERENCE", "OTHER"))
     return parser
 
@@ -134,6 +145,8 @@ def main(argv=None) -> int:
                 if rank == 0:  # rank 0's template is the state it distributes
                     _poison(sim.template, args.poison)
                 sim.reload_from_template()
+            if args.shrink_lists and rank == 0:
+                _shrink_lists(sim.local)
             if args.skew_cuts:
                 _skew(sim.decomposition.tree)
             if args.fail_rank is not None and rank == args.fail_rank:
@@ -156,6 +169,7 @@ def main(argv=None) -> int:
         extra = ""
         if comm is not None:
             extra = (f", ranks {rep['ranks']}, rebuilds {rep['rebuilds']}, rebalances {rep['rebalances']}, "
+                     f"regrows {rep['regrows']}, "
                      f"migrated {rep['migrated']}, ") + ", ".join(
                 f"r{e['rank']}: {e['owned']}+{e['ghosts']} ghosts, sent {e['bytes_sent'] / 1e6:.2f} MB, "
                 f"memory local {e['memory']['local_run'] / 1e6:.1f} MB template {e['memory']['template'] / 1e6:.1f} MB "

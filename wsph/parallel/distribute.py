@@ -37,8 +37,8 @@ def redistribute(comm, entries, ids: dict, rows: dict, placement: Placement):
     """Send each particle this rank owns now (``ids[s]`` global indices; ``rows``: catalogue
     path -> values in that order, partners global; ``entries``: the catalogue's (path, set))
     to every rank that will hold it. Returns what this rank receives, sorted by global index:
-    ``(ids, rows, owner, held)``, with the owner and holders of every received particle (the
-    same on every rank that holds it). Collective; bytes sent are in ``rows_bytes``."""
+    ``(ids, rows, owner, held, sent)``, with the owner and holders of every received particle (the
+    same on every rank that holds it) and the bytes this rank sent to other ranks. Collective."""
     size = comm.Get_size()
     held = {s: placement.place(rows[(s, "positions")], ids[s], s)[1] for s in SETS}
     outgoing, sent = [], 0

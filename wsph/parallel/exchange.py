@@ -82,6 +82,22 @@ def word_view(arr, word: int = 4) -> wp.array:
     return wp.array(ptr=arr.ptr, dtype=WORD_TYPES[word], shape=shape, device=arr.device)
 
 
+def packed_rows(arr, rows: np.ndarray) -> np.ndarray:
+    """Host copy of rows ``rows`` (local indices) of the per-particle array ``arr``, gathered on
+    its device first, so only those rows cross to the host (what a migration or a gather
+    sends): the values ``arr.numpy()[rows]`` has."""
+    rows = np.asarray(rows, dtype=np.int32)
+    sample = arr[0:0].numpy() if arr.shape[0] else arr.numpy()
+    word = word_size([arr])
+    source = word_view(arr, word)
+    buffer = wp.empty(max(len(rows) * source.shape[1], 1), dtype=WORD_TYPES[word], device=arr.device)
+    if len(rows) and source.shape[1]:
+        wp.launch(pack_rows, dim=len(rows), inputs=[source, wp.array(rows, dtype=wp.int32, device=arr.device),
+                                                     buffer, 0], device=arr.device)
+    host = buffer.numpy()[:len(rows) * source.shape[1]]
+    return host.view(sample.dtype).reshape((len(rows),) + sample.shape[1:]).copy()
+
+
 class Exchanger:
     """Refreshes ghost values of a local run from their owners, along a :class:`~wsph.parallel.plan.Plan`.
 

@@ -193,12 +193,16 @@ def rows_of(sim, entries, rows: dict, ids: dict, names=None) -> dict:
     """Host copies of the rows ``rows[s]`` (local indices of ``sim``'s sets) of the arrays
     ``entries`` (catalogue paths; with ``names``, only those whose name is in it), partner
     indices made global through ``ids[s]`` (the global index of each local particle)."""
+    from .exchange import packed_rows
+
     out = {}
     for path, s in entries:
         name = _name(path)
         if names is not None and name not in names:
             continue
-        values = resolve(sim, path).numpy()[rows[s]]
+        arr = resolve(sim, path)
+        # on a GPU only the rows cross to the host (gathered on the device first)
+        values = arr.numpy()[rows[s]] if arr.device.is_cpu else packed_rows(arr, rows[s])
         if name in INDEX_VALUED:
             values = to_global(values, name, ids[s])
         out[path] = values

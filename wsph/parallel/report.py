@@ -47,4 +47,4 @@ class RunReport:
         mine.update(self.plan.counts())
         everyone = self.comm.allgather(mine)
         return {"ranks": self.size, "depth": self.depth, "halo_cm": self.halo, "rebuilds": self.rebuilds,
-                "rebalances": self.rebalances, "migrated": self.migrated, "per_rank": everyone}
+                "rebalances": self.rebalances, "regrows": self.regrows, "migrated": self.migrated, "per_rank": everyone}

@@ -33,7 +33,7 @@ from .access import stage_access
 from .comm import RankError, rank_device, world  # noqa: F401 - world: the runner imports it from here
 from .decompose import Decomposition
 from .distribute import Placement, first_of_bodies, redistribute
-from .exchange import Exchanger
+from .exchange import Exchanger, packed_rows
 from .local import INDEX_VALUED, STATIC, build_from_rows, global_facts, rows_of
 from .plan import SETS, LocalPlan, box_distance, rank_boxes
 from .report import RunReport
@@ -362,7 +362,7 @@ class DistributedRun(LocalSteps, RunReport):
         ``1 + imbalance`` times the mean. The local runs are rebuilt (every rank sends what it
         owns to the ranks that will hold it) when a particle changed owner or an owned
         particle came within 2 search radii of a rank's region that does not hold it."""
-        points = {s: getattr(self.local, s).positions.numpy()[self.owned_local[s]] for s in SETS}
+        points = {s: packed_rows(getattr(self.local, s).positions, self.owned_local[s]) for s in SETS}
         owner = {s: self.decomposition.owner_of(points[s]) for s in SETS}
         counts = self._owned_counts(owner)
         recut = counts.min() == 0 or counts.max() > (1.0 + self.imbalance) * counts.mean()
