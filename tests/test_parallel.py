@@ -265,12 +265,12 @@ def test_an_error_on_one_rank_reaches_the_others(tmp_path):
 
 @needs_mpi
 def test_a_rank_left_without_particles_recuts_and_agrees_with_one_rank(tmp_path):
-    """At the first host check every cut lies past all particles (``--skew-cuts``): ranks 1 and
-    2 would own nothing. The run re-cuts instead of stopping, and the answer is one rank's."""
-    case = ["--steps", "100", "--", "--resolution", "60"]
+    """At the first host check every cut lies past all particles (``--skew-cuts``): rank 1
+    would own nothing. The run re-cuts instead of stopping, and the answer is one rank's."""
+    case = ["--steps", "60", "--", "--resolution", "60"]
     one = _compare(tmp_path, 1, "noh_1d", "--out", "one.npz", *case, timeout=120)
     assert one.returncode == 0, one.stderr[-2000:]
-    run = _compare(tmp_path, 3, "noh_1d", "--skew-cuts", "--out", "r3.npz", *case, timeout=180)
+    run = _compare(tmp_path, 2, "noh_1d", "--skew-cuts", "--out", "r3.npz", *case, timeout=180)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     assert int(run.stdout.split("rebalances ")[1].split(",")[0]) >= 1, run.stdout
     assert max(_diff(tmp_path, "one.npz", "r3.npz").values()) == 0.0

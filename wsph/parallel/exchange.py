@@ -87,7 +87,9 @@ def packed_rows(arr, rows: np.ndarray) -> np.ndarray:
     its device first, so only those rows cross to the host (what a migration or a gather
     sends): the values ``arr.numpy()[rows]`` has."""
     rows = np.asarray(rows, dtype=np.int32)
-    sample = arr[0:0].numpy() if arr.shape[0] else arr.numpy()
+    scalar = getattr(arr.dtype, "_wp_scalar_type_", arr.dtype)  # a vector's or matrix's element type
+    np_dtype = np.dtype(wp.dtype_to_numpy(scalar))
+    trailing = tuple(arr.shape[1:]) + tuple(getattr(arr.dtype, "_shape_", ()))
     word = word_size([arr])
     source = word_view(arr, word)
     buffer = wp.empty(max(len(rows) * source.shape[1], 1), dtype=WORD_TYPES[word], device=arr.device)
@@ -95,7 +97,7 @@ def packed_rows(arr, rows: np.ndarray) -> np.ndarray:
         wp.launch(pack_rows, dim=len(rows), inputs=[source, wp.array(rows, dtype=wp.int32, device=arr.device),
                                                      buffer, 0], device=arr.device)
     host = buffer.numpy()[:len(rows) * source.shape[1]]
-    return host.view(sample.dtype).reshape((len(rows),) + sample.shape[1:]).copy()
+    return host.view(np_dtype).reshape((len(rows),) + trailing).copy()
 
 
 class Exchanger:
@@ -189,10 +191,13 @@ class Exchanger:
         pack, unpack, bounds, send_total, recv_total = self._plan(chosen)
         for launch in pack:
             launch.launch()
-        if not self.device.is_cpu and send_total:
-            wp.copy(self._pinned["send"], self.buffer["send"], count=send_total)
-            wp.synchronize_stream(self.device.stream)  # the host buffer is complete before MPI reads it
-            self.staged_bytes += self.word * send_total
+        if not self.device.is_cpu:
+            if send_total:
+                wp.copy(self._pinned["send"], self.buffer["send"], count=send_total)
+                self.staged_bytes += self.word * send_total
+            # the send buffer is complete before MPI reads it, and the last refresh's copy out
+            # of the receive buffer is done before MPI writes into it again
+            wp.synchronize_stream(self.device.stream)
         requests = []
         for q, _, (first, last) in bounds:
             requests.append(self.comm.Irecv(self.host["recv"][first:last], source=q, tag=self.TAG))
