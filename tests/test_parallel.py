@@ -68,6 +68,21 @@ def test_rank_regions_are_what_the_tree_classifies():
     assert np.all(box_distance(points, lower[2], upper[2])[d.owner == 2] == 0.0)
 
 
+def test_holders_are_every_region_within_the_halo():
+    """holders() against the definition: rank q holds a particle when q owns it or q's region
+    lies within the halo of it (every region measured, 7 ranks in 3D)."""
+    rng = np.random.default_rng(9)
+    points = rng.random((1500, 3))
+    d = Decomposition(points, 7, 3)
+    lower, upper = rank_boxes(d.tree, 7)
+    for subset in (np.arange(1500), np.flatnonzero(d.owner == 3)):  # all, and one rank's particles
+        held = holders(points[subset], d.owner[subset], (lower, upper), 0.15, np.zeros(len(subset), bool))
+        brute = np.stack([box_distance(points[subset], lower[q], upper[q]) <= 0.15 for q in range(7)], axis=1)
+        brute[np.arange(len(subset)), d.owner[subset]] = True
+        assert np.array_equal(held, brute)
+        assert held.sum(axis=1).min() == 1 and held.sum() > len(subset)  # some ghosts, not everywhere
+
+
 def test_ghosts_are_everything_within_the_halo_and_lists_match():
     """Each rank's local sets as the redistribution builds them (every particle held where
     :func:`holders` says), checked by brute force: every particle within the halo of one of a

@@ -67,6 +67,14 @@ def box_distance(points: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np
     return np.sqrt(np.sum(gap * gap, axis=1))
 
 
+def box_gap(low: np.ndarray, high: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Distance [cm] between the box [low, high] ((3,)) and each of the boxes [lower, upper]
+    ((n, 3)): 0 where they touch or overlap."""
+    gap = np.maximum(np.maximum(lower - high, low - upper), 0.0)
+    gap[~np.isfinite(gap)] = 0.0
+    return np.sqrt(np.sum(gap * gap, axis=1))
+
+
 def holders(points: np.ndarray, owner: np.ndarray, boxes, halo: float, everywhere: np.ndarray) -> np.ndarray:
     """Which ranks hold each particle: (n, n_ranks) booleans. A particle is held by its owner,
     by every rank whose region lies within ``halo`` [cm] of it (a ghost there: the region holds
@@ -77,8 +85,12 @@ def holders(points: np.ndarray, owner: np.ndarray, boxes, halo: float, everywher
     lower, upper = boxes
     n_ranks = len(lower)
     held = np.zeros((len(points), n_ranks), dtype=bool)
-    for q in range(n_ranks):
-        held[:, q] = box_distance(points, lower[q], upper[q]) <= halo
+    if len(points):
+        # a region farther than the halo from the points' bounding box holds none of them:
+        # only the regions near these points are measured point by point (the same answer)
+        near = box_gap(points.min(axis=0), points.max(axis=0), lower, upper) <= halo
+        for q in np.flatnonzero(near):
+            held[:, q] = box_distance(points, lower[q], upper[q]) <= halo
     held[np.arange(len(points)), owner] = True
     held[everywhere] = True
     return held
