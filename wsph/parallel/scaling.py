@@ -7,7 +7,7 @@ One rank runs a plain :class:`wsph.simulation.Simulation`, eager (the distribute
 its local stages eagerly too, so the two step times compare the same launches; ``--captured``
 also times one rank with the captured graph). Several ranks run a
 :class:`wsph.parallel.DistributedRun`. After ``warmup`` untimed steps, ``steps`` steps are timed
-(with the host check at their end: fault records, gather into the template). Rank 0 writes
+(with the host check at their end: fault records, migration, the gather to rank 0). Rank 0 writes
 the JSON: the step time [s] (the slowest rank's), and per rank the owned and ghost particle
 counts, the seconds in ghost refreshes, in the dt reduction and in the gather, and the bytes,
 messages and refreshes sent during the timed steps.
@@ -32,6 +32,9 @@ LINKS = {
     "infiniband": {"bandwidth": 50e9, "latency": 3e-6,
                    "source": "NVIDIA ConnectX-7 / Quantum-2 NDR: 400 Gb/s = 50 GB/s per port, one port per GPU "
                              "(DGX H100); latency assumed 3 us per MPI message"},
+    "pcie_pinned": {"bandwidth": 50e9, "latency": 10e-6,
+                    "source": "H100 PCIe Gen5 x16: 64 GB/s per direction peak (NVIDIA datasheet); 50 GB/s assumed for "
+                              "copies between device and pinned host buffers, 10 us per copy call"},
     "pcie": {"bandwidth": 25e9, "latency": 10e-6,
              "source": "H100 PCIe Gen5 x16: 64 GB/s per direction peak (NVIDIA datasheet); 25 GB/s assumed for "
                        "copies of pageable numpy buffers, 10 us per copy call"},
@@ -71,18 +74,21 @@ def weak_model(bytes_per_ghost_step: float, refreshes_per_step: float, halo_cell
 
     Inputs: the measured ``bytes_per_ghost_step`` (refreshed bytes per ghost particle and step),
     ``refreshes_per_step``, the halo thickness ``halo_cells`` in lattice spacings,
-    ``dynamic_bytes_per_particle`` (what a host check gathers per particle), the one-GPU step
+    ``dynamic_bytes_per_particle`` (a particle's row, what a migration sends), the one-GPU step
     ``step_s`` [s] at that size. Returns ``{"inputs", "rows"}``; each row: GPUs, ghost fraction,
     times [s] per step and the efficiency t1 / tP of both versions.
 
-    Present version: every local stage runs over owned and ghost particles; each refresh copies
-    the refreshed arrays (owned + ghosts) device -> host -> device over PCIe and sends host
-    buffers (NVLink-speed peer copies are not used: host MPI within a node is taken at the
-    PCIe figure, InfiniBand across nodes); every ``cadence`` steps every rank all-gathers the
-    dynamic arrays of all particles (taken at the InfiniBand figure, within a node too). Target
-    version: halo of ``target_halo_cells``, ghost values packed on the device and sent by
-    GPU-aware MPI (NVLink within a node, InfiniBand across), stages over owned particles only,
-    no global gather (only the dt reduction, a log2(P)-deep allreduce).
+    Present version (as built): every local stage runs over owned and ghost particles; each
+    refresh packs the ghost rows on the device and copies the packed buffer device -> host ->
+    device over PCIe through pinned host buffers (twice the ghost bytes per step), and sends host buffers (NVLink-speed
+    peer copies are not used: host MPI within a node is taken at the PCIe figure, InfiniBand
+    across nodes); at most every ``cadence`` steps a migration rebuilds the local runs, which
+    sends every ghost's row again (``dynamic_bytes_per_particle`` each, at the InfiniBand
+    figure). No rank gathers the global state between outputs (rank 0 does for a state file).
+    Target version: halo of ``target_halo_cells``, ghost values packed on the device and sent
+    by GPU-aware MPI (NVLink within a node, InfiniBand across), stages over owned particles
+    only, migration of the crossing particles alone (only the dt reduction, a log2(P)-deep
+    allreduce, besides the ghost sends).
     """
     cells = particles_per_gpu / 2.0
     side = cells ** (1.0 / 3.0)
@@ -98,12 +104,12 @@ def weak_model(bytes_per_ghost_step: float, refreshes_per_step: float, halo_cell
         # present
         compute = step_s * (particles_per_gpu + ghosts) / particles_per_gpu
         host_net = pcie if p <= gpus_per_node else ib  # host buffers: within a node no faster than PCIe
-        copies = (2.0 * (particles_per_gpu + ghosts) * bytes_per_ghost_step / pcie["bandwidth"]
-                  + 2.0 * refreshes_per_step * pcie["latency"]) if p > 1 else 0.0
+        pinned = LINKS["pcie_pinned"]  # the packed buffers are staged through pinned host memory
+        copies = (2.0 * bytes_step / pinned["bandwidth"] + 2.0 * refreshes_per_step * pinned["latency"]) if p > 1 else 0.0
         send = (bytes_step / host_net["bandwidth"] + refreshes_per_step * neighbours * host_net["latency"]) if p > 1 else 0.0
-        gather = (p * particles_per_gpu * dynamic_bytes_per_particle / ib["bandwidth"] / cadence) if p > 1 else 0.0
+        rebuild = (ghosts * dynamic_bytes_per_particle / ib["bandwidth"] / cadence) if p > 1 else 0.0
         reduce = math.log2(p) * net["latency"] if p > 1 else 0.0
-        present = compute + copies + send + gather + reduce
+        present = compute + copies + send + rebuild + reduce
         # target
         send_t = (ghosts_t * bytes_per_ghost_step / net["bandwidth"]
                   + refreshes_per_step * neighbours * net["latency"]) if p > 1 else 0.0
@@ -111,11 +117,11 @@ def weak_model(bytes_per_ghost_step: float, refreshes_per_step: float, halo_cell
         rows.append({"gpus": p, "ghost_fraction": ghosts / (ghosts + particles_per_gpu),
                      "target_ghost_fraction": ghosts_t / (ghosts_t + particles_per_gpu),
                      "neighbour_ranks": neighbours, "exchange_bytes_per_step": bytes_step,
-                     "present": {"compute_s": compute, "pcie_copies_s": copies, "send_s": send, "gather_s": gather,
+                     "present": {"compute_s": compute, "pcie_copies_s": copies, "send_s": send, "rebuild_s": rebuild,
                                  "reduce_s": reduce, "step_s": present, "efficiency": step_s / present},
                      "target": {"send_s": send_t, "reduce_s": reduce, "step_s": target,
                                 "efficiency": step_s / target},
-                     "template_host_bytes": p * particles_per_gpu * template_bytes_per_particle})
+                     "rank0_output_host_bytes": p * particles_per_gpu * template_bytes_per_particle})
     budget = step_s * (1.0 / 0.85 - 1.0)
     inputs = {"bytes_per_ghost_step": bytes_per_ghost_step, "refreshes_per_step": refreshes_per_step,
               "halo_cells": halo_cells, "target_halo_cells": target_halo_cells,
@@ -130,44 +136,57 @@ def format_model(model: dict) -> str:
     lines = [
         f"model inputs: {i['bytes_per_ghost_step']:.0f} B per ghost and step (measured), "
         f"{i['refreshes_per_step']:.1f} refreshes per step (measured), halo {i['halo_cells']:.1f} spacings "
-        f"(target {i['target_halo_cells']:.1f}), {i['dynamic_bytes_per_particle']:.0f} B per particle gathered at a "
-        f"host check every {i['cadence']} steps, one-GPU step {1e3 * i['step_s']:.2f} ms at "
+        f"(target {i['target_halo_cells']:.1f}), {i['dynamic_bytes_per_particle']:.0f} B per ghost sent again at a "
+        f"rebuild, at most every {i['cadence']} steps, one-GPU step {1e3 * i['step_s']:.2f} ms at "
         f"{i['particles_per_gpu']:.3g} particles per GPU (a cube of {i['cube_side_cells']:.0f} cells a side), "
         f"{i['gpus_per_node']} GPUs per node",
         "links: " + "; ".join(f"{k} {v['bandwidth'] / 1e9:.0f} GB/s, {1e6 * v['latency']:.0f} us" for k, v in i["links"].items()),
         f"85% needs at most {1e3 * i['overhead_budget_85_percent_s']:.2f} ms per step of exchange and ghost work",
         f"{'GPUs':>5} {'ghosts':>7} {'MB/step':>8} | {'present: ghost work':>19} {'pcie':>7} {'send':>7} "
-        f"{'gather':>7} {'step':>7} {'eff':>5} | {'target: ghosts':>14} {'send':>7} {'step':>7} {'eff':>5}",
+        f"{'rebuild':>7} {'step':>7} {'eff':>5} | {'target: ghosts':>14} {'send':>7} {'step':>7} {'eff':>5}",
     ]
     for r in model["rows"]:
         a, b = r["present"], r["target"]
         lines.append(
             f"{r['gpus']:5d} {100 * r['ghost_fraction']:6.1f}% {r['exchange_bytes_per_step'] / 1e6:8.0f} | "
             f"{1e3 * (a['compute_s'] - i['step_s']):16.2f} ms {1e3 * a['pcie_copies_s']:7.2f} {1e3 * a['send_s']:7.2f} "
-            f"{1e3 * a['gather_s']:7.2f} {1e3 * a['step_s']:7.2f} {100 * a['efficiency']:4.0f}% | "
+            f"{1e3 * a['rebuild_s']:7.2f} {1e3 * a['step_s']:7.2f} {100 * a['efficiency']:4.0f}% | "
             f"{100 * r['target_ghost_fraction']:13.1f}% {1e3 * b['send_s']:7.2f} {1e3 * b['step_s']:7.2f} "
             f"{100 * b['efficiency']:4.0f}%")
     last = model["rows"][-1]
-    lines.append(f"present version at {last['gpus']} GPUs: every rank's template (the global state on the host) "
-                 f"holds {last['template_host_bytes'] / 1e9:.0f} GB")
+    lines.append(f"at {last['gpus']} GPUs rank 0 gathers {last['rank0_output_host_bytes'] / 1e9:.0f} GB on its host "
+                 f"for a state file (the other ranks hold only their own particles)")
     return "\n".join(lines)
 
 
 # --------------------------------------------------------------------------- the measurement
+def format_rank_memory(rows: list[dict]) -> str:
+    """Per rank of each row: owned + ghost particles, the local run's arrays, the global
+    template and the peak resident set [MB]."""
+    lines = ["memory per rank [MB]: owned+ghosts: local run / template / peak RSS"]
+    for r in rows:
+        parts = [f"{p['owned']}+{p['ghosts']}: {p['memory']['local_run'] / 1e6:.1f} / "
+                 f"{p['memory']['template'] / 1e6:.1f} / {p['memory']['peak_rss'] / 1e6:.0f}"
+                 for p in r["per_rank"] if "memory" in p]
+        lines.append(f"  {r['ranks']} ranks: " + "; ".join(parts))
+    return "\n".join(lines)
+
+
 def scene_particles(scene) -> int:
     """Motion + stress particles of a built scene (all bodies)."""
     return int(sum(b.lattice.n_motion + b.lattice.n_stress for b in scene.bodies))
 
 
 def dynamic_bytes_per_particle(run) -> float:
-    """Bytes per particle of the per-particle arrays a host check gathers (a DistributedRun)."""
+    """Bytes per particle of the per-particle arrays that move with a particle (the state a
+    migration or a gather sends; a DistributedRun, any rank)."""
     from .local import resolve
 
     total = 0
     for path, s in run.dynamic:
-        arr = resolve(run.template, path)
+        arr = resolve(run.local, path)
         total += arr.numpy().nbytes
-    return total / max(run.template.motion.count + run.template.stress.count, 1)
+    return total / max(run.local.motion.count + run.local.stress.count, 1)
 
 
 def main(argv=None) -> int:
@@ -210,10 +229,16 @@ def main(argv=None) -> int:
             if sim.fault.numpy()[0] or sim.overflow.numpy().any():
                 raise RuntimeError(f"{args.scene}: fault or list overflow in the timed steps")
         n = sim.motion.count + sim.stress.count
+        import resource
+
+        from ..memory import device_array_bytes
+
+        memory = {"local_run": device_array_bytes(sim), "template": 0, "exchange_buffers": 0,
+                  "peak_rss": int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024}
         out.update(step_s=timings["eager"], captured_step_s=timings.get("captured"), particles=n,
                    per_rank=[{"rank": 0, "owned": n, "ghosts": 0, "ghost_fraction": 0.0, "step_s": timings["eager"],
-                              "exchange_s": 0.0, "reduce_s": 0.0, "gather_s": 0.0, "bytes": 0, "messages": 0,
-                              "refreshes": 0}])
+                              "exchange_s": 0.0, "reduce_s": 0.0, "gather_s": 0.0, "bytes": 0, "staged": 0, "messages": 0,
+                              "refreshes": 0, "memory": memory}])
     else:
         run = DistributedRun(scene, comm, device="cpu", depth=args.depth, cadence=max(steps, warmup, 1))
         if warmup:
@@ -224,20 +249,22 @@ def main(argv=None) -> int:
         run.run_steps(steps)
         wall = time.perf_counter() - start
         after = dict(run.exchange_totals(), **{k: run.seconds[k] for k in ("reduce", "gather")})
-        counts = run.plan.summary()[run.rank]
+        counts = run.plan.counts()
         mine = {"rank": run.rank, "owned": counts["owned"], "ghosts": counts["ghosts"],
                 "ghost_fraction": counts["ghost_fraction"], "step_s": wall / steps,
                 "exchange_s": (after["seconds"] - before["seconds"]) / steps,
+                "pack_s": (after["pack_seconds"] - before["pack_seconds"]) / steps,
                 "reduce_s": (after["reduce"] - before["reduce"]) / steps,
                 "gather_s": (after["gather"] - before["gather"]) / steps,
                 "bytes": (after["bytes"] - before["bytes"]) / steps,
+                "staged": (after["staged"] - before["staged"]) / steps,
                 "messages": (after["messages"] - before["messages"]) / steps,
                 "refreshes": (after["refreshes"] - before["refreshes"]) / steps,
-                "rebuilds": run.rebuilds, "neighbour_ranks": len(run.plan.neighbours)}
+                "rebuilds": run.rebuilds, "neighbour_ranks": len(run.plan.neighbours), "memory": run.memory()}
         per_rank = comm.allgather(mine)
-        out.update(step_s=max(r["step_s"] for r in per_rank), particles=run.motion.count + run.stress.count,
+        out.update(step_s=max(r["step_s"] for r in per_rank), particles=sum(run.counts.values()),
                    per_rank=per_rank, halo_cm=run.halo, depth=run.depth, reach_cm=run.reach,
-                   spacing_cm=float(np.max(run.template.stress.spacing.numpy())),
+                   spacing_cm=run.facts["spacing"],
                    dynamic_bytes_per_particle=dynamic_bytes_per_particle(run))
         if run.rank != 0:
             return 0
