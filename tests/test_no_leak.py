@@ -53,6 +53,8 @@ def test_block_driven_into_a_rigid_wall_at_1_km_s_never_leaks():
     e = sim.energy_budget()
     assert "wall_absorbed" in e and e["wall_absorbed"] >= 0.0
     assert abs(e["total"] + e["wall_absorbed"] - e0) < 0.02 * e0
+    # every term named: the budget closes to round-off with the wall's share counted
+    assert abs(e["relative_residual"]) < 1e-10, e
 
 
 def blocks_head_on(speed, t_end, shift=0.0):
@@ -128,3 +130,17 @@ def test_keep_out_step_captured_equals_eager():
     for a, b in zip(runs[0][:3], runs[1][:3]):
         assert np.array_equal(a, b)
     assert runs[0][3] == runs[1][3]
+
+
+def test_energy_given_to_a_rigid_wall_is_a_named_term_of_the_budget():
+    """The copper bar (3 cells) on its rigid wall to 20 us: particles that reach the wall give
+    it kinetic energy (``wall_absorbed`` > 0); with that term named the budget closes to
+    round-off (before it was counted, the residual was minus that energy)."""
+    from helpers import scene_args
+    from wsph.scenes import taylor_copper_rz as cu
+
+    sim = Simulation(cu.build(scene_args(cu, "--resolution", "3", "--t-end", "20")), device="cpu")
+    sim.run()
+    e = sim.energy_budget()
+    assert e["wall_absorbed"] > 1e-6 * e["total"]
+    assert abs(e["relative_residual"]) < 1e-12, e

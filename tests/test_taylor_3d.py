@@ -180,6 +180,7 @@ def test_cube_driven_into_a_rigid_wall_at_1_km_s_never_leaks_in_3d():
     e = sim.energy_budget()
     assert e["wall_absorbed"] >= 0.0
     assert abs(e["total"] + e["wall_absorbed"] - e0) < 0.02 * e0
+    assert abs(e["relative_residual"]) < 1e-10, e  # the wall's share is a named term
 
 
 def test_rigid_wall_validation_in_3d():

@@ -404,7 +404,10 @@ def _say_energy(say, scene, energy0, budget):
             f"{budget['work_prescribed_stress']:.4g}, other internal-energy sources "
             f"{'(with the centred update: + its time-centring error) ' if scene.energy_scheme == 'centred' else ''}"
             f"{budget['other_internal']:.4g}, "
-            f"residual {budget['residual']:.3g} ({budget['relative_residual']:.2g} of the total)")
+            + "".join(f"{label} {budget[key]:.4g}, " for key, label in
+                      (("contact_absorbed", "absorbed by contact impulses"), ("wall_absorbed", "absorbed by rigid walls"))
+                      if key in budget)
+            + f"residual {budget['residual']:.3g} ({budget['relative_residual']:.2g} of the total)")
 
 
 def _analyse(module, args, sim):

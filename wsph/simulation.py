@@ -437,7 +437,10 @@ class Simulation:
           ``residual``: total change minus the three terms: 0 to round-off;
           ``contact_absorbed`` (scenes with :class:`Contact`): kinetic energy taken by the
           keep-out impulses between bodies; ``total + contact_absorbed`` is what such a run
-          conserves, and the residual counts it.
+          conserves, and the residual counts it;
+          ``wall_absorbed`` (scenes with :class:`RigidWall`): kinetic energy given to the wall
+          by particles that reached it (the keep-out takes their normal velocity); counted in
+          the residual the same way.
         """
         v = self.motion.velocity.numpy()
         kinetic = 0.5 * float(np.sum(self.motion.mass.numpy() * np.sum(v * v, axis=1)))
@@ -458,6 +461,9 @@ class Simulation:
             if getattr(self, "body_keep_out", None) is not None:
                 # the kinetic energy the keep-out impulses between bodies took (contact_absorbed)
                 change += float(np.sum(self.body_keep_out.absorbed.numpy()))
+            if getattr(self, "wall_keep_out", None) is not None:
+                # the kinetic energy particles gave to rigid walls they hit (wall_absorbed)
+                change += float(np.sum(self.wall_keep_out.absorbed.numpy()))
             out.update(work_prescribed_motion=motion, work_prescribed_stress=stress, other_internal=other,
                        residual=change - motion - stress - other,
                        relative_residual=(change - motion - stress - other) / max(abs(start["total"]), 1e-300))
