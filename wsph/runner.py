@@ -39,7 +39,7 @@ import sys
 import time
 from dataclasses import dataclass
 
-from .io.report import write_report
+from .io.report import say_energy, write_report
 from .options import RunOptions, add_common_arguments, checkpoint_cadence  # noqa: F401 (re-exported)
 from .params import Params, Parser, UsageError
 
@@ -307,7 +307,7 @@ def _run(module, args, sim, scene, progress, out, scene_name, write_outputs, say
     if getattr(result, "parallel", None):  # a distributed run: per-rank counts and exchange time
         say("  ranks: " + "; ".join(f"{r['rank']}: {r['owned']} owned + {r['ghosts']} ghosts, exchange "
                                     f"{r['seconds']['exchange']:.2f} s" for r in result.parallel["per_rank"]))
-    _say_energy(say, scene, energy0, result.energy)
+    say_energy(say, scene.energy_scheme, energy0, result.energy)
     final = os.path.join(out, f"{name}.h5")
     if write_outputs:  # the state first: a failing analysis or plot never loses the run
         write_state(final, sim)
@@ -394,20 +394,6 @@ def _advance(args, sim, scene, progress, out, scene_name, write_outputs):
         raise RunStopped("aborted (second interrupt); nothing written", 130) from None
     progress.close()
     return result
-
-
-def _say_energy(say, scene, energy0, budget):
-    if "residual" in budget:
-        say(f"  energy budget [Mbar cc]: total {energy0['total']:.10g} -> {budget['total']:.10g}; "
-            f"prescribed velocities (motion) {budget['work_prescribed_motion']:.4g}, "
-            f"stress work - force work (prescribed stress velocities, contact, hourglass) "
-            f"{budget['work_prescribed_stress']:.4g}, other internal-energy sources "
-            f"{'(with the centred update: + its time-centring error) ' if scene.energy_scheme == 'centred' else ''}"
-            f"{budget['other_internal']:.4g}, "
-            + "".join(f"{label} {budget[key]:.4g}, " for key, label in
-                      (("contact_absorbed", "absorbed by contact impulses"), ("wall_absorbed", "absorbed by rigid walls"))
-                      if key in budget)
-            + f"residual {budget['residual']:.3g} ({budget['relative_residual']:.2g} of the total)")
 
 
 def _analyse(module, args, sim):

@@ -29,3 +29,18 @@ def write_report(path: str, report: dict) -> str:
     with open(path, "w") as f:
         json.dump(_clean(report), f, indent=2)
     return path
+
+
+def say_energy(say, energy_scheme: str, energy0: dict, budget: dict):
+    """Print the energy budget's line [Mbar cc]: the totals, each named term and the residual."""
+    if "residual" in budget:
+        say(f"  energy budget [Mbar cc]: total {energy0['total']:.10g} -> {budget['total']:.10g}; "
+            f"prescribed velocities (motion) {budget['work_prescribed_motion']:.4g}, "
+            f"stress work - force work (prescribed stress velocities, contact, hourglass) "
+            f"{budget['work_prescribed_stress']:.4g}, other internal-energy sources "
+            f"{'(with the centred update: + its time-centring error) ' if energy_scheme == 'centred' else ''}"
+            f"{budget['other_internal']:.4g}, "
+            + "".join(f"{label} {budget[key]:.4g}, " for key, label in
+                      (("contact_absorbed", "absorbed by contact impulses"), ("wall_absorbed", "absorbed by rigid walls"))
+                      if key in budget)
+            + f"residual {budget['residual']:.3g} ({budget['relative_residual']:.2g} of the total)")

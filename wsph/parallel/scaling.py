@@ -189,6 +189,66 @@ def dynamic_bytes_per_particle(run) -> float:
     return total / max(run.local.motion.count + run.local.stress.count, 1)
 
 
+def _time_one_rank(scene, name: str, steps: int, warmup: int, captured_too: bool) -> dict:
+    """Step time of one rank (eager, and captured with ``captured_too``), in the per-rank layout."""
+    import resource
+
+    import warp as wp
+
+    from ..memory import device_array_bytes
+    from ..simulation import Simulation
+
+    timings = {}
+    for captured in ([False, True] if captured_too else [False]):
+        sim = Simulation(scene, device="cpu", capture=captured, cadence=max(steps, warmup, 1))
+        sim.advance(warmup)
+        wp.synchronize_device(sim.device)
+        start = time.perf_counter()
+        sim.advance(steps)
+        wp.synchronize_device(sim.device)
+        timings["captured" if captured else "eager"] = (time.perf_counter() - start) / steps
+        if sim.fault.numpy()[0] or sim.overflow.numpy().any():
+            raise RuntimeError(f"{name}: fault or list overflow in the timed steps")
+    n = sim.motion.count + sim.stress.count
+    memory = {"local_run": device_array_bytes(sim), "template": 0, "exchange_buffers": 0,
+              "peak_rss": int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024}
+    return dict(step_s=timings["eager"], captured_step_s=timings.get("captured"), particles=n,
+                per_rank=[{"rank": 0, "owned": n, "ghosts": 0, "ghost_fraction": 0.0, "step_s": timings["eager"],
+                           "exchange_s": 0.0, "reduce_s": 0.0, "gather_s": 0.0, "bytes": 0, "staged": 0,
+                           "messages": 0, "refreshes": 0, "memory": memory}])
+
+
+def _time_ranks(scene, comm, steps: int, warmup: int, depth: float):
+    """Step time and exchange figures per rank of a distributed run (every rank returns the
+    gathered table; rank 0 writes it)."""
+    from .run import DistributedRun
+
+    run = DistributedRun(scene, comm, device="cpu", depth=depth, cadence=max(steps, warmup, 1))
+    if warmup:
+        run.run_steps(warmup)
+    before = dict(run.exchange_totals(), **{k: run.seconds[k] for k in ("reduce", "gather")})
+    comm.Barrier()
+    start = time.perf_counter()
+    run.run_steps(steps)
+    wall = time.perf_counter() - start
+    after = dict(run.exchange_totals(), **{k: run.seconds[k] for k in ("reduce", "gather")})
+    counts = run.plan.counts()
+
+    def rate(key):
+        return (after[key] - before[key]) / steps
+
+    mine = {"rank": run.rank, "owned": counts["owned"], "ghosts": counts["ghosts"],
+            "ghost_fraction": counts["ghost_fraction"], "step_s": wall / steps,
+            "exchange_s": rate("seconds"), "pack_s": rate("pack_seconds"), "reduce_s": rate("reduce"),
+            "gather_s": rate("gather"), "bytes": rate("bytes"), "staged": rate("staged"),
+            "messages": rate("messages"), "refreshes": rate("refreshes"),
+            "rebuilds": run.rebuilds, "neighbour_ranks": len(run.plan.neighbours), "memory": run.memory()}
+    per_rank = comm.allgather(mine)
+    return run, dict(step_s=max(r["step_s"] for r in per_rank), particles=sum(run.counts.values()),
+                     per_rank=per_rank, halo_cm=run.halo, depth=run.depth, reach_cm=run.reach,
+                     spacing_cm=run.facts["spacing"], dynamic_bytes_per_particle=dynamic_bytes_per_particle(run))
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     scene_argv = []
@@ -203,69 +263,22 @@ def main(argv=None) -> int:
     parser.add_argument("--captured", action="store_true", help="one rank: also time the captured graph")
     parser.add_argument("--json", required=True)
     args = parser.parse_args(argv)
-    import warp as wp
 
-    from ..runner import make_parser, scene_module
-    from ..simulation import Simulation
-    from .run import DistributedRun, world
+    from ..runner import make_parser, scene_module, with_method_flags
+    from .run import world
 
     module = scene_module(args.scene)
-    scene = module.build(make_parser(module).parse_args(scene_argv))
-    scene.validate()
+    scene_args = make_parser(module).parse_args(scene_argv)
+    scene = with_method_flags(module.build(scene_args), scene_args)
     comm = world()
     steps, warmup = int(args.steps), int(args.warmup)
     out = {"scene": args.scene, "flags": scene_argv, "steps": steps, "warmup": warmup,
            "ranks": 1 if comm is None else comm.Get_size()}
     if comm is None:
-        timings = {}
-        for captured in ([False, True] if args.captured else [False]):
-            sim = Simulation(scene, device="cpu", capture=captured, cadence=max(steps, warmup, 1))
-            sim.advance(warmup)
-            wp.synchronize_device(sim.device)
-            start = time.perf_counter()
-            sim.advance(steps)
-            wp.synchronize_device(sim.device)
-            timings["captured" if captured else "eager"] = (time.perf_counter() - start) / steps
-            if sim.fault.numpy()[0] or sim.overflow.numpy().any():
-                raise RuntimeError(f"{args.scene}: fault or list overflow in the timed steps")
-        n = sim.motion.count + sim.stress.count
-        import resource
-
-        from ..memory import device_array_bytes
-
-        memory = {"local_run": device_array_bytes(sim), "template": 0, "exchange_buffers": 0,
-                  "peak_rss": int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024}
-        out.update(step_s=timings["eager"], captured_step_s=timings.get("captured"), particles=n,
-                   per_rank=[{"rank": 0, "owned": n, "ghosts": 0, "ghost_fraction": 0.0, "step_s": timings["eager"],
-                              "exchange_s": 0.0, "reduce_s": 0.0, "gather_s": 0.0, "bytes": 0, "staged": 0, "messages": 0,
-                              "refreshes": 0, "memory": memory}])
+        out.update(_time_one_rank(scene, args.scene, steps, warmup, args.captured))
     else:
-        run = DistributedRun(scene, comm, device="cpu", depth=args.depth, cadence=max(steps, warmup, 1))
-        if warmup:
-            run.run_steps(warmup)
-        before = dict(run.exchange_totals(), **{k: run.seconds[k] for k in ("reduce", "gather")})
-        comm.Barrier()
-        start = time.perf_counter()
-        run.run_steps(steps)
-        wall = time.perf_counter() - start
-        after = dict(run.exchange_totals(), **{k: run.seconds[k] for k in ("reduce", "gather")})
-        counts = run.plan.counts()
-        mine = {"rank": run.rank, "owned": counts["owned"], "ghosts": counts["ghosts"],
-                "ghost_fraction": counts["ghost_fraction"], "step_s": wall / steps,
-                "exchange_s": (after["seconds"] - before["seconds"]) / steps,
-                "pack_s": (after["pack_seconds"] - before["pack_seconds"]) / steps,
-                "reduce_s": (after["reduce"] - before["reduce"]) / steps,
-                "gather_s": (after["gather"] - before["gather"]) / steps,
-                "bytes": (after["bytes"] - before["bytes"]) / steps,
-                "staged": (after["staged"] - before["staged"]) / steps,
-                "messages": (after["messages"] - before["messages"]) / steps,
-                "refreshes": (after["refreshes"] - before["refreshes"]) / steps,
-                "rebuilds": run.rebuilds, "neighbour_ranks": len(run.plan.neighbours), "memory": run.memory()}
-        per_rank = comm.allgather(mine)
-        out.update(step_s=max(r["step_s"] for r in per_rank), particles=sum(run.counts.values()),
-                   per_rank=per_rank, halo_cm=run.halo, depth=run.depth, reach_cm=run.reach,
-                   spacing_cm=run.facts["spacing"],
-                   dynamic_bytes_per_particle=dynamic_bytes_per_particle(run))
+        run, table = _time_ranks(scene, comm, steps, warmup, args.depth)
+        out.update(table)
         if run.rank != 0:
             return 0
     with open(args.json, "w") as f:
