@@ -476,7 +476,7 @@ def main(module, argv=None) -> int:
     except KeyboardInterrupt:  # before the run started, or a second interrupt while writing
         print("stopped: interrupted; no state written", file=sys.stderr)
         return 130
-    if "dry_run" in report:
+    if "dry_run" in report or report.get("rank", 0) > 0:  # a distributed run: rank 0 alone prints
         return 0
     print(f"  total wall time {time.perf_counter() - t0:.2f} s", file=sys.stderr)
     if args.strict and not all(c["passed"] for c in report["checks"]):
