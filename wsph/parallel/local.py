@@ -25,7 +25,7 @@ INDEX_VALUED = {"surface_prev": "none", "surface_next": "none", "loop_prev": "se
                 "partner": None}
 #: arrays that no stage writes (set-up data): copied once into a local run, never exchanged
 STATIC = {"body", "fixed_mask", "fixed_velocity", "shear_free_mask", "free_surface", "boundary", "radius_scale",
-          "contact_surface", "stress_open", "motion_flag", "stress_flag"}
+          "contact_surface", "stress_open", "motion_flag", "stress_flag", "rest_lengths"}
 
 
 def _is_array(value) -> bool:

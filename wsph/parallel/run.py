@@ -87,7 +87,10 @@ class DistributedRun(LocalSteps, RunReport):
         self.template = self._collective(lambda: Simulation(
             scene, device="cpu", capture=False, cadence=cadence, failure_path=failure_path,
             neighbor_search=neighbor_search, on_compile=on_compile) if self.rank == 0 else None)
-        self.facts = comm.bcast(global_facts(self.template) if self.rank == 0 else None, root=0)
+        # collective: a scene the distributed run refuses raises on rank 0 while the others
+        # would wait in the broadcast
+        self.facts = comm.bcast(self._collective(lambda: global_facts(self.template) if self.rank == 0 else None),
+                                root=0)
         self.entries = self.facts["entries"]
         self.dynamic = [(p, s) for p, s in self.entries if _name(p) not in STATIC and _name(p) not in INDEX_VALUED]
         self.counts = {s: self.facts["sets"][s]["count"] for s in SETS}
@@ -179,7 +182,9 @@ class DistributedRun(LocalSteps, RunReport):
         start = time.perf_counter()
         placement = Placement(self.decomposition, rank_boxes(self.decomposition.tree, self.size), self.halo,
                               self.first)
-        local, values, owner, held, sent = redistribute(self.comm, self.entries, ids, rows, placement)
+        # collective: a check after the all-to-all may fail on one rank only
+        local, values, owner, held, sent = self._collective(
+            lambda: redistribute(self.comm, self.entries, ids, rows, placement))
         self.moved_bytes += sent
         self.placement = placement
         self.plan = LocalPlan(local, owner, held, self.rank, self.size)
@@ -198,7 +203,7 @@ class DistributedRun(LocalSteps, RunReport):
         # run of its launches: wsph.parallel.access); all ghost values are exact copies right
         # after a build
         position = {id(a): k for k, (a, _) in enumerate(arrays)}
-        reads, writes, self.access_fallbacks = stage_access(self.local, set(position))
+        reads, writes, self.access_fallbacks = self._collective(lambda: stage_access(self.local, set(position)))
         mine = ([sorted(position[i] for i in r) for r in reads], [sorted(position[i] for i in w) for w in writes])
         # the union over ranks: a rank whose local set skips a launch (no particles of a kind)
         # must still take part in the same refreshes as its neighbours
@@ -420,6 +425,9 @@ class DistributedRun(LocalSteps, RunReport):
                 self.template._fail(fault)
             except SimulationFault as exc:
                 message, info = str(exc), exc.info
+            except Exception as exc:  # noqa: BLE001 - e.g. the last good state could not be written
+                message, info = (f"the run stopped on a guard, and writing its last good state failed: "
+                                 f"{type(exc).__name__}: {exc}"), {}
         message, info = self.comm.bcast((message, info), root=0)
         raise SimulationFault(message, info)
 
