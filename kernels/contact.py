@@ -292,8 +292,9 @@ def contact_detect_3d(grid: CellGrid, clock: wp.array(dtype=wp.float64), stress:
 def contact_velocity(stress: StressSet, contact: ContactState, fit: MlsFit, dim: int, n_hoop: int):
     """Impose the contact normal velocity [cm/us] on the stress particle and correct L [1/us]:
     ``L <- L - dv_s e'^T`` with the face vector ``e'`` of :func:`.contact_face.face_gradient_vector` (the
-    fit's own ``e`` passed too small a force to the body) where it is set (rigid walls), the
-    fit's ``e`` where ``face_e`` is zero (contact between bodies)."""
+    fit's own ``e`` passed too small a force to the body), set for faces on rigid walls and
+    between bodies alike; the fit's ``e`` where ``face_e`` is zero (a contact without a face
+    vector)."""
     i = wp.tid()
     n = contact.normal[i]
     if wp.length_sq(n) < wp.float64(0.25):
