@@ -26,7 +26,8 @@ time-step collapse of the isotropic support at 20.6 us on the mirror wall (to 38
 the particles at the stagnation point on the axis of the face stack up: docs/taylor_copper.md);
 ``--support metric`` also takes the MLS weights in the deformed metric and lets the free
 surface follow, which carries the 16-cell bar on the rigid wall past the collapses of the
-other supports (20.8-22.1 us, and to 38 us) and lands the 8-cell bar at 2.158 cm / 0.718 cm.
+other supports (20.8-22.1 us, and to 38 us), lands the 8-cell bar at 2.158 cm / 0.718 cm,
+and carries the 16-cell bar on the mirror wall (``--wall``) to 80 us (2.152 cm / 0.717 cm).
 
 Printed at the end: final length, face radius (largest radius of the particles that started
 on the face), foot radius (outermost particle within one spacing of the impact end), the
