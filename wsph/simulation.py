@@ -448,6 +448,13 @@ class Simulation:
         out = {"kinetic": kinetic, "internal": internal, "total": kinetic + internal}
         if self.stress.has_strength:
             out["plastic_work"] = float(np.sum(self.stress.mass.numpy() * self.stress.plastic_work.numpy()))
+        # kinetic energy that left the particles at a rigid wall they hit or in the inelastic
+        # keep-out impulses between bodies: not in "total"; total + these is what the run
+        # conserves, so the residual counts them
+        absorbed = {key: float(np.sum(stage.absorbed.numpy()))
+                    for key, stage in (("contact_absorbed", getattr(self, "body_keep_out", None)),
+                                       ("wall_absorbed", getattr(self, "wall_keep_out", None)))
+                    if stage is not None}
         start = getattr(self, "initial_energy", None)
         if start is not None:
             force = float(np.sum(self.budget.force_work.numpy()))
@@ -458,21 +465,10 @@ class Simulation:
             else:
                 stress, other = 0.0, internal - start["internal"] + force
             change = out["total"] - start["total"]
-            if getattr(self, "body_keep_out", None) is not None:
-                # the kinetic energy the keep-out impulses between bodies took (contact_absorbed)
-                change += float(np.sum(self.body_keep_out.absorbed.numpy()))
-            if getattr(self, "wall_keep_out", None) is not None:
-                # the kinetic energy particles gave to rigid walls they hit (wall_absorbed)
-                change += float(np.sum(self.wall_keep_out.absorbed.numpy()))
+            for value in absorbed.values():
+                change += value
             out.update(work_prescribed_motion=motion, work_prescribed_stress=stress, other_internal=other,
                        residual=change - motion - stress - other,
                        relative_residual=(change - motion - stress - other) / max(abs(start["total"]), 1e-300))
-        if getattr(self, "wall_keep_out", None) is not None:
-            # kinetic energy given to rigid walls by particles that hit them (not in "total":
-            # total + wall_absorbed is what the run conserves)
-            out["wall_absorbed"] = float(np.sum(self.wall_keep_out.absorbed.numpy()))
-        if getattr(self, "body_keep_out", None) is not None:
-            # kinetic energy taken by the inelastic keep-out impulses between bodies (not in
-            # "total": total + contact_absorbed is what the run conserves)
-            out["contact_absorbed"] = float(np.sum(self.body_keep_out.absorbed.numpy()))
+        out.update(absorbed)
         return out

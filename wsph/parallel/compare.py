@@ -103,12 +103,18 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv=None) -> int:
+def split_scene_flags(argv=None) -> tuple[list, list]:
+    """The command line (``sys.argv[1:]`` by default) split at ``--``: (the tool's own flags,
+    the scene's flags)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    scene_argv = []
-    if "--" in argv:
-        cut = argv.index("--")
-        argv, scene_argv = argv[:cut], argv[cut + 1:]
+    if "--" not in argv:
+        return argv, []
+    cut = argv.index("--")
+    return argv[:cut], argv[cut + 1:]
+
+
+def main(argv=None) -> int:
+    argv, scene_argv = split_scene_flags(argv)
     args = _parser().parse_args(argv)
     if args.diff:
         a, b = (dict(np.load(p)) for p in args.diff)

@@ -250,11 +250,9 @@ def _time_ranks(scene, comm, steps: int, warmup: int, depth: float):
 
 
 def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    scene_argv = []
-    if "--" in argv:
-        cut = argv.index("--")
-        argv, scene_argv = argv[:cut], argv[cut + 1:]
+    from .compare import split_scene_flags
+
+    argv, scene_argv = split_scene_flags(argv)
     parser = argparse.ArgumentParser(prog="python -m wsph.parallel.scaling")
     parser.add_argument("scene")
     parser.add_argument("--steps", type=int, default=20)
